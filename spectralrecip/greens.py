@@ -1,0 +1,458 @@
+"""Reciprocating viscoelastic Green's function in wavenumber space (paper, eqs. 3-9).
+
+Conventions: f(q) = int f(x) exp(-i q x) dx; the surface displacement u is
+positive into the solid; the kernel is in the frame of the indenter.
+
+At phase theta = omega t the sphere-frame compliance is (PHYSICS.md section 3)
+
+    G(q, theta) = 2 (1 - nu^2) / |q| * [1/Einf + sum_j C_j M_j(q_x xi0, theta)]
+    M_j(z, theta) = exp(i z sin theta) sum_k J_k(z) exp(-i k theta) / (1 - i k Xi_j)
+
+which is the paper's eq. (9), G = sum_k A_k e^{ik omega t} / E(k omega), with the
+elastic 1/Einf part summed in closed form by the Jacobi-Anger identity. For
+steady sliding at speed v, M_j = 1 / (1 - i q_x v tau_j).
+
+M_j depends on q_x only. In real space it is a 1D measure mu_j(a) along x (the
+"trail": where the indenter was, relative to where it is now, weighted by the
+creep memory; mu_j^(q) = M_j(-q)), and the memory kernel is
+``K_mem(d) = int mu(a) K_el(d_x + a, d_y) da``. Assembly:
+
+1. M_j is evaluated in wavenumber space from its Bessel series, all orders at
+   once (an FFT over the angle gives every J_k(z)), truncated per wavenumber at
+   |k| <= |z| + 12 |z|^(1/3) + 15, beyond which |J_k(z)| < 1e-16 (measured;
+   ``tests/test_greens.py``), and for all phases at once (a second FFT over k).
+2. From M_j on a periodic q-grid (period > the trail's support, so the trail
+   never wraps) with ``ZONES`` alias zones, the hat-function weights of the
+   trail on a sub-lattice h = dx / ``SUBCELLS`` follow by one inverse FFT.
+3. The elastic part K_el is the exact influence coefficient of a uniform-pressure
+   cell (Love's rectangle solution) on an isolated half-space: no periodic images
+   of its 1/r tail. The memory kernel is the correlation of the trail weights
+   with K_el sampled on the sub-lattice, done by FFT along x.
+
+The result is the kernel K(theta) on the lattice offsets of the contact domain,
+for a linear (padded) convolution in ``convolution.py``.
+
+References
+----------
+C. Putignano, G. Carbone, D. Dini, Theory of reciprocating contact for
+viscoelastic solids, Phys. Rev. E 93, 043003 (2016), doi:10.1103/PhysRevE.93.043003.
+K. L. Johnson, Contact Mechanics (1985), eq. 3.25 (uniform pressure on a rectangle).
+"""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+import scipy.fft as sfft
+from numpy.typing import NDArray
+
+from .material import Material
+from .motion import Motion, Reciprocating, Sliding
+
+log = logging.getLogger(__name__)
+
+FloatArray = NDArray[np.float64]
+
+#: sub-lattice refinement of the trail quadrature (h = dx / SUBCELLS)
+SUBCELLS = 2
+#: alias zones summed on each side when turning M_j into trail weights
+ZONES = 2
+#: relative weight below which the tail of the creep memory is dropped
+MEMORY_TOL = 1e-14
+#: half-width (cells) of the near trail, integrated exactly in real space
+NEAR_CELLS = 4
+#: radius (cells) of the patch of offsets where the near trail is corrected
+PATCH_CELLS = 12
+
+
+# --------------------------------------------------------------------------- elastic part
+def _corner(X: FloatArray, Y: FloatArray) -> FloatArray:
+    """Antiderivative F with d2F/dXdY = 1/sqrt(X^2 + Y^2): X asinh(Y/|X|) + Y asinh(X/|Y|)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t1 = np.where(X != 0.0, X * np.arcsinh(Y / np.abs(X)), 0.0)
+        t2 = np.where(Y != 0.0, Y * np.arcsinh(X / np.abs(Y)), 0.0)
+    return t1 + t2
+
+
+def love_influence(x: FloatArray, y: FloatArray, dx: float, dy: float, nu: float) -> FloatArray:
+    """Displacement at (x, y) from unit uniform pressure on a cell, for unit modulus E = 1.
+
+    u = (1 - nu^2) / pi * int_cell dA' / |x - x'| (Johnson eq. 3.25), the cell
+    being [-dx/2, dx/2] x [-dy/2, dy/2]. Multiply by a compliance 1/E.
+    """
+    x = np.asarray(x, dtype=float)
+    y = np.asarray(y, dtype=float)
+    a, b = 0.5 * dx, 0.5 * dy
+    s = _corner(x + a, y + b) - _corner(x + a, y - b) - _corner(x - a, y + b) + _corner(x - a, y - b)
+    return (1.0 - nu**2) / np.pi * s
+
+
+def love_hat_average(
+    x: FloatArray, y: FloatArray, dx: float, dy: float, nu: float, h: float, order: int = 8
+) -> FloatArray:
+    """Love's influence averaged against the hat function of half-width h centred at x.
+
+    (1/h) int hat((x' - x)/h) K_el(x', y) dx'. With h = dx / (even number) the
+    cell edges x' = +-dx/2 are sub-lattice points, so K_el is analytic on each
+    half of every hat and Gauss-Legendre of the given order is accurate there.
+    Paired with hat-function trail weights this makes the trail quadrature exact
+    for a trail density that is linear on the sub-lattice, whatever the kinks
+    of K_el.
+    """
+    t, w = np.polynomial.legendre.leggauss(order)
+    s = 0.5 * (t + 1.0)  # nodes on (0, 1)
+    ws = 0.5 * w
+    out = np.zeros(np.broadcast(np.asarray(x), np.asarray(y)).shape)
+    for si, wi in zip(s, ws, strict=True):
+        weight = wi * (1.0 - si)  # hat value at distance si*h from the centre
+        for side in (-1.0, 1.0):
+            out = out + weight * love_influence(x + side * si * h, y, dx, dy, nu)
+    return out
+
+
+# --------------------------------------------------------------------------- Bessel series
+def harmonic_count(z: FloatArray) -> NDArray[np.int64]:
+    """Highest harmonic |k| kept at argument z: |J_k(z)| < 1e-16 beyond it."""
+    az = np.abs(np.asarray(z, dtype=float))
+    return np.ceil(az + 12.0 * np.cbrt(az) + 15.0).astype(np.int64)
+
+
+def _angle_points(kmax: NDArray[np.int64]) -> NDArray[np.int64]:
+    """Number of angle samples: a power of two >= 2 kmax + 2 (no aliasing of J_k) and >= 64."""
+    n = np.maximum(2 * kmax + 2, 64)
+    return (2 ** np.ceil(np.log2(n))).astype(np.int64)
+
+
+def memory_symbol(z: FloatArray, wt: FloatArray, Xi: FloatArray) -> NDArray[np.complex128]:
+    """Reciprocating memory symbol M_j(z, wt) from its Bessel series.
+
+    M_j(z, theta) = exp(i z sin theta) sum_k J_k(z) exp(-i k theta) / (1 - i k Xi_j)
+
+    Parameters
+    ----------
+    z : array of float
+        z = q_x xi0 (dimensionless wavenumber).
+    wt : array of float
+        Phases theta = omega t, rad.
+    Xi : array of float
+        omega tau_j of each creep term.
+
+    Returns
+    -------
+    complex array, shape (len(Xi), len(wt), len(z)). M_j(0, theta) = 1.
+    """
+    z = np.asarray(z, dtype=float).ravel()
+    wt = np.atleast_1d(np.asarray(wt, dtype=float))
+    Xi = np.atleast_1d(np.asarray(Xi, dtype=float))
+    out = np.empty((Xi.size, wt.size, z.size), dtype=complex)
+    npoints = _angle_points(harmonic_count(z))
+    theta0 = wt[0]
+    for n in np.unique(npoints):
+        n = int(n)
+        sel = np.flatnonzero(npoints == n)
+        k = np.fft.fftfreq(n, 1.0 / n)
+        pos = (wt - theta0) * n / (2.0 * np.pi)
+        on_grid = np.abs(pos - np.rint(pos)) < 1e-9 * n
+        grid_index = np.rint(pos[on_grid]).astype(np.int64) % n
+        off_phase = np.exp(-1j * np.outer(k, wt[~on_grid]))
+        phi = 2.0 * np.pi * np.arange(n) / n
+        chunk = max(1, 2**21 // n)
+        for start in range(0, sel.size, chunk):
+            idx = sel[start : start + chunk]
+            zc = z[idx]
+            # all J_k(z) at once: Fourier coefficients of exp(i z sin phi)
+            Jk = sfft.fft(np.exp(1j * np.outer(zc, np.sin(phi))), axis=1) / n
+            shift = np.exp(1j * np.outer(zc, np.sin(wt)))  # exp(i z sin theta)
+            for j, xi in enumerate(Xi):
+                c = Jk * (np.exp(-1j * k * theta0) / (1.0 - 1j * k * xi))
+                # all phases on theta0 + 2 pi m / n at once: a second FFT over k
+                S = np.empty((idx.size, wt.size), dtype=complex)
+                S[:, on_grid] = sfft.fft(c, axis=1)[:, grid_index]
+                if off_phase.shape[1]:
+                    S[:, ~on_grid] = (c * np.exp(1j * k * theta0)) @ off_phase
+                out[j, :, idx] = S * shift  # advanced indexing puts idx first
+    return out
+
+
+def sliding_symbol(q: FloatArray, v: float, tau: FloatArray) -> NDArray[np.complex128]:
+    """Steady-sliding memory symbol M_j(q) = 1 / (1 - i q v tau_j), shape (len(tau), len(q))."""
+    q = np.asarray(q, dtype=float).ravel()
+    tau = np.atleast_1d(np.asarray(tau, dtype=float))
+    return 1.0 / (1.0 - 1j * v * np.outer(tau, q))
+
+
+# --------------------------------------------------------------------------- trail support
+def trail_support(motion: Motion, material: Material, wt: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Interval [a_lo, a_hi] holding all but MEMORY_TOL of the trail measure, per phase.
+
+    The trail coordinate is a = x_c(t) - x_c(t'), t' <= t (the past positions of
+    the centre seen from the current one); creep memory older than
+    tau_j ln(1/MEMORY_TOL) is dropped (a full period at most).
+    """
+    wt = np.atleast_1d(np.asarray(wt, dtype=float))
+    tau_max = max(material.tau)
+    span_t = tau_max * np.log(1.0 / MEMORY_TOL)
+    if isinstance(motion, Sliding):
+        hi = motion.v * span_t
+        return np.zeros_like(wt), np.full_like(wt, hi)
+    psi_max = min(2.0 * np.pi, motion.omega * span_t)
+    psi = np.linspace(0.0, psi_max, 4097)
+    a = motion.xi0 * (np.sin(wt)[:, None] - np.sin(wt[:, None] - psi[None, :]))
+    lo, hi = a.min(axis=1), a.max(axis=1)
+    # the extremes of sin at the turning points inside the window
+    for turn, sgn in ((np.pi / 2, 1.0), (-np.pi / 2, -1.0)):
+        # theta - psi = turn (mod 2 pi) with 0 <= psi <= psi_max
+        p = np.mod(wt - turn, 2.0 * np.pi)
+        inside = p <= psi_max
+        val = motion.xi0 * (np.sin(wt) - sgn)
+        lo = np.where(inside, np.minimum(lo, val), lo)
+        hi = np.where(inside, np.maximum(hi, val), hi)
+    return lo, hi
+
+
+def _gauss(edges: FloatArray, order: int = 8) -> tuple[FloatArray, FloatArray]:
+    """Composite Gauss-Legendre nodes and weights on the panels given by sorted edges."""
+    t, w = np.polynomial.legendre.leggauss(order)
+    lo, hi = edges[:-1], edges[1:]
+    keep = hi > lo
+    lo, hi = lo[keep], hi[keep]
+    mid, half = 0.5 * (hi + lo), 0.5 * (hi - lo)
+    return (mid[:, None] + half[:, None] * t).ravel(), (half[:, None] * w).ravel()
+
+
+def _level_crossings(wt: float, xi0: float, levels: FloatArray) -> FloatArray:
+    """psi in [0, 2 pi) where a(psi) = xi0 (sin wt - sin(wt - psi)) equals a level, and the turning points."""
+    s = np.sin(wt) - levels / xi0
+    s = s[np.abs(s) <= 1.0]
+    phi = np.concatenate([np.arcsin(s), np.pi - np.arcsin(s), [np.pi / 2, -np.pi / 2]])
+    return np.unique(np.mod(wt - phi, 2.0 * np.pi))
+
+
+def _panel_nodes(cross: FloatArray, lo: float, hi: float) -> tuple[FloatArray, FloatArray]:
+    """Gauss nodes on [lo, hi] with panels broken at the crossings and at most pi/32 long."""
+    edges = np.unique(np.concatenate([[lo, hi], cross[(cross > lo) & (cross < hi)]]))
+    fine = [
+        np.linspace(a, b, int(np.ceil((b - a) / (np.pi / 32))) + 1)
+        for a, b in zip(edges[:-1], edges[1:], strict=True)
+    ]
+    return _gauss(np.unique(np.concatenate(fine)))
+
+
+def near_trail(
+    motion: Motion, material: Material, wt: float, h: float, reach: float, extent: float
+) -> list[tuple[FloatArray, FloatArray, float]]:
+    """Pieces of the trail integrated exactly in real space: [(a_g, W_g, a_centre), ...].
+
+    Two kinds of places put a non-smooth trail density right on top of the
+    sharp peak of K_el(d + a) for some lattice offset d (a = -d):
+    the current position a = 0, where the density jumps (recent past on one
+    side, the previous cycle on the other), and the turning points, where it
+    has an inverse square-root singularity. Each piece is the part of the
+    trail within ``reach`` of such a place (turning points only if
+    |a_t| <= extent + reach). Panels break wherever a(psi) crosses a sub-lattice
+    point m h, so both the hat functions and K_el(d + a) (kinked at the cell
+    edges, odd multiples of h) are smooth on every panel. Weights include C_j.
+    """
+    C = np.asarray(material.C)
+    tau = np.asarray(material.tau)
+    if isinstance(motion, Sliding):
+        t_end = reach / motion.v
+        edges = np.unique(np.concatenate([np.arange(0.0, reach + h / 2, h) / motion.v, [t_end]]))
+        t, w = _gauss(edges)
+        weight = w * ((np.exp(-t[:, None] / tau[None, :]) / tau[None, :]) @ C)
+        return [(motion.v * t, weight, 0.0)]
+    xi0, two_pi = motion.xi0, 2.0 * np.pi
+    Xi = motion.omega * tau
+
+    def a_of(p: FloatArray) -> FloatArray:
+        return xi0 * (np.sin(wt) - np.sin(wt - p))
+
+    def levels(centre: float) -> FloatArray:
+        m = np.arange(np.ceil((centre - reach) / h), np.floor((centre + reach) / h) + 1)
+        return m * h
+
+    # the current position: recent past [0, psi1] and end of the previous cycle [psi2, 2 pi]
+    cross0 = _level_crossings(wt, xi0, levels(0.0))
+    out_far = cross0[np.abs(a_of(cross0)) >= reach * (1.0 - 1e-12)]
+    if out_far.size and out_far.min() < out_far.max():
+        windows = [((0.0, out_far.min()), cross0, 0.0), ((out_far.max(), two_pi), cross0, 0.0)]
+        taken = [(0.0, out_far.min()), (out_far.max(), two_pi)]
+    else:
+        windows, taken = [((0.0, two_pi), cross0, 0.0)], [(0.0, two_pi)]
+    # turning points away from the current position, within the offsets in use
+    dpsi = np.arccos(max(-1.0, 1.0 - reach / xi0))
+    for turn, sgn in ((np.pi / 2, 1.0), (-np.pi / 2, -1.0)):
+        psi_t = float(np.mod(wt - turn, two_pi))
+        a_t = xi0 * (np.sin(wt) - sgn)
+        if abs(a_t) > extent + reach or any(lo <= psi_t <= hi for lo, hi in taken):
+            continue
+        lo, hi = max(0.0, psi_t - dpsi), min(two_pi, psi_t + dpsi)
+        for t_lo, t_hi in taken:  # keep the pieces disjoint
+            if t_lo <= lo <= t_hi:
+                lo = t_hi
+            if t_lo <= hi <= t_hi:
+                hi = t_lo
+        if hi > lo:
+            windows.append(((lo, hi), _level_crossings(wt, xi0, levels(a_t)), a_t))
+            taken.append((lo, hi))
+    pieces = []
+    for (lo, hi), cross, centre in windows:
+        psi, w = _panel_nodes(cross, lo, hi)
+        memory = np.exp(-psi[:, None] / Xi[None, :]) / (Xi * -np.expm1(-two_pi / Xi))[None, :]
+        pieces.append((a_of(psi), w * (memory @ C), centre))
+    # merge the two halves of the current-position piece
+    if len(pieces) >= 2 and pieces[1][2] == 0.0 and windows[1][2] == 0.0 and len(taken) > 1 and taken[1][1] == two_pi:
+        a0, w0, _ = pieces.pop(0)
+        a1, w1, _ = pieces.pop(0)
+        pieces.insert(0, (np.concatenate([a0, a1]), np.concatenate([w0, w1]), 0.0))
+    return pieces
+
+
+# --------------------------------------------------------------------------- kernel assembly
+class KernelAssembler:
+    """Sphere-frame compliance kernels K(theta) on lattice offsets, one per phase.
+
+    Parameters
+    ----------
+    material, motion :
+        The scene's material and motion.
+    n : (int, int)
+        Cells of the contact domain along x and y (odd, centred on the indenter).
+    dx : float
+        Cell size (square cells), length units.
+    wt : array of float
+        All phases of the run, rad (the Bessel series is evaluated for all at once).
+    reach : int, optional
+        Largest |x| offset in cells for which the kernel is wanted (default
+        n[0] - 1, the contact domain; larger for the lab-frame track profile).
+
+    Notes
+    -----
+    ``kernel(i)`` returns K at offsets (i_x dx, j_y dx) for i_x in [-reach, reach],
+    j_y in [0, n[1] - 1] (the kernel is even in y), in units of length/pressure.
+    ``harmonics_evaluated`` counts the Bessel terms evaluated (0 for an elastic
+    material).
+    """
+
+    def __init__(
+        self,
+        material: Material,
+        motion: Motion,
+        n: tuple[int, int],
+        dx: float,
+        wt: FloatArray,
+        reach: int | None = None,
+    ) -> None:
+        self.material = material
+        self.motion = motion
+        self.nx, self.ny = n
+        self.dx = float(dx)
+        self.wt = np.atleast_1d(np.asarray(wt, dtype=float))
+        self.reach = self.nx - 1 if reach is None else int(reach)
+        self.harmonics_evaluated = 0
+        ix = np.arange(-self.reach, self.reach + 1) * self.dx
+        iy = np.arange(self.ny) * self.dx
+        X, Y = np.meshgrid(ix, iy, indexing="ij")
+        self._elastic = love_influence(X, Y, self.dx, self.dx, material.nu)
+        if not material.elastic:
+            self._setup_trail()
+
+    # -- elastic scenes need none of what follows
+    def _setup_trail(self) -> None:
+        mat, mot = self.material, self.motion
+        h = self.dx / SUBCELLS
+        self.h = h
+        lo, hi = trail_support(mot, mat, self.wt)
+        centre = np.rint(0.5 * (lo + hi) / h).astype(np.int64)  # trail centre, in h
+        span = float(np.max(hi - lo)) / h + 8.0
+        self.ns = sfft.next_fast_len(int(np.ceil(span)), real=False)
+        self.centre = centre
+        # periodic q-grid of period ns*h, with alias zones q + 2 pi m / h
+        qk = 2.0 * np.pi * np.fft.fftfreq(self.ns, h)
+        zones = np.arange(-ZONES, ZONES + 1)
+        Q = qk[:, None] + 2.0 * np.pi * zones[None, :] / h  # (ns, nzones)
+        hat = h * np.sinc(Q * h / (2.0 * np.pi)) ** 2  # FT of the hat function of width 2h
+        self._Q, self._hat, self._qk = Q, hat, qk
+        # sub-lattice elastic kernel rows covering every d + a needed
+        m_lo = -self.reach * SUBCELLS + int(centre.min()) - self.ns // 2 - 1
+        m_hi = self.reach * SUBCELLS + int(centre.max()) + self.ns // 2 + 1
+        self._m_lo = m_lo
+        xs = np.arange(m_lo, m_hi + 1) * h
+        ys = np.arange(self.ny) * self.dx
+        Y_sub, X_sub = np.meshgrid(ys, xs, indexing="ij")  # rows: y offsets; columns: sub-lattice x
+        K_sub = love_hat_average(X_sub, Y_sub, self.dx, self.dx, mat.nu, h)
+        self._K_sub = K_sub
+        self._lf = sfft.next_fast_len(K_sub.shape[1] + self.ns, real=True)
+        self._Kf = sfft.rfft(K_sub, n=self._lf, axis=1)
+        self._trail_hat = self._trail_spectra()
+        log.debug("trail: ns=%d, h=%g, sub-lattice %d points", self.ns, h, K_sub.shape[1])
+
+    def _trail_spectra(self) -> NDArray[np.complex128]:
+        """sum_j C_j mu_j^(Q) on the alias-zone q-grid, shape (nwt, ns, nzones)."""
+        mat, mot = self.material, self.motion
+        C = np.asarray(mat.C)
+        Qf = self._Q.ravel()
+        if isinstance(mot, Sliding):
+            # mu^(q) = M(-q)
+            M = sliding_symbol(-Qf, mot.v, np.asarray(mat.tau))  # (nterms, nq)
+            spec = np.tensordot(C, M, axes=1)[None, :]
+            spec = np.repeat(spec, self.wt.size, axis=0)
+        else:
+            Xi = mot.omega * np.asarray(mat.tau)
+            self.harmonics_evaluated = int(np.sum(2 * harmonic_count(Qf * mot.xi0) + 1)) * Xi.size
+            M = memory_symbol(-Qf * mot.xi0, self.wt, Xi)  # (nterms, nwt, nq)
+            spec = np.tensordot(C, M, axes=1)
+        return spec.reshape(self.wt.size, *self._Q.shape)
+
+    def trail_weights(self, i: int) -> FloatArray:
+        """Hat-function weights sum_j C_j w_j,n of the trail at phase i, on a_n = (centre + n - ns//2) h."""
+        c = self.centre[i] * self.h
+        # the measure centred on c: nu^(q) = exp(i q c) mu^(q); hat weights by one inverse FFT
+        what = np.sum(self._trail_hat[i] * self._hat, axis=1) * np.exp(1j * self._qk * c)
+        w = sfft.ifft(what).real / self.h
+        return np.fft.fftshift(w)
+
+    def kernel(self, i: int) -> FloatArray:
+        """Kernel K(theta_i) at offsets (ix, jy), ix in [-reach, reach], jy in [0, ny-1]."""
+        K = self._elastic / self.material.Einf
+        if self.material.elastic:
+            return K
+        W = self.trail_weights(i)
+        Wf = sfft.rfft(W, n=self._lf)
+        r = sfft.irfft(np.conj(Wf)[None, :] * self._Kf, n=self._lf, axis=1)
+        s0 = int(self.centre[i]) - self.ns // 2 - self._m_lo
+        cols = np.arange(-self.reach, self.reach + 1) * SUBCELLS + s0
+        K = K + r[:, cols].T
+        if not (isinstance(self.motion, Sliding) and self.motion.v == 0.0):
+            self._correct_near(K, i)
+        return K
+
+    def _correct_near(self, K: FloatArray, i: int) -> None:
+        """On patches of offsets, replace the hat quadrature of the near trail by exact quadrature."""
+        h = self.h
+        pieces = near_trail(
+            self.motion, self.material, self.wt[i], h, NEAR_CELLS * self.dx, self.reach * self.dx
+        )
+        for a_g, W_g, centre in pieces:
+            if a_g.size == 0:
+                continue
+            ic = -int(np.rint(centre / self.dx))
+            half = NEAR_CELLS + PATCH_CELLS
+            ix = np.arange(max(-self.reach, ic - half), min(self.reach, ic + half) + 1)
+            if ix.size == 0:
+                continue
+            py = min(self.ny - 1, PATCH_CELLS)
+            X, Y = np.meshgrid(ix * self.dx, np.arange(py + 1) * self.dx, indexing="ij")
+            exact = np.zeros(X.shape)
+            for a, w in zip(a_g, W_g, strict=True):
+                exact += w * love_influence(X + a, Y, self.dx, self.dx, self.material.nu)
+            # hat weights of the piece (deposit on the sub-lattice) and their hat quadrature
+            f = a_g / h
+            m0 = np.floor(f).astype(np.int64)
+            frac = f - m0
+            m = np.concatenate([m0, m0 + 1])
+            wm = np.concatenate([W_g * (1.0 - frac), W_g * frac])
+            cols = ix[:, None] * SUBCELLS + m[None, :] - self._m_lo
+            approx = np.einsum("yxm,m->xy", self._K_sub[: py + 1][:, cols], wm)
+            K[ix + self.reach, : py + 1] += exact - approx

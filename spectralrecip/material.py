@@ -1,0 +1,153 @@
+"""Linear viscoelastic material: creep spectrum and complex modulus (paper, Sec. II).
+
+The material is described by its glassy modulus ``Einf`` and a discrete creep
+spectrum of terms ``(C_j, tau_j)``:
+
+    1/E(omega) = 1/Einf + sum_j C_j / (1 + i omega tau_j)
+
+so that the relaxed (low-frequency) modulus is ``1/E0 = 1/Einf + sum_j C_j``.
+A standard linear solid is the single-term case ``C = 1/E0 - 1/Einf``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Material:
+    """Viscoelastic half-space with a discrete creep spectrum.
+
+    Parameters
+    ----------
+    Einf : float
+        Glassy (high-frequency) Young's modulus E_inf, pressure units.
+    C : tuple of float
+        Creep-spectrum weights C_j, 1/pressure units (paper: C(tau) > 0).
+    tau : tuple of float
+        Times tau_j of the creep spectrum, time units (the paper's
+        "relaxation time").
+    nu : float
+        Poisson ratio (constant), -1 < nu <= 0.5.
+    """
+
+    Einf: float
+    C: tuple[float, ...] = field(default=())
+    tau: tuple[float, ...] = field(default=())
+    nu: float = 0.5
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "Einf", float(self.Einf))
+        object.__setattr__(self, "C", tuple(float(c) for c in np.atleast_1d(self.C)))
+        object.__setattr__(self, "tau", tuple(float(t) for t in np.atleast_1d(self.tau)))
+        object.__setattr__(self, "nu", float(self.nu))
+        if not np.isfinite(self.Einf) or self.Einf <= 0:
+            raise ValueError(f"material: Einf must be a positive finite modulus, got {self.Einf!r}")
+        if len(self.C) != len(self.tau):
+            raise ValueError(
+                f"material: creep terms need one tau per C, got {len(self.C)} C and {len(self.tau)} tau"
+            )
+        for c in self.C:
+            if not np.isfinite(c) or c < 0:
+                raise ValueError(f"material: creep weight C must be >= 0, got {c!r}")
+        for t in self.tau:
+            if not np.isfinite(t) or t <= 0:
+                raise ValueError(f"material: tau must be a positive finite time, got {t!r}")
+        if not (-1.0 < self.nu <= 0.5):
+            raise ValueError(f"material: nu must lie in (-1, 0.5], got {self.nu!r}")
+
+    @classmethod
+    def standard(cls, E0: float, Einf: float, tau: float, nu: float = 0.5) -> Material:
+        """Standard linear solid with one relaxation time.
+
+        Parameters
+        ----------
+        E0 : float
+            Relaxed (low-frequency, omega -> 0) modulus E_0, pressure units.
+        Einf : float
+            Glassy (high-frequency) modulus E_inf >= E0.
+        tau : float
+            Time of the single creep term, time units.
+        nu : float
+            Poisson ratio.
+        """
+        E0, Einf = float(E0), float(Einf)
+        if not np.isfinite(E0) or E0 <= 0:
+            raise ValueError(f"material: E0 must be a positive finite modulus, got {E0!r}")
+        if Einf < E0:
+            raise ValueError(
+                f"material: Einf (glassy) must be >= E0 (relaxed), got Einf={Einf!r} < E0={E0!r}"
+            )
+        C = 1.0 / E0 - 1.0 / Einf
+        if C <= 0:
+            return cls(Einf=Einf, nu=nu)
+        return cls(Einf=Einf, C=(C,), tau=(tau,), nu=nu)
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> Material:
+        """Build from a scene's ``[material]`` table.
+
+        Either ``E0, Einf, tau, nu`` (one relaxation time), or ``Einf, nu`` and
+        a list ``creep = [{C = ..., tau = ...}, ...]``.
+        """
+        d = dict(d)
+        known = {"E0", "Einf", "tau", "nu", "creep"}
+        unknown = set(d) - known
+        if unknown:
+            raise ValueError(f"material: unknown keys {sorted(unknown)}; allowed {sorted(known)}")
+        if "Einf" not in d:
+            raise ValueError("material: Einf is required")
+        nu = d.get("nu", 0.5)
+        if "creep" in d:
+            if "E0" in d or "tau" in d:
+                raise ValueError("material: give either E0 and tau, or a creep list, not both")
+            terms = d["creep"]
+            if not isinstance(terms, list) or not terms:
+                raise ValueError("material: creep must be a non-empty list of {C, tau} tables")
+            for t in terms:
+                if set(t) != {"C", "tau"}:
+                    raise ValueError(f"material: each creep term needs exactly C and tau, got {t!r}")
+            return cls(
+                Einf=d["Einf"],
+                C=tuple(t["C"] for t in terms),
+                tau=tuple(t["tau"] for t in terms),
+                nu=nu,
+            )
+        if "E0" not in d:
+            raise ValueError("material: E0 is required (or a creep list)")
+        if d["E0"] != d["Einf"] and "tau" not in d:
+            raise ValueError("material: tau is required when E0 != Einf")
+        return cls.standard(d["E0"], d["Einf"], d.get("tau", 1.0), nu)
+
+    @property
+    def E0(self) -> float:
+        """Relaxed (low-frequency) modulus E_0: 1/E0 = 1/Einf + sum C_j."""
+        return 1.0 / (1.0 / self.Einf + sum(self.C))
+
+    @property
+    def elastic(self) -> bool:
+        """True when the material has no creep (E0 == Einf): no harmonics needed."""
+        return sum(self.C) == 0.0
+
+    def reduced(self, E: float) -> float:
+        """Plane-strain modulus E* = E / (1 - nu^2)."""
+        return E / (1.0 - self.nu**2)
+
+    def compliance(self, omega: np.ndarray | float) -> np.ndarray:
+        """Complex compliance 1/E(omega) = 1/Einf + sum_j C_j/(1 + i omega tau_j)."""
+        omega = np.asarray(omega, dtype=float)
+        out = np.full(omega.shape, 1.0 / self.Einf, dtype=complex)
+        for c, t in zip(self.C, self.tau, strict=True):
+            out = out + c / (1.0 + 1j * omega * t)
+        return out
+
+    def creep_function(self, t: np.ndarray | float) -> np.ndarray:
+        """Creep function J(t) = 1/Einf + sum_j C_j (1 - exp(-t/tau_j)), t >= 0."""
+        t = np.asarray(t, dtype=float)
+        out = np.full(t.shape, 1.0 / self.Einf)
+        for c, tj in zip(self.C, self.tau, strict=True):
+            out = out + c * (1.0 - np.exp(-t / tj))
+        return out
