@@ -1,0 +1,34 @@
+"""spectralrecip: reciprocating contact of a rigid indenter on a viscoelastic half-space.
+
+The time-parametric method of Putignano, Carbone and Dini (2016): a Bessel-series
+Green's function in wavenumber space, FFT convolution on a padded grid, and a
+contact solve at each phase omega t.
+
+>>> import spectralrecip as sr
+>>> scene = sr.load_scene()          # the paper's case  # doctest: +SKIP
+>>> ds = sr.solve(scene)             # an xarray.Dataset  # doctest: +SKIP
+"""
+
+from ._version import __version__
+from .engine import ContactEdgeError, solve
+from .indenter import Sphere
+from .material import Material
+from .motion import Reciprocating, Sliding
+from .reference import hertz
+from .results import RecipAccessor
+from .scene import Scene, load_scene, scene_from_dict
+
+__all__ = [
+    "ContactEdgeError",
+    "Material",
+    "RecipAccessor",
+    "Reciprocating",
+    "Scene",
+    "Sliding",
+    "Sphere",
+    "__version__",
+    "hertz",
+    "load_scene",
+    "scene_from_dict",
+    "solve",
+]

@@ -1,0 +1,161 @@
+"""Linear (isolated, non-periodic) 2D convolution by zero-padded real FFTs.
+
+Conventions
+-----------
+The grid has n = (nx, ny) cells; a kernel is given at the lattice offsets
+(ix, iy), ix in [-(nx-1), nx-1], iy in [-(ny-1), ny-1], as an array of shape
+(2nx-1, 2ny-1) whose centre element is the zero offset. The padded grid has
+(2nx, 2ny) points (Hockney's doubling): the pressure sits in the first (nx, ny)
+block, zeros elsewhere, the kernel is wrapped (negative offsets at the end), so
+that the circular convolution on the padded grid equals the linear one on the
+first block exactly. FFTs are unnormalised forward, 1/N on the inverse (FFTW's
+and numpy's convention), real-to-complex along both axes with the half
+spectrum on the last axis. This module knows nothing of the physics: the
+kernel is just an array.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import pickle
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+log = logging.getLogger(__name__)
+
+BACKENDS = ("pyfftw", "numpy")
+
+
+def _wisdom_file() -> Path:
+    root = os.environ.get("SPECTRALRECIP_CACHE") or os.path.join(
+        os.environ.get("XDG_CACHE_HOME", os.path.expanduser("~/.cache")), "spectralrecip"
+    )
+    return Path(root) / "fftw_wisdom.pickle"
+
+
+def _load_wisdom() -> None:
+    import pyfftw
+
+    path = _wisdom_file()
+    try:
+        with path.open("rb") as f:
+            pyfftw.import_wisdom(pickle.load(f))
+    except FileNotFoundError:
+        pass
+    except Exception as exc:  # a corrupt cache must not stop a run
+        log.warning("ignoring unreadable FFTW wisdom %s: %s", path, exc)
+
+
+def _save_wisdom() -> None:
+    import pyfftw
+
+    path = _wisdom_file()
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(f".{os.getpid()}.tmp")
+        with tmp.open("wb") as f:
+            pickle.dump(pyfftw.export_wisdom(), f)
+        tmp.replace(path)
+    except OSError as exc:
+        log.info("could not save FFTW wisdom to %s: %s", path, exc)
+
+
+class Convolver:
+    """u = K * p on an (nx, ny) grid, by FFTs on the (2nx, 2ny) padded grid.
+
+    Parameters
+    ----------
+    shape : (int, int)
+        Cells (nx, ny) of the physical grid.
+    backend : {"pyfftw", "numpy"}
+        FFT library. pyfftw plans once here, on aligned buffers, with cached
+        wisdom; numpy is for cross-checks and benchmarks.
+    threads : int, optional
+        FFTW threads (default ``pyfftw.config.NUM_THREADS``, env PYFFTW_NUM_THREADS).
+    planner_effort : str, optional
+        FFTW planner effort (default ``pyfftw.config.PLANNER_EFFORT``, env
+        PYFFTW_PLANNER_EFFORT); wisdom is kept in ``~/.cache/spectralrecip``
+        (or ``$SPECTRALRECIP_CACHE``).
+
+    Examples
+    --------
+    >>> conv = Convolver((3, 2), backend="numpy")
+    >>> K = np.zeros((5, 3)); K[2, 1] = 2.0   # 2 x identity
+    >>> conv.set_kernel(K)
+    >>> conv(np.ones((3, 2)))[0, 0]
+    2.0
+    """
+
+    def __init__(
+        self,
+        shape: tuple[int, int],
+        backend: str = "pyfftw",
+        threads: int | None = None,
+        planner_effort: str | None = None,
+    ) -> None:
+        if backend not in BACKENDS:
+            raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
+        self.shape = (int(shape[0]), int(shape[1]))
+        self.padded_shape = (2 * self.shape[0], 2 * self.shape[1])
+        self.backend = backend
+        self.kernel_hat: NDArray[np.complex128] | None = None
+        self.calls = 0
+        if backend == "pyfftw":
+            self._plan(threads, planner_effort)
+
+    def _plan(self, threads: int | None, planner_effort: str | None) -> None:
+        import pyfftw
+        import pyfftw.builders
+
+        threads = pyfftw.config.NUM_THREADS if threads is None else int(threads)
+        effort = pyfftw.config.PLANNER_EFFORT if planner_effort is None else planner_effort
+        _load_wisdom()
+        nspec = (self.padded_shape[0], self.padded_shape[1] // 2 + 1)
+        # planning may clobber the buffers: fill them only afterwards
+        real = pyfftw.empty_aligned(self.padded_shape, dtype="float64")
+        spec = pyfftw.empty_aligned(nspec, dtype="complex128")
+        self._forward = pyfftw.builders.rfft2(
+            real, threads=threads, planner_effort=effort, avoid_copy=True
+        )
+        self._inverse = pyfftw.builders.irfft2(
+            spec, s=self.padded_shape, threads=threads, planner_effort=effort, avoid_copy=True
+        )
+        self._forward.input_array[...] = 0.0
+        _save_wisdom()
+
+    def _rfft2(self, a: NDArray[np.float64]) -> NDArray[np.complex128]:
+        if self.backend == "numpy":
+            return np.fft.rfft2(a)
+        self._forward.input_array[...] = a
+        return self._forward().copy()
+
+    def set_kernel(self, kernel: NDArray[np.float64]) -> None:
+        """Take a kernel at offsets, shape (2nx-1, 2ny-1), zero offset at the centre."""
+        nx, ny = self.shape
+        kernel = np.asarray(kernel, dtype=float)
+        if kernel.shape != (2 * nx - 1, 2 * ny - 1):
+            raise ValueError(f"kernel must have shape {(2 * nx - 1, 2 * ny - 1)}, got {kernel.shape}")
+        wrapped = np.zeros(self.padded_shape)
+        wrapped[: 2 * nx - 1, : 2 * ny - 1] = kernel
+        # move the zero offset to index (0, 0); negative offsets wrap to the end
+        wrapped = np.roll(wrapped, (-(nx - 1), -(ny - 1)), axis=(0, 1))
+        self.kernel_hat = self._rfft2(wrapped)
+        if self.backend == "pyfftw":
+            self._forward.input_array[...] = 0.0
+
+    def __call__(self, p: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Linear convolution u_i = sum_j K(x_i - x_j) p_j on the physical grid."""
+        if self.kernel_hat is None:
+            raise RuntimeError("Convolver: set_kernel() first")
+        nx, ny = self.shape
+        self.calls += 1
+        if self.backend == "numpy":
+            padded = np.zeros(self.padded_shape)
+            padded[:nx, :ny] = p
+            return np.fft.irfft2(np.fft.rfft2(padded) * self.kernel_hat, s=self.padded_shape)[:nx, :ny]
+        self._forward.input_array[:nx, :ny] = p  # the padding stays zero
+        np.multiply(self._forward(), self.kernel_hat, out=self._inverse.input_array)
+        return self._inverse()[:nx, :ny].copy()

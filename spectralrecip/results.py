@@ -1,0 +1,182 @@
+"""Results as an xarray.Dataset indexed by (wt, x, y), and the ``recip`` accessor."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import xarray as xr
+from numpy.typing import NDArray
+
+from ._version import __version__
+from .groups import Gamma, Pi, Xi
+from .motion import Reciprocating
+from .scene import Scene
+from .solver import PhaseSolution
+
+
+@dataclass
+class PhaseRecord:
+    """What the engine keeps of one phase: the solution, its friction and the track profile."""
+
+    solution: PhaseSolution
+    Ft: float
+    track: NDArray[np.float64] | None = None
+
+
+def _meta(units: dict[str, str]) -> dict[str, tuple[str, str]]:
+    L, F, T, P = units["length"], units["force"], units["time"], units["pressure"]
+    return {
+        "wt": ("rad", "phase omega t"),
+        "x": (L, "x in the indenter frame (motion along +x)"),
+        "y": (L, "y in the indenter frame"),
+        "X": (L, "x in the lab frame, from the stroke centre"),
+        "pressure": (P, "contact pressure p"),
+        "displacement": (L, "normal surface displacement u, positive into the solid"),
+        "contact": ("1", "cell in contact (p > 0)"),
+        "track_displacement": (L, "surface displacement along y = 0 in the lab frame"),
+        "Fn": (F, "normal load, sum of p dA"),
+        "Ft": (F, "tangential force on the indenter, int p du/dx dA (< 0 opposes motion along +x)"),
+        "mu": ("1", "friction coefficient Ft / Fn"),
+        "penetration": (L, "penetration delta of the indenter"),
+        "contact_area": (f"{L}^2", "contact area"),
+        "xc": (L, "indenter centre x_c = xi0 sin(wt)"),
+        "velocity": (f"{L}/{T}", "indenter velocity xi0 omega cos(wt)"),
+        "converged": ("1", "contact solve converged and passed its checks"),
+        "load_error": ("1", "|sum p dA - Fn| / Fn"),
+        "min_pressure": ("1", "min p over the grid / (Fn / (pi a0^2))"),
+        "min_gap": ("1", "min gap out of contact / (a0^2 / R)"),
+        "complementarity": ("1", "sum p |gap| dA / (Fn a0^2 / R)"),
+        "iterations": ("1", "active-set iterations"),
+        "linear_iterations": ("1", "GMRES iterations, all active-set steps"),
+        "solve_time": ("s", "wall time of the phase: kernel assembly and contact solve"),
+    }
+
+
+def _attrs(scene: Scene, extra: dict[str, float | int | str]) -> dict[str, object]:
+    mat, mot = scene.material, scene.motion
+    a0 = scene.a0
+    attrs: dict[str, object] = {
+        "title": "spectralrecip: reciprocating viscoelastic contact (time-parametric method)",
+        "method": "time-parametric (Putignano, Carbone, Dini 2016), Bessel-series Green's function",
+        "spectralrecip_version": __version__,
+        "kind": mot.kind,
+        "E0": mat.E0,
+        "Einf": mat.Einf,
+        "nu": mat.nu,
+        "R": scene.indenter.R,
+        "Fn": scene.Fn,
+        "a0": a0,
+        "units_length": scene.units.length,
+        "units_force": scene.units.force,
+        "units_time": scene.units.time,
+    }
+    if mat.C:
+        tau = np.asarray(mat.tau)
+        attrs["C"] = np.asarray(mat.C) if len(mat.C) > 1 else mat.C[0]
+        attrs["tau"] = tau if tau.size > 1 else float(tau[0])
+        speed = mot.xi0 * mot.omega if isinstance(mot, Reciprocating) else mot.v
+        pi = Pi(tau, a0, speed)
+        attrs["Pi"] = pi if tau.size > 1 else float(pi[0])
+        if isinstance(mot, Reciprocating):
+            xi = Xi(mot.omega, tau)
+            attrs["Xi"] = xi if tau.size > 1 else float(xi[0])
+    if isinstance(mot, Reciprocating):
+        attrs.update(xi0=mot.xi0, omega=mot.omega, Gamma=Gamma(a0, mot.xi0))
+    else:
+        attrs["v"] = mot.v
+    attrs.update(extra)
+    attrs["scene"] = scene.text
+    return attrs
+
+
+def to_dataset(
+    scene: Scene,
+    x: NDArray[np.float64],
+    y: NDArray[np.float64],
+    records: list[PhaseRecord],
+    X: NDArray[np.float64] | None = None,
+    extra_attrs: dict[str, float | int | str] | None = None,
+) -> xr.Dataset:
+    """Gather the phase records into a Dataset (public contract: see README)."""
+    units = {
+        "length": scene.units.length,
+        "force": scene.units.force,
+        "time": scene.units.time,
+        "pressure": scene.units.pressure,
+    }
+    meta = _meta(units)
+    wt = np.asarray(scene.wt)
+    sols = [r.solution for r in records]
+    dA = float((x[1] - x[0]) * (y[1] - y[0]))
+    data: dict[str, tuple] = {}
+    stack = {
+        "pressure": [s.pressure for s in sols],
+        "displacement": [s.displacement for s in sols],
+        "contact": [s.contact for s in sols],
+    }
+    for name in scene.output.fields:
+        data[name] = (("wt", "x", "y"), np.stack(stack[name]))
+    Fn = np.array([s.pressure.sum() * dA for s in sols])
+    Ft = np.array([r.Ft for r in records])
+    per_phase = {
+        "Fn": Fn,
+        "Ft": Ft,
+        "mu": Ft / scene.Fn,
+        "penetration": np.array([s.penetration for s in sols]),
+        "contact_area": np.array([s.contact.sum() * dA for s in sols]),
+        "xc": scene.motion.xc(wt),
+        "velocity": scene.motion.velocity(wt),
+        "converged": np.array([s.converged for s in sols]),
+        "load_error": np.array([s.load_error for s in sols]),
+        "min_pressure": np.array([s.min_pressure for s in sols]),
+        "min_gap": np.array([s.min_gap for s in sols]),
+        "complementarity": np.array([s.complementarity for s in sols]),
+        "iterations": np.array([s.iterations for s in sols], dtype=np.int64),
+        "linear_iterations": np.array([s.linear_iterations for s in sols], dtype=np.int64),
+        "solve_time": np.array([s.solve_time for s in sols]),
+    }
+    for name, values in per_phase.items():
+        data[name] = (("wt",), values)
+    coords = {"wt": wt, "x": x, "y": y}
+    if X is not None:
+        coords["X"] = X
+        data["track_displacement"] = (("wt", "X"), np.stack([r.track for r in records]))
+    ds = xr.Dataset(data, coords=coords, attrs=_attrs(scene, extra_attrs or {}))
+    for name in list(ds.variables):
+        unit, long_name = meta[name]
+        ds[name].attrs.update(units=unit, long_name=long_name)
+    ds["solver_message"] = (("wt",), np.array([s.message for s in sols], dtype=object))
+    ds["solver_message"].attrs.update(long_name="contact solver's closing message")
+    return ds
+
+
+@xr.register_dataset_accessor("recip")
+class RecipAccessor:
+    """Derived quantities of a reciprocating run: ``ds.recip.dissipated_energy()``, ..."""
+
+    def __init__(self, ds: xr.Dataset) -> None:
+        self._ds = ds
+
+    def covers_cycle(self) -> bool:
+        """True when the phases are uniform and cover one full cycle."""
+        wt = np.asarray(self._ds["wt"])
+        if wt.size < 4 or self._ds.attrs.get("kind") != "reciprocating":
+            return False
+        step = np.diff(wt)
+        return bool(np.allclose(step, step[0]) and np.isclose(step[0] * wt.size, 2.0 * np.pi))
+
+    def dissipated_energy(self) -> float:
+        """W = -closed integral of Ft dx_c over one cycle (>= 0), force x length.
+
+        Trapezoidal rule over the periodic phases: W = -sum Ft(wt) v(wt) / omega dwt.
+        """
+        if not self.covers_cycle():
+            raise ValueError("dissipated_energy: the phases must be uniform over one full cycle")
+        ds = self._ds
+        dwt = 2.0 * np.pi / ds.sizes["wt"]
+        return float(-(ds["Ft"] * ds["velocity"]).sum() / ds.attrs["omega"] * dwt)
+
+    def all_converged(self) -> bool:
+        """True when every phase converged."""
+        return bool(self._ds["converged"].all())

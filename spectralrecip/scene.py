@@ -1,0 +1,232 @@
+"""Scene files (TOML) and their validation: everything a run needs, checked once.
+
+A scene has the tables ``[material]``, ``[indenter]``, ``[motion]``, ``[load]``
+and optionally ``[phases]``, ``[grid]``, ``[solver]``, ``[output]``, ``[units]``;
+the keys are the Python names (see ``cases/putignano2016.toml``). Units are the
+user's own consistent set, recorded as given in ``[units]``.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .groups import hertz_radius
+from .indenter import Sphere
+from .material import Material
+from .motion import Motion, Reciprocating, Sliding, motion_from_dict
+
+FIELDS = ("pressure", "displacement", "contact")
+TABLES = ("material", "indenter", "motion", "load", "phases", "grid", "solver", "output", "units")
+DEFAULT_SCENE = "putignano2016.toml"
+
+
+@dataclass(frozen=True)
+class Grid:
+    """Contact domain: ``cells`` across the Hertz diameter 2 a0 and ``half_width`` in a0, or ``n`` and ``dx``."""
+
+    cells: float = 32.0
+    half_width: float = 1.5
+    n: int | None = None
+    dx: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.n is not None or self.dx is not None:
+            if self.n is None or self.dx is None:
+                raise ValueError("grid: give both n and dx, or neither")
+            if int(self.n) != self.n or self.n < 3 or self.n % 2 == 0:
+                raise ValueError(f"grid: n must be an odd integer >= 3 (centred grid), got {self.n!r}")
+            if not np.isfinite(self.dx) or self.dx <= 0:
+                raise ValueError(f"grid: dx must be a positive length, got {self.dx!r}")
+        if not np.isfinite(self.cells) or self.cells < 4:
+            raise ValueError(f"grid: cells (across 2 a0) must be >= 4, got {self.cells!r}")
+        if not np.isfinite(self.half_width) or self.half_width <= 0.5:
+            raise ValueError(f"grid: half_width (in a0) must be > 0.5, got {self.half_width!r}")
+
+    def resolve(self, a0: float) -> tuple[int, float]:
+        """Odd cell count n (per side) and cell size dx for Hertz radius a0."""
+        if self.n is not None and self.dx is not None:
+            return int(self.n), float(self.dx)
+        dx = 2.0 * a0 / self.cells
+        return 2 * int(math.ceil(self.half_width * a0 / dx)) + 1, dx
+
+
+@dataclass(frozen=True)
+class Solver:
+    """Contact solver options: linear-solve tolerance and active-set iteration cap."""
+
+    tolerance: float = 1e-10
+    max_iterations: int = 100
+
+    def __post_init__(self) -> None:
+        if not (0 < self.tolerance < 1e-2):
+            raise ValueError(f"solver: tolerance must lie in (0, 1e-2), got {self.tolerance!r}")
+        if int(self.max_iterations) != self.max_iterations or self.max_iterations < 1:
+            raise ValueError(f"solver: max_iterations must be a positive integer, got {self.max_iterations!r}")
+
+
+@dataclass(frozen=True)
+class Output:
+    """Which (wt, x, y) fields to keep, and whether to compute the lab-frame track profile."""
+
+    fields: tuple[str, ...] = FIELDS
+    track: bool = False
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "fields", tuple(self.fields))
+        bad = [f for f in self.fields if f not in FIELDS]
+        if bad:
+            raise ValueError(f"output: unknown fields {bad}; choose from {list(FIELDS)}")
+        if not isinstance(self.track, bool):
+            raise ValueError(f"output: track must be true or false, got {self.track!r}")
+
+
+@dataclass(frozen=True)
+class Units:
+    """Names of the user's units (recorded, never converted)."""
+
+    length: str = "m"
+    force: str = "N"
+    time: str = "s"
+
+    @property
+    def pressure(self) -> str:
+        """Pressure unit, force / length^2."""
+        return f"{self.force}/{self.length}^2"
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A validated scene: physics, phases, numerics and outputs of one run."""
+
+    material: Material
+    indenter: Sphere
+    motion: Motion
+    Fn: float
+    wt: tuple[float, ...]
+    grid: Grid = field(default_factory=Grid)
+    solver: Solver = field(default_factory=Solver)
+    output: Output = field(default_factory=Output)
+    units: Units = field(default_factory=Units)
+    text: str = ""
+
+    def __post_init__(self) -> None:
+        if not np.isfinite(self.Fn) or self.Fn <= 0:
+            raise ValueError(f"load: Fn must be a positive force, got {self.Fn!r}")
+        wt = tuple(float(w) for w in np.atleast_1d(self.wt))
+        if not wt or not all(np.isfinite(wt)):
+            raise ValueError(f"phases: wt must be a non-empty list of finite phases, got {self.wt!r}")
+        object.__setattr__(self, "wt", wt)
+        if isinstance(self.motion, Sliding) and len(wt) != 1:
+            raise ValueError("phases: steady sliding has a single state; give no [phases]")
+        if self.output.track and not isinstance(self.motion, Reciprocating):
+            raise ValueError("output: track needs a reciprocating motion")
+
+    @property
+    def a0(self) -> float:
+        """Hertz contact radius with the relaxed modulus E0*, length units."""
+        return hertz_radius(self.Fn, self.indenter.R, self.material.reduced(self.material.E0))
+
+
+def _phases(d: dict[str, Any] | None, motion: Motion) -> tuple[float, ...]:
+    if isinstance(motion, Sliding):
+        if d:
+            raise ValueError("phases: steady sliding has a single state; give no [phases]")
+        return (0.0,)
+    d = dict(d or {"n": 64})
+    if set(d) == {"wt"}:
+        return tuple(d["wt"])
+    if set(d) == {"n"}:
+        n = d["n"]
+        if int(n) != n or n < 1:
+            raise ValueError(f"phases: n must be a positive integer, got {n!r}")
+        return tuple(-0.5 * np.pi + 2.0 * np.pi * np.arange(int(n)) / int(n))
+    raise ValueError(f"phases: give either wt = [..] or n = .., got keys {sorted(d)}")
+
+
+def _table(cls: type, d: dict[str, Any] | None, name: str) -> Any:
+    d = dict(d or {})
+    allowed = set(cls.__dataclass_fields__)
+    unknown = set(d) - allowed
+    if unknown:
+        raise ValueError(f"{name}: unknown keys {sorted(unknown)}; allowed {sorted(allowed)}")
+    return cls(**d)
+
+
+def scene_from_dict(d: dict[str, Any], text: str | None = None) -> Scene:
+    """Build a Scene from a dict with the TOML tables (``text``: the source, kept verbatim)."""
+    unknown = set(d) - set(TABLES)
+    if unknown:
+        raise ValueError(f"scene: unknown tables {sorted(unknown)}; allowed {list(TABLES)}")
+    for key in ("material", "indenter", "motion", "load"):
+        if key not in d:
+            raise ValueError(f"scene: the [{key}] table is required")
+    load = dict(d["load"])
+    if set(load) != {"Fn"}:
+        raise ValueError(f"load: needs exactly the key Fn, got {sorted(load)}")
+    motion = motion_from_dict(d["motion"])
+    return Scene(
+        material=Material.from_dict(d["material"]),
+        indenter=Sphere.from_dict(d["indenter"]),
+        motion=motion,
+        Fn=float(load["Fn"]),
+        wt=_phases(d.get("phases"), motion),
+        grid=_table(Grid, d.get("grid"), "grid"),
+        solver=_table(Solver, d.get("solver"), "solver"),
+        output=_table(Output, d.get("output"), "output"),
+        units=_table(Units, d.get("units"), "units"),
+        text=text if text is not None else to_toml(d),
+    )
+
+
+def load_scene(source: str | Path | dict[str, Any] | None = None) -> Scene:
+    """Read and validate a scene: a TOML path, a dict of tables, or None for the paper's case."""
+    if isinstance(source, dict):
+        return scene_from_dict(source)
+    if source is None:
+        text = resources.files("spectralrecip").joinpath("data", DEFAULT_SCENE).read_text()
+    else:
+        path = Path(source)
+        if not path.is_file():
+            raise ValueError(f"scene: no such file {str(path)!r}")
+        text = path.read_text()
+    try:
+        d = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(f"scene: {source}: not valid TOML: {exc}") from exc
+    return scene_from_dict(d, text=text)
+
+
+def _toml_value(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int | float | np.floating | np.integer):
+        return repr(float(v)) if isinstance(v, float | np.floating) else str(int(v))
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(v, list | tuple):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    raise ValueError(f"scene: cannot write {v!r} as TOML")
+
+
+def to_toml(d: dict[str, Any]) -> str:
+    """Write a scene dict (tables of scalars, lists, and lists of tables) as TOML text."""
+    lines: list[str] = []
+    for table, body in d.items():
+        lines.append(f"[{table}]")
+        arrays = {k: v for k, v in body.items() if isinstance(v, list) and v and isinstance(v[0], dict)}
+        for k, v in body.items():
+            if k not in arrays:
+                lines.append(f"{k} = {_toml_value(v)}")
+        for k, items in arrays.items():
+            for item in items:
+                lines.append(f"[[{table}.{k}]]")
+                lines.extend(f"{ik} = {_toml_value(iv)}" for ik, iv in item.items())
+        lines.append("")
+    return "\n".join(lines)

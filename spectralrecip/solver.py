@@ -1,0 +1,214 @@
+"""Frictionless normal contact at one phase under load control (paper, eq. 1).
+
+Find p >= 0 and the penetration delta such that, with the gap
+g = h - delta + K p,
+
+    p >= 0,  g >= 0,  p g = 0,  sum(p) dA = Fn.
+
+K is any linear compliance operator (a callable p -> u). The reciprocating
+operator is neither symmetric nor positive definite (PHYSICS.md 5.3), so the
+conjugate-gradient method of Polonsky and Keer is not valid; this module uses
+a primal-dual active-set (semismooth Newton) iteration: on the current contact
+set I it solves the bordered non-symmetric system
+
+    [K_II  -1] [p_I  ]   [-h_I]
+    [dA^T   0] [delta] = [ Fn ]
+
+by GMRES, then moves into I the cells that penetrate and out of I the cells
+with tensile pressure, until I no longer changes. Every result carries its own
+checks (load error, min pressure, min gap, complementarity) and a converged
+flag; a cycling or stalled iteration is reported, never hidden.
+
+References
+----------
+M. Hintermueller, K. Ito, K. Kunisch, The primal-dual active set strategy as a
+semismooth Newton method, SIAM J. Optim. 13 (2002) 865, doi:10.1137/S1052623401383558.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse.linalg as spla
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass
+class PhaseSolution:
+    """Solution and diagnostics of the contact problem at one phase.
+
+    ``load_error`` is |sum p dA - Fn| / Fn; ``min_pressure`` is in units of the
+    mean Hertz pressure Fn/(pi a0^2); ``min_gap`` (over the cells out of
+    contact) and ``complementarity`` (sum p |g| dA / (Fn a0^2/R)) in units of
+    the Hertz penetration scale a0^2/R.
+    """
+
+    pressure: FloatArray
+    displacement: FloatArray
+    gap: FloatArray
+    contact: NDArray[np.bool_]
+    penetration: float
+    converged: bool
+    iterations: int
+    linear_iterations: int
+    load_error: float
+    min_pressure: float
+    min_gap: float
+    complementarity: float
+    solve_time: float
+    message: str
+
+
+def _bordered_solve(
+    apply: Callable[[FloatArray], FloatArray],
+    active: NDArray[np.bool_],
+    h: FloatArray,
+    load: float,
+    x0: FloatArray,
+    tolerance: float,
+    max_linear: int,
+) -> tuple[FloatArray, float, int, bool]:
+    """Solve the bordered system on the active set (scaled units). Returns p_I, delta, iters, ok."""
+    n = int(active.sum())
+    full = np.zeros(active.shape)
+
+    def matvec(x: FloatArray) -> FloatArray:
+        full[...] = 0.0
+        full[active] = x[:n]
+        out = np.empty(n + 1)
+        out[:n] = apply(full)[active] - x[n]
+        out[n] = x[:n].sum() / load
+        return out
+
+    A = spla.LinearOperator((n + 1, n + 1), matvec=matvec, dtype=float)
+    b = np.concatenate([-h[active], [1.0]])
+    count = [0]
+
+    def callback(_: float) -> None:
+        count[0] += 1
+
+    x, info = spla.gmres(
+        A,
+        b,
+        x0=x0,
+        rtol=tolerance,
+        atol=0.0,
+        restart=min(n + 1, 200),
+        maxiter=max(1, max_linear // min(n + 1, 200)),
+        callback=callback,
+        callback_type="pr_norm",
+    )
+    return x[:n], float(x[n]), count[0], info == 0
+
+
+def solve_phase(
+    apply: Callable[[FloatArray], FloatArray],
+    h: FloatArray,
+    Fn: float,
+    dA: float,
+    pressure_scale: float,
+    length_scale: float,
+    *,
+    tolerance: float = 1e-10,
+    max_iterations: int = 100,
+    max_linear: int = 20000,
+    p_init: FloatArray | None = None,
+    delta_init: float | None = None,
+) -> PhaseSolution:
+    """Solve the load-controlled contact problem for one compliance operator.
+
+    Parameters
+    ----------
+    apply : callable
+        u = apply(p): surface displacement (length) from cell pressures (pressure).
+    h : array
+        Indenter profile at the cell centres, length units.
+    Fn : float
+        Normal load, force units.
+    dA : float
+        Cell area, length^2.
+    pressure_scale, length_scale : float
+        Scales for the internal unknowns and for the reported checks: the mean
+        Hertz pressure Fn/(pi a0^2) and the Hertz penetration a0^2/R.
+    tolerance : float
+        Relative residual of the linear solves, and the threshold (relative to
+        max p, and to length_scale) below which a tensile pressure or a
+        negative gap counts as zero.
+    max_iterations : int
+        Active-set iterations before giving up.
+    p_init, delta_init :
+        Warm start (e.g. the neighbouring phase).
+    """
+    t0 = time.perf_counter()
+    hs = h / length_scale
+    load = Fn / (pressure_scale * dA)  # sum of scaled pressures
+
+    def op(ps: FloatArray) -> FloatArray:
+        return apply(ps * pressure_scale) / length_scale
+
+    if p_init is not None and np.any(p_init > 0):
+        p = p_init / pressure_scale
+        active = p > 0
+        delta = (delta_init if delta_init is not None else 0.0) / length_scale
+    else:
+        # Hertz-like start: h / (a0^2/R) < 1/2 is r < a0 for a sphere
+        active = hs < 0.5
+        if not active.any():
+            active = hs <= hs.min()
+        p = np.where(active, np.sqrt(np.clip(1.0 - 2.0 * hs, 0.0, None)), 0.0)
+        delta = 1.0
+    seen: set[bytes] = set()
+    converged, message, linear_total, it = False, "", 0, 0
+    for it in range(1, max_iterations + 1):
+        x0 = np.concatenate([p[active], [delta]])
+        p_act, delta, nlin, ok = _bordered_solve(op, active, hs, load, x0, tolerance, max_linear)
+        linear_total += nlin
+        p = np.zeros(hs.shape)
+        p[active] = p_act
+        gap = hs - delta + op(p)
+        if not ok:
+            message = f"GMRES did not reach rtol={tolerance:g} on {active.sum()} contact cells"
+            break
+        tensile = active & (p < -tolerance * max(p.max(), 1e-300))
+        penetrating = ~active & (gap < -tolerance)
+        if not tensile.any() and not penetrating.any():
+            converged, message = True, "contact set stable"
+            break
+        active = (active & ~tensile) | penetrating
+        if not active.any():
+            message = "contact set became empty"
+            break
+        key = np.packbits(active).tobytes()
+        if key in seen:
+            message = f"active set cycles after {it} iterations (no unique solution found)"
+            break
+        seen.add(key)
+    else:
+        message = f"no stable contact set after {max_iterations} iterations"
+    u = op(p)
+    gap = hs - delta + u
+    contact = p > 0
+    pressure = p * pressure_scale
+    outside = ~active
+    min_gap = float(gap[outside].min()) if outside.any() else float("inf")
+    return PhaseSolution(
+        pressure=pressure,
+        displacement=u * length_scale,
+        gap=gap * length_scale,
+        contact=contact,
+        penetration=delta * length_scale,
+        converged=converged,
+        iterations=it,
+        linear_iterations=linear_total,
+        load_error=float(abs(pressure.sum() * dA - Fn) / Fn),
+        min_pressure=float(p.min()),
+        min_gap=min_gap,
+        complementarity=float(np.sum(p * np.abs(gap)) / load),
+        solve_time=time.perf_counter() - t0,
+        message=message,
+    )
