@@ -141,7 +141,24 @@ def memory_symbol(z: FloatArray, wt: FloatArray, Xi: FloatArray) -> NDArray[np.c
     Returns
     -------
     complex array, shape (len(Xi), len(wt), len(z)). M_j(0, theta) = 1.
+
+    Notes
+    -----
+    Since J_k(-z) = (-1)^k J_k(z), M(-z, theta) = M(z, theta + pi): the series is
+    evaluated only for the distinct |z|, at the phases wt and wt + pi.
     """
+    z = np.asarray(z, dtype=float).ravel()
+    wt = np.atleast_1d(np.asarray(wt, dtype=float))
+    zabs, inverse = np.unique(np.abs(z), return_inverse=True)
+    both = _memory_symbol_nonneg(zabs, np.concatenate([wt, wt + np.pi]), Xi)
+    out = both[:, : wt.size, inverse]
+    neg = z < 0
+    out[:, :, neg] = both[:, wt.size :, inverse[neg]]
+    return out
+
+
+def _memory_symbol_nonneg(z: FloatArray, wt: FloatArray, Xi: FloatArray) -> NDArray[np.complex128]:
+    """M_j(z, wt) for z >= 0: all J_k by one FFT over the angle, all phases by one FFT over k."""
     z = np.asarray(z, dtype=float).ravel()
     wt = np.atleast_1d(np.asarray(wt, dtype=float))
     Xi = np.atleast_1d(np.asarray(Xi, dtype=float))
@@ -309,6 +326,20 @@ def near_trail(
     return pieces
 
 
+def _odd_fast_len(n: int) -> int:
+    """Smallest odd 3-5-7-smooth integer >= n: an odd period keeps the q-grid (and its
+    alias zones) symmetric, q <-> -q, so that mirror-image phases get mirror-image kernels."""
+    m = max(3, n | 1)
+    while True:
+        r = m
+        for f in (3, 5, 7):
+            while r % f == 0:
+                r //= f
+        if r == 1:
+            return m
+        m += 2
+
+
 # --------------------------------------------------------------------------- kernel assembly
 class KernelAssembler:
     """Sphere-frame compliance kernels K(theta) on lattice offsets, one per phase.
@@ -366,7 +397,7 @@ class KernelAssembler:
         lo, hi = trail_support(mot, mat, self.wt)
         centre = np.rint(0.5 * (lo + hi) / h).astype(np.int64)  # trail centre, in h
         span = float(np.max(hi - lo)) / h + 8.0
-        self.ns = sfft.next_fast_len(int(np.ceil(span)), real=False)
+        self.ns = _odd_fast_len(int(np.ceil(span)))
         self.centre = centre
         # periodic q-grid of period ns*h, with alias zones q + 2 pi m / h
         qk = 2.0 * np.pi * np.fft.fftfreq(self.ns, h)

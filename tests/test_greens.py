@@ -1,0 +1,123 @@
+"""Green's function: Bessel series against the hereditary integral, kernel against real space."""
+
+import numpy as np
+import pytest
+import scipy.integrate
+import scipy.special
+
+from spectralrecip import greens
+from spectralrecip.material import Material
+from spectralrecip.motion import Reciprocating, Sliding
+from spectralrecip.reference import hereditary_kernel, hereditary_memory
+
+
+def test_harmonic_truncation_bound():
+    # beyond harmonic_count(z), |J_k(z)| < 1e-16 (the stated per-wavenumber tolerance)
+    for z in [0.0, 0.7, 3.0, 40.0, 333.0, 2500.0, 12000.0]:
+        kmax = int(greens.harmonic_count(np.array([z]))[0])
+        k = np.arange(kmax + 1, kmax + 400)
+        assert np.max(np.abs(scipy.special.jv(k, z))) < 1e-16
+
+
+@pytest.mark.parametrize("Xi", [0.1, 1.0, 5.0, 40.0])
+@pytest.mark.parametrize("wt", [-np.pi / 2, -0.4 * np.pi, -0.2 * np.pi, 0.0, 0.3, 2.5])
+def test_bessel_series_equals_hereditary_integral(Xi, wt):
+    # z = q_x xi0 up to pi xi0/dx of the paper case at 64 cells (~460), both signs
+    z = np.concatenate([[0.0, 1e-3], np.geomspace(0.05, 460.0, 40), -np.geomspace(0.05, 460.0, 9)])
+    M = greens.memory_symbol(z, [0.123, wt], [Xi])[0, 1]  # off-grid phase and a second phase
+    ref = hereditary_memory(z, wt, Xi)
+    assert np.max(np.abs(M - ref) / np.abs(ref)) < 1e-8
+
+
+def test_bessel_phase_grid_and_direct_agree():
+    z = np.linspace(-300, 300, 57)
+    wt = -np.pi / 2 + 2 * np.pi * np.arange(16) / 16  # uniform: FFT over k
+    M_fft = greens.memory_symbol(z, wt, [5.0])[0]
+    M_dir = np.stack([greens.memory_symbol(z, [0.77, w], [5.0])[0, 1] for w in wt])
+    assert np.max(np.abs(M_fft - M_dir)) < 1e-12
+
+
+def test_memory_symbol_limits():
+    z = np.linspace(-50, 50, 101)
+    wt = [-0.3, 1.1]
+    # Xi -> 0: M -> 1 (relaxed response); the elastic part needs no memory at all
+    assert np.max(np.abs(greens.memory_symbol(z, wt, [1e-9])[0] - 1.0)) < 1e-6
+    # Xi -> infinity: M -> exp(i z sin wt) J_0(z), the cycle average (PHYSICS.md section 3)
+    M = greens.memory_symbol(z, wt, [1e9])[0]
+    ref = np.exp(1j * np.outer(np.sin(wt), z)) * scipy.special.j0(z)[None, :]
+    assert np.max(np.abs(M - ref)) < 1e-7
+
+
+def test_operator_is_indefinite_for_paper_material():
+    # PHYSICS.md 5.3: Re[G] |q| Einf / (2(1-nu^2)) = 1 + (Einf/E0 - 1) Re M dips to -1.7 near z ~ 10
+    z = np.linspace(0.01, 30, 3000)
+    v = 1.0 + 10.0 * greens.memory_symbol(z, [-0.2 * np.pi], [5.0])[0, 0].real
+    assert v.min() == pytest.approx(-1.69, abs=0.02)
+    assert z[np.argmin(v)] == pytest.approx(10.25, abs=0.3)
+
+
+def test_love_influence_against_quadrature():
+    # centre of the cell: int 1/r over the unit square = 4 asinh(1)
+    assert greens.love_influence(np.array(0.0), np.array(0.0), 1.0, 1.0, 0.0) * np.pi == pytest.approx(
+        4.0 * np.arcsinh(1.0), rel=1e-14
+    )
+    for x, y in [(0.9, -0.2), (1.0, 0.0), (2.5, 1.5), (-7.0, 3.0)]:
+        ref, _ = scipy.integrate.dblquad(
+            lambda yy, xx: 1.0 / np.hypot(x - xx, y - yy), -0.5, 0.5, -0.5, 0.5, epsabs=1e-11
+        )
+        val = greens.love_influence(np.array(x), np.array(y), 1.0, 1.0, 0.0) * np.pi
+        assert val == pytest.approx(ref, rel=1e-7)
+
+
+@pytest.mark.parametrize("xi0", [3.0, 10.0, 40.0])
+def test_kernel_matches_real_space_hereditary_kernel(xi0):
+    """The wavenumber-space assembly against Love's kernel integrated along the past trajectory."""
+    mat = Material.standard(1.0, 11.0, 5.0, 0.5)
+    wts = [-np.pi / 2, -0.45 * np.pi, -0.4 * np.pi, 0.0, 0.3 * np.pi]
+    A = greens.KernelAssembler(mat, Reciprocating(xi0=xi0, omega=1.0), (11, 11), 1.0, wts)
+    for i, wt in enumerate(wts):
+        ref = hereditary_kernel(
+            np.arange(-10, 11), np.arange(11), 1.0, 0.5, 11.0, mat.C[0], xi0, 5.0, wt, panels=1000
+        )
+        err = A.kernel(i) - ref
+        # measured: max 6e-3, rms 6e-4 of max|K| at h = dx/2 (second order in h)
+        assert np.max(np.abs(err)) < 1e-2 * np.max(np.abs(ref))
+        assert np.sqrt(np.mean(err**2)) < 1e-3 * np.max(np.abs(ref))
+
+
+def test_kernel_converges_second_order_in_subcells(monkeypatch):
+    mat = Material.standard(1.0, 11.0, 5.0, 0.5)
+    mot = Reciprocating(xi0=10.0, omega=1.0)
+    ref = hereditary_kernel(np.arange(-10, 11), np.arange(11), 1.0, 0.5, 11.0, mat.C[0], 10.0, 5.0, 0.3 * np.pi)
+    errs = []
+    for u in (2, 4):
+        monkeypatch.setattr(greens, "SUBCELLS", u)
+        K = greens.KernelAssembler(mat, mot, (11, 11), 1.0, [0.3 * np.pi]).kernel(0)
+        errs.append(np.sqrt(np.mean((K - ref) ** 2)))
+    assert errs[0] / errs[1] > 3.0  # ~4 for second order
+
+
+def test_elastic_kernel_is_love_and_evaluates_no_harmonic():
+    mat = Material.standard(2.0, 2.0, 1.0, 0.3)
+    A = greens.KernelAssembler(mat, Reciprocating(1.0, 1.0), (5, 5), 0.1, [0.0, 1.0])
+    assert A.harmonics_evaluated == 0
+    X, Y = np.meshgrid(np.arange(-4, 5) * 0.1, np.arange(5) * 0.1, indexing="ij")
+    np.testing.assert_allclose(A.kernel(1), greens.love_influence(X, Y, 0.1, 0.1, 0.3) / 2.0, rtol=1e-14)
+
+
+def test_sliding_kernel_matches_real_space():
+    """Steady sliding: K = K_el/Einf + C int exp(-s/(v tau))/(v tau) K_el(d + s) ds."""
+    mat = Material.standard(1.0, 11.0, 2.0, 0.5)
+    v = 1.5
+    A = greens.KernelAssembler(mat, Sliding(v=v), (9, 9), 1.0, [0.0])
+    X, Y = np.meshgrid(np.arange(-8, 9) * 1.0, np.arange(9) * 1.0, indexing="ij")
+    L = v * 2.0
+    s, w = np.polynomial.legendre.leggauss(24)
+    edges = np.concatenate([np.arange(0, 60.5, 0.5), [60 * L]])
+    ref = greens.love_influence(X, Y, 1.0, 1.0, 0.5) / 11.0
+    for lo, hi in zip(edges[:-1], edges[1:], strict=True):
+        nodes = 0.5 * (hi + lo) + 0.5 * (hi - lo) * s
+        for a, wi in zip(nodes, 0.5 * (hi - lo) * w, strict=True):
+            ref = ref + mat.C[0] * wi * np.exp(-a / L) / L * greens.love_influence(X + a, Y, 1.0, 1.0, 0.5)
+    err = A.kernel(0) - ref
+    assert np.max(np.abs(err)) < 3e-3 * np.max(np.abs(ref))

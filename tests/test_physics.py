@@ -1,0 +1,117 @@
+"""The contact solution against Hertz, the elastic and steady limits, symmetry and the paper."""
+
+import numpy as np
+import pytest
+
+import spectralrecip as sr
+from spectralrecip.reference import hertz
+
+from .conftest import ESTAR0, FN_PAPER, a0_paper, make_scene
+
+
+def _hertz_errors(ds, Estar):
+    H = hertz(FN_PAPER, 1.0, Estar)
+    a = ds.recip.contact_radius().values
+    # the cell count is a lattice estimate of the area, good to ~1% only
+    assert np.all(np.abs(np.sqrt(ds.contact_area.values / np.pi) / H.a - 1) < 0.01)
+    return (
+        np.max(np.abs(a / H.a - 1)),
+        np.max(np.abs(ds.pressure.max(("x", "y")).values / H.p0 - 1)),
+        np.max(np.abs(ds.penetration.values / H.delta - 1)),
+    )
+
+
+@pytest.mark.parametrize(("cells", "tol"), [(32, 1e-2), (64, 3e-3)])
+def test_hertz_elastic_material(cells, tol):
+    ds = sr.solve(make_scene(Einf=1.0, cells=cells, wt=[-np.pi / 2, 0.0, 0.7]))
+    assert ds.attrs["harmonics_evaluated"] == 0
+    assert max(_hertz_errors(ds, ESTAR0)) < tol
+    assert np.all(np.abs(ds.mu.values) < 1e-12)
+
+
+@pytest.mark.parametrize(("cells", "tol"), [(32, 1e-2), (64, 3e-3)])
+def test_hertz_relaxed_limit_small_Xi(cells, tol):
+    # Xi -> 0 at the paper's Gamma: Pi = Xi/Gamma = 5e-5, the relaxed (E0) Hertz contact
+    ds = sr.solve(make_scene(Xi=1e-5, cells=cells, wt=[-np.pi / 2, -0.3 * np.pi, 0.0]))
+    assert ds.attrs["harmonics_evaluated"] > 0
+    assert max(_hertz_errors(ds, ESTAR0)) < tol
+
+
+def test_large_Xi_tends_to_glassy_hertz_as_Gamma_decreases():
+    """Xi -> inf is a glassy contact sitting in the groove of the cycle-averaged load.
+
+    The groove's effect on the contact shape shrinks with Gamma, so contact radius
+    and peak pressure approach Einf-Hertz as Gamma -> 0 (PHYSICS.md section 3).
+    """
+    Hinf = hertz(FN_PAPER, 1.0, 11.0 * ESTAR0)
+    errs = []
+    for Gamma in (0.1, 0.05, 0.02):
+        ds = sr.solve(make_scene(Xi=1e4, Gamma=Gamma, cells=24, wt=[0.0]))
+        a = float(ds.recip.contact_radius()[0])
+        p0 = float(ds.pressure[0].max())
+        errs.append((abs(a / Hinf.a - 1), abs(p0 / Hinf.p0 - 1)))
+        assert bool(ds.converged.all())
+    errs = np.array(errs)
+    assert np.all(np.diff(errs[:, 1]) < 0), errs  # peak pressure error decreases with Gamma
+    assert errs[-1, 1] < 0.05 and errs[-1, 0] < 0.08, errs
+    assert errs[0, 1] > 1.5 * errs[-1, 1], errs
+
+
+def test_mirror_symmetry(paper_cycle):
+    ds = paper_cycle
+    n = ds.sizes["wt"]
+    p = ds.pressure.values
+    scale = p.max()
+    for i in range(n // 2):
+        mirrored = p[i][::-1, :]
+        assert np.max(np.abs(p[i + n // 2] - mirrored)) < 1e-7 * scale
+    np.testing.assert_allclose(ds.mu.values[n // 2 :], -ds.mu.values[: n // 2], atol=1e-9)
+    # and y -> -y
+    assert np.max(np.abs(p - p[:, :, ::-1])) < 1e-7 * scale
+
+
+def test_every_phase_converged_with_checks(paper_cycle):
+    ds = paper_cycle
+    assert bool(ds.converged.all())
+    assert float(ds.load_error.max()) < 1e-6
+    assert float(ds.min_pressure.min()) > -1e-8
+    assert float(ds.min_gap.min()) > -1e-8
+    assert float(ds.complementarity.max()) < 1e-8
+    np.testing.assert_allclose(ds.Fn.values, FN_PAPER, rtol=1e-6)
+
+
+def test_paper_case_friction_loop(paper_cycle):
+    """Xi = 5: friction along the velocity just after the dead points, peak |mu| ~ 0.04 (PHYSICS.md 5.4)."""
+    ds = paper_cycle
+    Fv = (ds.Ft * ds.velocity).values
+    wt = ds.wt.values
+    after_left = (wt > -0.5 * np.pi + 1e-9) & (wt < -0.4 * np.pi)
+    assert np.any(Fv[after_left] > 0)
+    mid = np.abs(ds.velocity.values) > 0.9 * ds.attrs["xi0"] * ds.attrs["omega"]
+    assert np.all(Fv[mid] < 0)
+    assert 0.035 < float(np.abs(ds.mu).max()) < 0.047
+    assert ds.recip.dissipated_energy() > 0
+
+
+def test_small_Xi_friction_opposes_motion():
+    ds = sr.solve(make_scene(Xi=0.1, n_phases=32))
+    assert bool(ds.converged.all())
+    v = ds.velocity.values
+    moving = np.abs(v) > 0.1 * ds.attrs["xi0"] * ds.attrs["omega"]
+    assert np.all((ds.Ft.values * v)[moving] <= 0)
+    assert ds.recip.dissipated_energy() > 0
+
+
+def test_steady_sliding_limit():
+    """Gamma = 0.02 at mid-stroke equals steady sliding at v = xi0 omega (paper, Appendix B)."""
+    Gamma, Pi = 0.02, 1.0
+    a0 = a0_paper()
+    xi0 = a0 / Gamma
+    Xi = Pi * Gamma
+    recip = sr.solve(make_scene(Xi=Xi, Gamma=Gamma, wt=[0.0], cells=32))
+    slide = sr.solve(make_scene(tau=Xi, sliding_v=xi0 * 1.0, cells=32))
+    assert slide.sizes["wt"] == 1
+    mu_r, mu_s = float(recip.mu[0]), float(slide.mu[0])
+    assert mu_s < -0.01  # a real viscoelastic friction at Pi = 1
+    assert abs(mu_r / mu_s - 1) < 0.02
+    assert abs(float(recip.contact_area[0] / slide.contact_area[0]) - 1) < 0.02
