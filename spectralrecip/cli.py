@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 
-def _summary(ds) -> str:  # noqa: ANN001 - an xarray.Dataset
+def _summary(ds) -> str:
     xi0 = ds.attrs.get("xi0", np.nan)
     lines = [
         f"{'wt/pi':>8} {'xc/xi0':>8} {'mu':>10} {'penetration':>12} {'contact_area':>13} {'iter':>5} converged"
@@ -31,11 +31,13 @@ def _summary(ds) -> str:  # noqa: ANN001 - an xarray.Dataset
     lines.append(f"run time {ds.attrs['run_time']:.2f} s, {ds.sizes['wt']} phases")
     if ds.recip.covers_cycle():
         W = ds.recip.dissipated_energy()
-        lines.append(f"dissipated energy per cycle W = {W:.6e} (W/(Fn xi0) = {W / (ds.attrs['Fn'] * xi0):.6e})")
+        lines.append(
+            f"dissipated energy per cycle W = {W:.6e} (W/(Fn xi0) = {W / (ds.attrs['Fn'] * xi0):.6e})"
+        )
     return "\n".join(lines)
 
 
-def _write_atomic(ds, out: Path) -> None:  # noqa: ANN001
+def _write_atomic(ds, out: Path) -> None:
     """Write to a temporary file in the target folder, then rename: never a half file."""
     out.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".part", dir=out.parent)

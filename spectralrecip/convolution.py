@@ -45,7 +45,7 @@ def _load_wisdom() -> None:
             pyfftw.import_wisdom(pickle.load(f))
     except FileNotFoundError:
         pass
-    except Exception as exc:  # a corrupt cache must not stop a run
+    except Exception as exc:  # noqa: BLE001 - a corrupt cache must not stop a run
         log.warning("ignoring unreadable FFTW wisdom %s: %s", path, exc)
 
 
@@ -117,9 +117,7 @@ class Convolver:
         # planning may clobber the buffers: fill them only afterwards
         real = pyfftw.empty_aligned(self.padded_shape, dtype="float64")
         spec = pyfftw.empty_aligned(nspec, dtype="complex128")
-        self._forward = pyfftw.builders.rfft2(
-            real, threads=threads, planner_effort=effort, avoid_copy=True
-        )
+        self._forward = pyfftw.builders.rfft2(real, threads=threads, planner_effort=effort, avoid_copy=True)
         self._inverse = pyfftw.builders.irfft2(
             spec, s=self.padded_shape, threads=threads, planner_effort=effort, avoid_copy=True
         )

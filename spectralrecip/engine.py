@@ -82,9 +82,9 @@ def solve(
     X_lab = None
     if scene.output.track:
         margin = scene.grid.half_width * a0
-        kmax = int(math.ceil((2.0 * mot.xi0 + margin) / dx))
+        kmax = math.ceil((2.0 * mot.xi0 + margin) / dx)
         reach = max(reach, kmax + ic)
-        lmax = int(math.floor((mot.xi0 + margin) / dx))
+        lmax = math.floor((mot.xi0 + margin) / dx)
         X_lab = np.arange(-lmax, lmax + 1) * dx
     t0 = time.perf_counter()
     assembler = KernelAssembler(mat, mot, (n, n), dx, wt, reach=reach)

@@ -41,6 +41,7 @@ K. L. Johnson, Contact Mechanics (1985), eq. 3.25 (uniform pressure on a rectang
 
 from __future__ import annotations
 
+import itertools
 import logging
 
 import numpy as np
@@ -48,7 +49,7 @@ import scipy.fft as sfft
 from numpy.typing import NDArray
 
 from .material import Material
-from .motion import Motion, Reciprocating, Sliding
+from .motion import Motion, Sliding
 
 log = logging.getLogger(__name__)
 
@@ -249,10 +250,7 @@ def _level_crossings(wt: float, xi0: float, levels: FloatArray) -> FloatArray:
 def _panel_nodes(cross: FloatArray, lo: float, hi: float) -> tuple[FloatArray, FloatArray]:
     """Gauss nodes on [lo, hi] with panels broken at the crossings and at most pi/32 long."""
     edges = np.unique(np.concatenate([[lo, hi], cross[(cross > lo) & (cross < hi)]]))
-    fine = [
-        np.linspace(a, b, int(np.ceil((b - a) / (np.pi / 32))) + 1)
-        for a, b in zip(edges[:-1], edges[1:], strict=True)
-    ]
+    fine = [np.linspace(a, b, int(np.ceil((b - a) / (np.pi / 32))) + 1) for a, b in itertools.pairwise(edges)]
     return _gauss(np.unique(np.concatenate(fine)))
 
 
@@ -319,7 +317,13 @@ def near_trail(
         memory = np.exp(-psi[:, None] / Xi[None, :]) / (Xi * -np.expm1(-two_pi / Xi))[None, :]
         pieces.append((a_of(psi), w * (memory @ C), centre))
     # merge the two halves of the current-position piece
-    if len(pieces) >= 2 and pieces[1][2] == 0.0 and windows[1][2] == 0.0 and len(taken) > 1 and taken[1][1] == two_pi:
+    if (
+        len(pieces) >= 2
+        and pieces[1][2] == 0.0
+        and windows[1][2] == 0.0
+        and len(taken) > 1
+        and taken[1][1] == two_pi
+    ):
         a0, w0, _ = pieces.pop(0)
         a1, w1, _ = pieces.pop(0)
         pieces.insert(0, (np.concatenate([a0, a1]), np.concatenate([w0, w1]), 0.0))

@@ -59,8 +59,16 @@ def hereditary_memory(z: NDArray, wt: float, Xi: float, panels: int | None = Non
 
 
 def hereditary_kernel(
-    ix: NDArray, iy: NDArray, dx: float, nu: float, Einf: float, C: float, xi0: float, Xi: float,
-    wt: float, panels: int = 4000,
+    ix: NDArray,
+    iy: NDArray,
+    dx: float,
+    nu: float,
+    Einf: float,
+    C: float,
+    xi0: float,
+    Xi: float,
+    wt: float,
+    panels: int = 4000,
 ) -> NDArray:
     """Sphere-frame kernel at lattice offsets from the hereditary integral in real space.
 

@@ -54,7 +54,7 @@ class Grid:
         if self.n is not None and self.dx is not None:
             return int(self.n), float(self.dx)
         dx = 2.0 * a0 / self.cells
-        return 2 * int(math.ceil(self.half_width * a0 / dx)) + 1, dx
+        return 2 * math.ceil(self.half_width * a0 / dx) + 1, dx
 
 
 @dataclass(frozen=True)
@@ -68,7 +68,9 @@ class Solver:
         if not (0 < self.tolerance < 1e-2):
             raise ValueError(f"solver: tolerance must lie in (0, 1e-2), got {self.tolerance!r}")
         if int(self.max_iterations) != self.max_iterations or self.max_iterations < 1:
-            raise ValueError(f"solver: max_iterations must be a positive integer, got {self.max_iterations!r}")
+            raise ValueError(
+                f"solver: max_iterations must be a positive integer, got {self.max_iterations!r}"
+            )
 
 
 @dataclass(frozen=True)
@@ -84,7 +86,7 @@ class Output:
         if bad:
             raise ValueError(f"output: unknown fields {bad}; choose from {list(FIELDS)}")
         if not isinstance(self.track, bool):
-            raise ValueError(f"output: track must be true or false, got {self.track!r}")
+            raise ValueError(f"output: track must be true or false, got {self.track!r}")  # noqa: TRY004
 
 
 @dataclass(frozen=True)

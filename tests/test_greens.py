@@ -1,5 +1,7 @@
 """Green's function: Bessel series against the hereditary integral, kernel against real space."""
 
+import itertools
+
 import numpy as np
 import pytest
 import scipy.integrate
@@ -63,7 +65,7 @@ def test_love_influence_against_quadrature():
     )
     for x, y in [(0.9, -0.2), (1.0, 0.0), (2.5, 1.5), (-7.0, 3.0)]:
         ref, _ = scipy.integrate.dblquad(
-            lambda yy, xx: 1.0 / np.hypot(x - xx, y - yy), -0.5, 0.5, -0.5, 0.5, epsabs=1e-11
+            lambda yy, xx, x=x, y=y: 1.0 / np.hypot(x - xx, y - yy), -0.5, 0.5, -0.5, 0.5, epsabs=1e-11
         )
         val = greens.love_influence(np.array(x), np.array(y), 1.0, 1.0, 0.0) * np.pi
         assert val == pytest.approx(ref, rel=1e-7)
@@ -88,7 +90,9 @@ def test_kernel_matches_real_space_hereditary_kernel(xi0):
 def test_kernel_converges_second_order_in_subcells(monkeypatch):
     mat = Material.standard(1.0, 11.0, 5.0, 0.5)
     mot = Reciprocating(xi0=10.0, omega=1.0)
-    ref = hereditary_kernel(np.arange(-10, 11), np.arange(11), 1.0, 0.5, 11.0, mat.C[0], 10.0, 5.0, 0.3 * np.pi)
+    ref = hereditary_kernel(
+        np.arange(-10, 11), np.arange(11), 1.0, 0.5, 11.0, mat.C[0], 10.0, 5.0, 0.3 * np.pi
+    )
     errs = []
     for u in (2, 4):
         monkeypatch.setattr(greens, "SUBCELLS", u)
@@ -115,7 +119,7 @@ def test_sliding_kernel_matches_real_space():
     s, w = np.polynomial.legendre.leggauss(24)
     edges = np.concatenate([np.arange(0, 60.5, 0.5), [60 * L]])
     ref = greens.love_influence(X, Y, 1.0, 1.0, 0.5) / 11.0
-    for lo, hi in zip(edges[:-1], edges[1:], strict=True):
+    for lo, hi in itertools.pairwise(edges):
         nodes = 0.5 * (hi + lo) + 0.5 * (hi - lo) * s
         for a, wi in zip(nodes, 0.5 * (hi - lo) * w, strict=True):
             ref = ref + mat.C[0] * wi * np.exp(-a / L) / L * greens.love_influence(X + a, Y, 1.0, 1.0, 0.5)

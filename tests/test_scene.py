@@ -1,0 +1,102 @@
+"""Scene parsing and validation: one case per rule."""
+
+import copy
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import spectralrecip as sr
+
+ROOT = Path(__file__).resolve().parents[1]
+
+BASE = {
+    "material": {"E0": 1.0, "Einf": 11.0, "tau": 5.0, "nu": 0.5},
+    "indenter": {"shape": "sphere", "R": 1.0},
+    "motion": {"kind": "reciprocating", "xi0": 1.0, "omega": 1.0},
+    "load": {"Fn": 0.0186},
+}
+
+
+def _with(path, value):
+    d = copy.deepcopy(BASE)
+    table, key = path.split(".")
+    d.setdefault(table, {})[key] = value
+    return d
+
+
+def test_embedded_scene_is_the_cases_file():
+    embedded = (ROOT / "spectralrecip" / "data" / "putignano2016.toml").read_text()
+    assert (ROOT / "cases" / "putignano2016.toml").read_text() == embedded
+    scene = sr.load_scene()
+    assert scene.text == embedded
+    assert scene.material.Einf / scene.material.E0 == pytest.approx(11.0)
+    assert scene.Fn / (scene.indenter.R**2 * scene.material.reduced(scene.material.E0)) == pytest.approx(
+        0.014
+    )
+    assert len(scene.wt) == 64 and scene.wt[0] == pytest.approx(-np.pi / 2)
+
+
+def test_defaults_and_groups():
+    scene = sr.load_scene(BASE)
+    n, dx = scene.grid.resolve(scene.a0)
+    assert n % 2 == 1 and 2 * scene.a0 / dx == pytest.approx(32)
+    assert "[material]" in scene.text
+
+
+def test_creep_list():
+    d = copy.deepcopy(BASE)
+    d["material"] = {"Einf": 10.0, "nu": 0.4, "creep": [{"C": 0.5, "tau": 1.0}, {"C": 0.2, "tau": 10.0}]}
+    m = sr.load_scene(d).material
+    assert m.E0 == pytest.approx(1 / (0.1 + 0.7))
+    assert m.tau == (1.0, 10.0)
+
+
+def test_sliding_scene_has_one_phase():
+    d = copy.deepcopy(BASE)
+    d["motion"] = {"kind": "sliding", "v": 2.0}
+    assert sr.load_scene(d).wt == (0.0,)
+
+
+@pytest.mark.parametrize(
+    ("path", "value", "match"),
+    [
+        ("material.E0", -1.0, "E0"),
+        ("material.Einf", 0.5, "Einf"),
+        ("material.tau", 0.0, "tau"),
+        ("material.nu", 0.7, "nu"),
+        ("material.G", 1.0, "unknown"),
+        ("indenter.shape", "cone", "shape"),
+        ("indenter.R", 0.0, "R"),
+        ("motion.kind", "spin", "kind"),
+        ("motion.xi0", -1.0, "xi0"),
+        ("motion.omega", 0.0, "omega"),
+        ("load.Fn", 0.0, "Fn"),
+        ("phases.n", 0, "phases"),
+        ("phases.dt", 1, "phases"),
+        ("grid.cells", 2, "cells"),
+        ("grid.half_width", 0.2, "half_width"),
+        ("grid.n", 10, "n"),
+        ("solver.tolerance", 0.5, "tolerance"),
+        ("solver.max_iterations", 0, "max_iterations"),
+        ("output.fields", ["stress"], "fields"),
+        ("output.track", "yes", "track"),
+        ("colour.red", 1, "unknown tables"),
+    ],
+)
+def test_bad_input(path, value, match):
+    with pytest.raises(ValueError, match=match):
+        sr.load_scene(_with(path, value))
+
+
+def test_missing_table_and_file(tmp_path):
+    d = copy.deepcopy(BASE)
+    del d["load"]
+    with pytest.raises(ValueError, match="load"):
+        sr.load_scene(d)
+    with pytest.raises(ValueError, match="no such file"):
+        sr.load_scene(tmp_path / "nope.toml")
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[material\nE0 = ")
+    with pytest.raises(ValueError, match="TOML"):
+        sr.load_scene(bad)
