@@ -85,7 +85,7 @@ class Convolver:
     >>> conv = Convolver((3, 2), backend="numpy")
     >>> K = np.zeros((5, 3)); K[2, 1] = 2.0   # 2 x identity
     >>> conv.set_kernel(K)
-    >>> conv(np.ones((3, 2)))[0, 0]
+    >>> round(float(conv(np.ones((3, 2)))[0, 0]), 12)
     2.0
     """
 
