@@ -61,6 +61,8 @@ SUBCELLS = 2
 ZONES = 2
 #: relative weight below which the tail of the creep memory is dropped
 MEMORY_TOL = 1e-14
+#: largest trail, in sub-cells, that the assembly accepts (memory bound)
+MAX_TRAIL_POINTS = 2**20
 #: half-width (cells) of the near trail, integrated exactly in real space
 NEAR_CELLS = 4
 #: radius (cells) of the patch of offsets where the near trail is corrected
@@ -390,7 +392,9 @@ class KernelAssembler:
         iy = np.arange(self.ny) * self.dx
         X, Y = np.meshgrid(ix, iy, indexing="ij")
         self._elastic = love_influence(X, Y, self.dx, self.dx, material.nu)
-        if not material.elastic:
+        # steady sliding at v = 0 is the relaxed elastic contact: no trail
+        self._at_rest = isinstance(motion, Sliding) and motion.v == 0.0
+        if not material.elastic and not self._at_rest:
             self._setup_trail()
 
     # -- elastic scenes need none of what follows
@@ -401,6 +405,12 @@ class KernelAssembler:
         lo, hi = trail_support(mot, mat, self.wt)
         centre = np.rint(0.5 * (lo + hi) / h).astype(np.int64)  # trail centre, in h
         span = float(np.max(hi - lo)) / h + 8.0
+        if span > MAX_TRAIL_POINTS:
+            raise ValueError(
+                f"the creep memory trail spans {span:.3g} sub-cells (> {MAX_TRAIL_POINTS:g}): "
+                "the memory outlasts too long a path at this resolution; use fewer cells "
+                "or a shorter tau"
+            )
         self.ns = _odd_fast_len(int(np.ceil(span)))
         self.centre = centre
         # periodic q-grid of period ns*h, with alias zones q + 2 pi m / h
@@ -450,6 +460,8 @@ class KernelAssembler:
 
     def kernel(self, i: int) -> FloatArray:
         """Kernel K(theta_i) at offsets (ix, jy), ix in [-reach, reach], jy in [0, ny-1]."""
+        if self._at_rest:
+            return self._elastic / self.material.E0
         K = self._elastic / self.material.Einf
         if self.material.elastic:
             return K
@@ -459,8 +471,7 @@ class KernelAssembler:
         s0 = int(self.centre[i]) - self.ns // 2 - self._m_lo
         cols = np.arange(-self.reach, self.reach + 1) * SUBCELLS + s0
         K = K + r[:, cols].T
-        if not (isinstance(self.motion, Sliding) and self.motion.v == 0.0):
-            self._correct_near(K, i)
+        self._correct_near(K, i)
         return K
 
     def _correct_near(self, K: FloatArray, i: int) -> None:

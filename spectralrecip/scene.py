@@ -129,6 +129,41 @@ class Scene:
             raise ValueError("phases: steady sliding has a single state; give no [phases]")
         if self.output.track and not isinstance(self.motion, Reciprocating):
             raise ValueError("output: track needs a reciprocating motion")
+        if not self.text:
+            object.__setattr__(self, "text", to_toml(self.to_dict()))
+
+    def to_dict(self) -> dict[str, Any]:
+        """The scene as a dict of TOML tables (what ``scene_from_dict`` reads back)."""
+        mat, mot = self.material, self.motion
+        if len(mat.C) == 1:
+            material: dict[str, Any] = {"E0": mat.E0, "Einf": mat.Einf, "tau": mat.tau[0], "nu": mat.nu}
+        elif not mat.C:
+            material = {"E0": mat.Einf, "Einf": mat.Einf, "nu": mat.nu}
+        else:
+            material = {"Einf": mat.Einf, "nu": mat.nu}
+            material["creep"] = [{"C": c, "tau": t} for c, t in zip(mat.C, mat.tau, strict=True)]
+        if isinstance(mot, Reciprocating):
+            motion: dict[str, Any] = {"kind": "reciprocating", "xi0": mot.xi0, "omega": mot.omega}
+        else:
+            motion = {"kind": "sliding", "v": mot.v}
+        grid: dict[str, Any] = {"cells": self.grid.cells, "half_width": self.grid.half_width}
+        if self.grid.n is not None:
+            grid = {"n": self.grid.n, "dx": self.grid.dx}
+        d: dict[str, Any] = {
+            "material": material,
+            "indenter": {"shape": "sphere", "R": self.indenter.R},
+            "motion": motion,
+            "load": {"Fn": self.Fn},
+        }
+        if isinstance(mot, Reciprocating):
+            d["phases"] = {"wt": list(self.wt)}
+        d.update(
+            grid=grid,
+            solver={"tolerance": self.solver.tolerance, "max_iterations": self.solver.max_iterations},
+            output={"fields": list(self.output.fields), "track": self.output.track},
+            units={"length": self.units.length, "force": self.units.force, "time": self.units.time},
+        )
+        return d
 
     @property
     def a0(self) -> float:

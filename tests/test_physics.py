@@ -115,3 +115,33 @@ def test_steady_sliding_limit():
     assert mu_s < -0.01  # a real viscoelastic friction at Pi = 1
     assert abs(mu_r / mu_s - 1) < 0.02
     assert abs(float(recip.contact_area[0] / slide.contact_area[0]) - 1) < 0.02
+
+
+def test_unit_neutrality_and_split_creep_term():
+    """Rescaled units give the same dimensionless loop; a creep term split in two changes nothing."""
+    wt = [-0.45 * np.pi, 0.1]
+    ref = sr.solve(make_scene(wt=wt, cells=24))
+    L, E, T = 5e-3, 2e6, 0.3  # length, modulus and time units
+    d = {
+        "material": {"E0": 1.0 * E, "Einf": 11.0 * E, "tau": 5.0 * T, "nu": 0.5},
+        "indenter": {"shape": "sphere", "R": 1.0 * L},
+        "motion": {"kind": "reciprocating", "xi0": 1.0 * L, "omega": 1.0 / T},
+        "load": {"Fn": FN_PAPER * E * L**2},
+        "phases": {"wt": wt},
+        "grid": {"cells": 24},
+    }
+    scaled = sr.solve(sr.load_scene(d))
+    np.testing.assert_allclose(scaled.mu, ref.mu, rtol=1e-7, atol=1e-10)
+    np.testing.assert_allclose(scaled.penetration / L, ref.penetration, rtol=1e-7)
+    np.testing.assert_allclose(scaled.pressure / E, ref.pressure, rtol=1e-6, atol=1e-9 * float(ref.pressure.max()))
+    C = 1.0 - 1.0 / 11.0
+    d = {
+        "material": {"Einf": 11.0, "nu": 0.5, "creep": [{"C": 0.3 * C, "tau": 5.0}, {"C": 0.7 * C, "tau": 5.0}]},
+        "indenter": {"shape": "sphere", "R": 1.0},
+        "motion": {"kind": "reciprocating", "xi0": 1.0, "omega": 1.0},
+        "load": {"Fn": FN_PAPER},
+        "phases": {"wt": wt},
+        "grid": {"cells": 24},
+    }
+    split = sr.solve(sr.load_scene(d))
+    np.testing.assert_allclose(split.mu, ref.mu, rtol=1e-7, atol=1e-10)

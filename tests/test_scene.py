@@ -100,3 +100,24 @@ def test_missing_table_and_file(tmp_path):
     bad.write_text("[material\nE0 = ")
     with pytest.raises(ValueError, match="TOML"):
         sr.load_scene(bad)
+
+
+def test_scene_from_python_objects_records_its_toml():
+    scene = sr.Scene(
+        material=sr.Material.standard(1.0, 11.0, 5.0, 0.5),
+        indenter=sr.Sphere(R=1.0),
+        motion=sr.Reciprocating(xi0=1.0, omega=1.0),
+        Fn=0.0186,
+        wt=[0.0, 0.5],
+    )
+    back = sr.load_scene(__import__("tomllib").loads(scene.text))
+    assert back.material == scene.material and back.wt == scene.wt and back.Fn == scene.Fn
+
+
+def test_sliding_at_rest_is_relaxed_hertz():
+    d = copy.deepcopy(BASE)
+    d["motion"] = {"kind": "sliding", "v": 0.0}
+    d["grid"] = {"cells": 16}
+    ds = sr.solve(sr.load_scene(d))
+    H = sr.hertz(0.0186, 1.0, 1.0 / 0.75)
+    assert float(ds.penetration[0]) == pytest.approx(H.delta, rel=2e-3)
