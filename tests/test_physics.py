@@ -133,10 +133,16 @@ def test_unit_neutrality_and_split_creep_term():
     scaled = sr.solve(sr.load_scene(d))
     np.testing.assert_allclose(scaled.mu, ref.mu, rtol=1e-7, atol=1e-10)
     np.testing.assert_allclose(scaled.penetration / L, ref.penetration, rtol=1e-7)
-    np.testing.assert_allclose(scaled.pressure / E, ref.pressure, rtol=1e-6, atol=1e-9 * float(ref.pressure.max()))
+    np.testing.assert_allclose(
+        scaled.pressure / E, ref.pressure, rtol=1e-6, atol=1e-9 * float(ref.pressure.max())
+    )
     C = 1.0 - 1.0 / 11.0
     d = {
-        "material": {"Einf": 11.0, "nu": 0.5, "creep": [{"C": 0.3 * C, "tau": 5.0}, {"C": 0.7 * C, "tau": 5.0}]},
+        "material": {
+            "Einf": 11.0,
+            "nu": 0.5,
+            "creep": [{"C": 0.3 * C, "tau": 5.0}, {"C": 0.7 * C, "tau": 5.0}],
+        },
         "indenter": {"shape": "sphere", "R": 1.0},
         "motion": {"kind": "reciprocating", "xi0": 1.0, "omega": 1.0},
         "load": {"Fn": FN_PAPER},

@@ -117,3 +117,19 @@ def test_cli_bad_input_exit_code(tmp_path, capsys):
 def test_contact_reaching_edge_is_an_error():
     with pytest.raises(sr.ContactEdgeError, match="half_width"):
         sr.solve(make_scene(Einf=1.0, wt=[0.0], half_width=0.8, cells=16))
+
+
+def test_non_convergence_is_flagged_and_exit_code_1(tmp_path, capsys):
+    # one active-set iteration cannot settle the contact just after the dead point
+    scene = make_scene(wt=[-0.45 * np.pi], cells=16)
+    assert "[solver]" not in scene.text
+    text = scene.text + "\n[solver]\nmax_iterations = 1\n"
+    path = tmp_path / "s.toml"
+    path.write_text(text)
+    ds = sr.solve(sr.load_scene(path))
+    assert not bool(ds.converged[0])
+    assert "iterations" in str(ds.solver_message.values[0])
+    out = tmp_path / "o.nc"
+    assert main(["run", str(path), "-o", str(out)]) == 1
+    assert "did not converge" in capsys.readouterr().err
+    assert out.exists()  # the flagged result is kept for inspection
