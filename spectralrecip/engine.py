@@ -6,6 +6,7 @@ import logging
 import math
 import time
 from collections.abc import Callable
+from dataclasses import replace
 
 import numpy as np
 import scipy.signal
@@ -42,6 +43,45 @@ def _track(K_half: np.ndarray, reach: int, p: np.ndarray, kmax: int) -> np.ndarr
     return conv[k + ic + reach]
 
 
+def mirror_sources(wt: np.ndarray, enabled: bool) -> np.ndarray:
+    """For each phase, the index of an earlier solved phase at wt - pi (mod 2 pi), or -1.
+
+    With a symmetric indenter, G(q_x, wt + pi) = G(-q_x, wt) (PHYSICS.md section 3),
+    so p(x, y, wt + pi) = p(-x, y, wt): the phase need not be solved again.
+    """
+    src = np.full(wt.size, -1, dtype=np.int64)
+    if not enabled:
+        return src
+    solved: list[int] = []
+    for j, w in enumerate(wt):
+        for i in solved:
+            d = np.angle(np.exp(1j * (w - np.pi - wt[i])))
+            if abs(d) < 1e-9:
+                src[j] = i
+                break
+        else:
+            solved.append(j)
+    return src
+
+
+def _mirrored(record: PhaseRecord, wt_source: float) -> PhaseRecord:
+    """The record of the phase half a cycle later: fields mirrored in x, Ft reversed."""
+    s = record.solution
+    sol = replace(
+        s,
+        pressure=s.pressure[::-1].copy(),
+        displacement=s.displacement[::-1].copy(),
+        gap=s.gap[::-1].copy(),
+        contact=s.contact[::-1].copy(),
+        iterations=0,
+        linear_iterations=0,
+        solve_time=0.0,
+        message=f"mirrored from wt = {wt_source:.12g} ({s.message})",
+    )
+    track = None if record.track is None else record.track[::-1].copy()
+    return PhaseRecord(solution=sol, Ft=-record.Ft, track=track, mirrored=True)
+
+
 def solve(
     scene: Scene,
     *,
@@ -50,6 +90,11 @@ def solve(
     progress: Callable[[int, int, PhaseSolution], None] | None = None,
 ) -> xr.Dataset:
     """Solve a scene at all its phases and return the results as an xarray.Dataset.
+
+    Only what the scene asks for is computed: its phases (with ``[solver] mirror``,
+    a phase half a cycle after a solved one is its mirror image, not solved
+    again), no harmonics for an elastic material, the track profile only with
+    ``[output] track``.
 
     Parameters
     ----------
@@ -60,7 +105,7 @@ def solve(
     threads : int, optional
         FFTW threads.
     progress : callable, optional
-        Called as progress(i, n, solution) after each phase.
+        Called as progress(i, n, solution) after each solved phase (n = phases to solve).
 
     Raises
     ------
@@ -78,26 +123,27 @@ def solve(
     slope = ind.slope_x(X2, Y2)
     dA = dx * dx
     wt = np.asarray(scene.wt)
+    source = mirror_sources(wt, scene.solver.mirror and isinstance(mot, Reciprocating))
+    to_solve = np.flatnonzero(source < 0)
     kmax, reach = 0, n - 1
     X_lab = None
     if scene.output.track:
         margin = scene.grid.half_width * a0
-        kmax = math.ceil((2.0 * mot.xi0 + margin) / dx)
+        kmax = int(math.ceil((2.0 * mot.xi0 + margin) / dx))
         reach = max(reach, kmax + ic)
-        lmax = math.floor((mot.xi0 + margin) / dx)
+        lmax = int(math.floor((mot.xi0 + margin) / dx))
         X_lab = np.arange(-lmax, lmax + 1) * dx
     t0 = time.perf_counter()
-    assembler = KernelAssembler(mat, mot, (n, n), dx, wt, reach=reach)
+    assembler = KernelAssembler(mat, mot, (n, n), dx, wt[to_solve], reach=reach)
     t_setup = time.perf_counter() - t0
     conv = Convolver((n, n), backend=backend, threads=threads)
-    Estar0 = mat.reduced(mat.E0)
     pressure_scale = scene.Fn / (math.pi * a0**2)
     length_scale = a0**2 / ind.R
-    records: list[PhaseRecord] = []
+    records: list[PhaseRecord | None] = [None] * wt.size
     p_prev, d_prev = None, None
-    for i in range(wt.size):
+    for k, i in enumerate(to_solve):
         t_phase = time.perf_counter()
-        K_half = assembler.kernel(i)
+        K_half = assembler.kernel(k)
         conv.set_kernel(_full_kernel(K_half, reach, n))
         sol = solve_phase(
             conv,
@@ -112,8 +158,7 @@ def solve(
             delta_init=d_prev,
         )
         sol.solve_time = time.perf_counter() - t_phase
-        edge = sol.contact[[0, -1], :].any() or sol.contact[:, [0, -1]].any()
-        if edge:
+        if sol.contact[[0, -1], :].any() or sol.contact[:, [0, -1]].any():
             raise ContactEdgeError(
                 f"the contact reaches the domain edge at wt = {wt[i]:.4f} rad "
                 f"(half width {scene.grid.half_width:g} a0): raise [grid] half_width"
@@ -124,22 +169,25 @@ def solve(
             u_sphere = _track(K_half, reach, sol.pressure, kmax)
             xs = np.arange(-kmax, kmax + 1) * dx
             track = np.interp(X_lab - mot.xc(wt[i]), xs, u_sphere)
-        records.append(PhaseRecord(solution=sol, Ft=Ft, track=track))
+        records[i] = PhaseRecord(solution=sol, Ft=Ft, track=track)
         if sol.converged:
             p_prev, d_prev = sol.pressure, sol.penetration
         if progress is not None:
-            progress(i, wt.size, sol)
+            progress(k, to_solve.size, sol)
+    for j in np.flatnonzero(source >= 0):
+        records[j] = _mirrored(records[source[j]], float(wt[source[j]]))
     extra = {
         "cells": float(2.0 * a0 / dx),
         "dx": dx,
         "n": n,
         "half_width": float(ic * dx / a0),
-        "Estar0": Estar0,
+        "Estar0": mat.reduced(mat.E0),
         "subcells": greens.SUBCELLS,
         "alias_zones": greens.ZONES,
         "harmonics_evaluated": assembler.harmonics_evaluated,
+        "phases_solved": int(to_solve.size),
+        "phases_mirrored": int(wt.size - to_solve.size),
         "kernel_setup_time": t_setup,
-        "run_time": time.perf_counter() - t_start,
         "backend": backend,
         "tolerance": scene.solver.tolerance,
     }

@@ -22,6 +22,7 @@ class PhaseRecord:
     solution: PhaseSolution
     Ft: float
     track: NDArray[np.float64] | None = None
+    mirrored: bool = False
 
 
 def _meta(units: dict[str, str]) -> dict[str, tuple[str, str]]:
@@ -50,6 +51,8 @@ def _meta(units: dict[str, str]) -> dict[str, tuple[str, str]]:
         "iterations": ("1", "active-set iterations"),
         "linear_iterations": ("1", "GMRES iterations, all active-set steps"),
         "solve_time": ("s", "wall time of the phase: kernel assembly and contact solve"),
+        "mirrored": ("1", "phase obtained as the x-mirror of the phase half a cycle earlier"),
+        "field_kept": ("1", "the (wt, x, y) fields are kept at this phase"),
     }
 
 
@@ -115,8 +118,12 @@ def to_dataset(
         "displacement": [s.displacement for s in sols],
         "contact": [s.contact for s in sols],
     }
+    kept = scene.kept_fields()
     for name in scene.output.fields:
-        data[name] = (("wt", "x", "y"), np.stack(stack[name]))
+        values = np.stack(stack[name])
+        if not kept.all():
+            values[~kept] = False if name == "contact" else np.nan
+        data[name] = (("wt", "x", "y"), values)
     Fn = np.array([s.pressure.sum() * dA for s in sols])
     Ft = np.array([r.Ft for r in records])
     per_phase = {
@@ -135,6 +142,8 @@ def to_dataset(
         "iterations": np.array([s.iterations for s in sols], dtype=np.int64),
         "linear_iterations": np.array([s.linear_iterations for s in sols], dtype=np.int64),
         "solve_time": np.array([s.solve_time for s in sols]),
+        "mirrored": np.array([r.mirrored for r in records]),
+        "field_kept": kept,
     }
     for name, values in per_phase.items():
         data[name] = (("wt",), values)
@@ -146,6 +155,8 @@ def to_dataset(
     for name in list(ds.variables):
         unit, long_name = meta[name]
         ds[name].attrs.update(units=unit, long_name=long_name)
+    for name in scene.output.fields:
+        ds[name].encoding.update(zlib=True, complevel=4)
     ds["solver_message"] = (("wt",), np.array([s.message for s in sols], dtype=object))
     ds["solver_message"].attrs.update(long_name="contact solver's closing message")
     return ds

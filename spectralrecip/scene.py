@@ -63,8 +63,11 @@ class Solver:
 
     tolerance: float = 1e-10
     max_iterations: int = 100
+    mirror: bool = True
 
     def __post_init__(self) -> None:
+        if not isinstance(self.mirror, bool):
+            raise ValueError(f"solver: mirror must be true or false, got {self.mirror!r}")
         if not (0 < self.tolerance < 1e-2):
             raise ValueError(f"solver: tolerance must lie in (0, 1e-2), got {self.tolerance!r}")
         if int(self.max_iterations) != self.max_iterations or self.max_iterations < 1:
@@ -75,13 +78,23 @@ class Solver:
 
 @dataclass(frozen=True)
 class Output:
-    """Which (wt, x, y) fields to keep, and whether to compute the lab-frame track profile."""
+    """Which (wt, x, y) fields to keep and at which phases, and whether to compute the track profile.
+
+    ``field_wt`` (rad) lists the phases whose fields are kept (default: all);
+    at the other phases the fields are NaN (contact False) and ``field_kept`` is False.
+    """
 
     fields: tuple[str, ...] = FIELDS
     track: bool = False
+    field_wt: tuple[float, ...] | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "fields", tuple(self.fields))
+        if self.field_wt is not None:
+            fw = tuple(float(w) for w in np.atleast_1d(self.field_wt))
+            if not all(np.isfinite(fw)):
+                raise ValueError(f"output: field_wt must be finite phases, got {self.field_wt!r}")
+            object.__setattr__(self, "field_wt", fw)
         bad = [f for f in self.fields if f not in FIELDS]
         if bad:
             raise ValueError(f"output: unknown fields {bad}; choose from {list(FIELDS)}")
@@ -129,6 +142,10 @@ class Scene:
             raise ValueError("phases: steady sliding has a single state; give no [phases]")
         if self.output.track and not isinstance(self.motion, Reciprocating):
             raise ValueError("output: track needs a reciprocating motion")
+        if self.output.field_wt is not None:
+            missing = [w for w in self.output.field_wt if np.min(np.abs(np.asarray(wt) - w)) > 1e-9]
+            if missing:
+                raise ValueError(f"output: field_wt {missing} are not among the scene's phases")
         if not self.text:
             object.__setattr__(self, "text", to_toml(self.to_dict()))
 
@@ -159,11 +176,24 @@ class Scene:
             d["phases"] = {"wt": list(self.wt)}
         d.update(
             grid=grid,
-            solver={"tolerance": self.solver.tolerance, "max_iterations": self.solver.max_iterations},
+            solver={
+                "tolerance": self.solver.tolerance,
+                "max_iterations": self.solver.max_iterations,
+                "mirror": self.solver.mirror,
+            },
             output={"fields": list(self.output.fields), "track": self.output.track},
             units={"length": self.units.length, "force": self.units.force, "time": self.units.time},
         )
+        if self.output.field_wt is not None:
+            d["output"]["field_wt"] = list(self.output.field_wt)
         return d
+
+    def kept_fields(self) -> np.ndarray:
+        """Per phase: are the (wt, x, y) fields kept?"""
+        wt = np.asarray(self.wt)
+        if self.output.field_wt is None:
+            return np.ones(wt.size, dtype=bool)
+        return np.array([np.min(np.abs(np.asarray(self.output.field_wt) - w)) <= 1e-9 for w in wt])
 
     @property
     def a0(self) -> float:

@@ -30,6 +30,7 @@ def make_scene(
     tau: float | None = None,
     track: bool = False,
     fields=("pressure", "displacement", "contact"),
+    mirror: bool = True,
 ) -> sr.Scene:
     """The paper's case (E0 = 1, R = 1, omega = 1) with the given changes."""
     if Gamma is not None:
@@ -46,6 +47,7 @@ def make_scene(
         "load": {"Fn": FN_PAPER},
         "grid": {"cells": cells, "half_width": half_width},
         "output": {"fields": list(fields), "track": track},
+        "solver": {"mirror": mirror},
     }
     if sliding_v is None:
         if wt is not None:
@@ -57,5 +59,5 @@ def make_scene(
 
 @pytest.fixture(scope="session")
 def paper_cycle():
-    """The paper's case over a full cycle (64 phases) at 32 cells: solved once per session."""
-    return sr.solve(make_scene(n_phases=64))
+    """The paper's case over a full cycle (64 phases, every one solved) at 32 cells, once per session."""
+    return sr.solve(make_scene(n_phases=64, mirror=False))

@@ -70,6 +70,19 @@ def test_mirror_symmetry(paper_cycle):
     assert np.max(np.abs(p - p[:, :, ::-1])) < 1e-7 * scale
 
 
+def test_half_cycle_mirrored_equals_solved(paper_cycle):
+    """A full cycle solves half the phases and mirrors the rest; they equal the directly solved ones."""
+    ds = sr.solve(make_scene(n_phases=64))
+    assert ds.attrs["phases_solved"] == 32 and ds.attrs["phases_mirrored"] == 32
+    assert paper_cycle.attrs["phases_solved"] == 64
+    assert ds.mirrored.values.tolist() == [False] * 32 + [True] * 32
+    scale = float(paper_cycle.pressure.max())
+    assert float(np.abs(ds.pressure - paper_cycle.pressure).max()) < 1e-7 * scale
+    np.testing.assert_allclose(ds.mu, paper_cycle.mu, atol=1e-9)
+    np.testing.assert_allclose(ds.penetration, paper_cycle.penetration, rtol=1e-8)
+    assert int(ds.iterations[32:].sum()) == 0
+
+
 def test_every_phase_converged_with_checks(paper_cycle):
     ds = paper_cycle
     assert bool(ds.converged.all())
