@@ -1,4 +1,8 @@
-"""Command line: ``spectralrecip run [SCENE] [-o OUT.nc]`` and ``spectralrecip show OUT.nc``.
+"""Command line: ``spectralrecip run``, ``plot`` and ``show`` (alias ``info``).
+
+    spectralrecip run [SCENE ...] [-o OUT] [--plot DIR] [--cells N]
+    spectralrecip plot OUT.nc [...] [-o DIR]
+    spectralrecip show OUT.nc
 
 Exit codes: 0 success, 2 bad input (one line, no traceback), 1 numerical
 failure (a phase did not converge, or the contact reached the domain edge).
@@ -11,12 +15,17 @@ import logging
 import os
 import sys
 import tempfile
+import tomllib
 from pathlib import Path
 
 import numpy as np
 
 
-def _summary(ds) -> str:
+class BadInput(Exception):
+    """A user error: reported on one line, exit code 2."""
+
+
+def _summary(ds) -> str:  # noqa: ANN001 - an xarray.Dataset
     xi0 = ds.attrs.get("xi0", np.nan)
     lines = [
         f"{'wt/pi':>8} {'xc/xi0':>8} {'mu':>10} {'penetration':>12} {'contact_area':>13} {'iter':>5} converged"
@@ -26,18 +35,17 @@ def _summary(ds) -> str:
         lines.append(
             f"{float(r.wt) / np.pi:8.4f} {float(r.xc) / xi0:8.4f} {float(r.mu):10.6f} "
             f"{float(r.penetration):12.5e} {float(r.contact_area):13.5e} {int(r.iterations):5d} "
-            f"{'yes' if bool(r.converged) else 'NO'}"
+            f"{'yes' if bool(r.converged) else 'NO'}{' (mirrored)' if bool(r.get('mirrored', False)) else ''}"
         )
-    lines.append(f"run time {ds.attrs['run_time']:.2f} s, {ds.sizes['wt']} phases")
+    solved = ds.attrs.get("phases_solved", ds.sizes["wt"])
+    lines.append(f"run time {ds.attrs['run_time']:.2f} s, {ds.sizes['wt']} phases ({solved} solved)")
     if ds.recip.covers_cycle():
         W = ds.recip.dissipated_energy()
-        lines.append(
-            f"dissipated energy per cycle W = {W:.6e} (W/(Fn xi0) = {W / (ds.attrs['Fn'] * xi0):.6e})"
-        )
+        lines.append(f"dissipated energy per cycle W = {W:.6e} (W/(Fn xi0) = {W / (ds.attrs['Fn'] * xi0):.6e})")
     return "\n".join(lines)
 
 
-def _write_atomic(ds, out: Path) -> None:
+def _write_atomic(ds, out: Path) -> None:  # noqa: ANN001
     """Write to a temporary file in the target folder, then rename: never a half file."""
     out.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".part", dir=out.parent)
@@ -53,33 +61,100 @@ def _write_atomic(ds, out: Path) -> None:
         raise
 
 
-def _run(args: argparse.Namespace) -> int:
-    from .engine import ContactEdgeError, solve
-    from .scene import load_scene
+def _load(path: str | None, cells: float | None):  # noqa: ANN202
+    from .scene import load_scene, scene_from_dict, to_toml
 
     try:
-        scene = load_scene(args.scene)
+        scene = load_scene(path)
+        if cells is not None:
+            d = tomllib.loads(scene.text)
+            grid = d.setdefault("grid", {})
+            if "n" in grid or "dx" in grid:
+                raise ValueError("--cells: the scene fixes n and dx in [grid]")
+            grid["cells"] = cells
+            scene = scene_from_dict(d, text=to_toml(d))
     except ValueError as exc:
-        print(f"spectralrecip: bad input: {exc}", file=sys.stderr)
-        return 2
-    name = Path(args.scene).stem if args.scene else "putignano2016"
-    out = Path(args.output) if args.output else Path(f"{name}.nc")
-    try:
-        ds = solve(scene, threads=args.threads)
-    except ContactEdgeError as exc:
-        print(f"spectralrecip: numerical failure: {exc}", file=sys.stderr)
-        return 1
-    _write_atomic(ds, out)
-    print(_summary(ds))
-    print(f"wrote {out}")
-    if not ds.recip.all_converged():
-        bad = ds.wt.values[~ds.converged.values]
-        print(
-            f"spectralrecip: numerical failure: {bad.size} phase(s) did not converge "
-            f"(wt/pi = {np.round(bad / np.pi, 4).tolist()}); see solver_message in {out}",
-            file=sys.stderr,
-        )
-        return 1
+        raise BadInput(f"{path or 'default scene'}: {exc}") from exc
+    return scene
+
+
+def _outputs(scenes: list[str | None], output: str | None) -> list[Path]:
+    names = [Path(s).stem if s else "putignano2016" for s in scenes]
+    if len(scenes) == 1 and output and output.endswith(".nc"):
+        return [Path(output)]
+    folder = Path(output) if output else Path(".")
+    if folder.suffix == ".nc":
+        raise BadInput("-o: with several scenes, give a folder, not a .nc file")
+    if len(set(names)) != len(names):
+        raise BadInput("two scenes have the same name; their outputs would collide")
+    return [folder / f"{n}.nc" for n in names]
+
+
+def _progress(total_label: str):  # noqa: ANN202
+    from tqdm import tqdm
+
+    bar: dict[str, object] = {}
+
+    def update(i: int, n: int, sol) -> None:  # noqa: ANN001
+        if "bar" not in bar:
+            bar["bar"] = tqdm(total=n, desc=total_label, unit="phase", leave=False, disable=None)
+        b = bar["bar"]
+        b.update(1)
+        b.set_postfix(it=sol.iterations, ok=sol.converged)
+        if i == n - 1:
+            b.close()
+
+    return update
+
+
+def _run(args: argparse.Namespace) -> int:
+    from .engine import ContactEdgeError, solve
+
+    scene_paths = args.scene or [None]
+    scenes = [_load(p, args.cells) for p in scene_paths]
+    outs = _outputs(scene_paths, args.output)
+    status = 0
+    for scene, out in zip(scenes, outs, strict=True):
+        try:
+            ds = solve(scene, threads=args.threads, progress=_progress(out.stem))
+        except ContactEdgeError as exc:
+            print(f"spectralrecip: numerical failure: {out.stem}: {exc}", file=sys.stderr)
+            status = 1
+            continue
+        _write_atomic(ds, out)
+        print(f"== {out.stem}: {ds.sizes['wt']} phases, Pi/Xi/Gamma: {_groups(ds)}")
+        print(_summary(ds))
+        print(f"wrote {out}")
+        if not ds.recip.all_converged():
+            bad = ds.wt.values[~ds.converged.values]
+            print(
+                f"spectralrecip: numerical failure: {out.stem}: {bad.size} phase(s) did not converge "
+                f"(wt/pi = {np.round(bad / np.pi, 4).tolist()}); see solver_message in {out}",
+                file=sys.stderr,
+            )
+            status = 1
+    if args.plot and status == 0:
+        from .plot import plot_files
+
+        for path in plot_files(outs, args.plot):
+            print(f"wrote {path}")
+    return status
+
+
+def _groups(ds) -> str:  # noqa: ANN001
+    from .plot import groups_label
+
+    return groups_label(ds)
+
+
+def _plot(args: argparse.Namespace) -> int:
+    from .plot import plot_files
+
+    for f in args.files:
+        if not Path(f).is_file():
+            raise BadInput(f"no such file {f!r}")
+    for path in plot_files(args.files, args.output):
+        print(f"wrote {path}")
     return 0
 
 
@@ -89,8 +164,7 @@ def _show(args: argparse.Namespace) -> int:
     try:
         ds = xr.open_dataset(args.file)
     except (OSError, ValueError) as exc:
-        print(f"spectralrecip: bad input: cannot open {args.file}: {exc}", file=sys.stderr)
-        return 2
+        raise BadInput(f"cannot open {args.file}: {exc}") from exc
     with ds:
         print(ds)
         print()
@@ -104,17 +178,28 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="spectralrecip", description=__doc__.splitlines()[0])
     parser.add_argument("-v", "--verbose", action="store_true", help="log progress")
     sub = parser.add_subparsers(dest="command", required=True)
-    run = sub.add_parser("run", help="solve a scene and write a NetCDF file")
-    run.add_argument("scene", nargs="?", default=None, help="scene TOML (default: the paper's case)")
-    run.add_argument("-o", "--output", help="output NetCDF (default: SCENE_NAME.nc)")
+    run = sub.add_parser("run", help="solve scenes and write NetCDF files")
+    run.add_argument("scene", nargs="*", help="scene TOML files (default: the paper's case)")
+    run.add_argument("-o", "--output", help="output .nc (one scene) or folder (default: SCENE_NAME.nc here)")
+    run.add_argument("--plot", metavar="DIR", help="also write the figures into DIR")
+    run.add_argument("--cells", type=float, help="override [grid] cells (cells across 2 a0)")
     run.add_argument("--threads", type=int, default=None, help="FFTW threads")
     run.set_defaults(func=_run)
-    show = sub.add_parser("show", help="describe a NetCDF file written by run")
-    show.add_argument("file")
-    show.set_defaults(func=_show)
+    plot = sub.add_parser("plot", help="figures from NetCDF files written by run")
+    plot.add_argument("files", nargs="+")
+    plot.add_argument("-o", "--output", default="figures", help="folder for the PNG files (default: figures)")
+    plot.set_defaults(func=_plot)
+    for name in ("show", "info"):
+        show = sub.add_parser(name, help="describe a NetCDF file written by run")
+        show.add_argument("file")
+        show.set_defaults(func=_show)
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING)
-    return int(args.func(args))
+    try:
+        return int(args.func(args))
+    except BadInput as exc:
+        print(f"spectralrecip: bad input: {exc}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

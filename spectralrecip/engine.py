@@ -33,6 +33,16 @@ def _full_kernel(K_half: np.ndarray, reach: int, nx: int) -> np.ndarray:
     return np.concatenate([K[:, :0:-1], K], axis=1)
 
 
+def _block(K_full: np.ndarray, n: int):  # noqa: ANN202
+    """block(active) -> dense K_II gathered from the kernel at offsets (no FFT)."""
+
+    def block(active: np.ndarray) -> np.ndarray:
+        ix, iy = np.nonzero(active)
+        return K_full[ix[:, None] - ix[None, :] + n - 1, iy[:, None] - iy[None, :] + n - 1]
+
+    return block
+
+
 def _track(K_half: np.ndarray, reach: int, p: np.ndarray, kmax: int) -> np.ndarray:
     """u(x_k, y=0) in the indenter frame for x_k = k dx, |k| <= kmax (odd grid, y=0 is a row)."""
     nx, ny = p.shape
@@ -144,7 +154,8 @@ def solve(
     for k, i in enumerate(to_solve):
         t_phase = time.perf_counter()
         K_half = assembler.kernel(k)
-        conv.set_kernel(_full_kernel(K_half, reach, n))
+        K_full = _full_kernel(K_half, reach, n)
+        conv.set_kernel(K_full)
         sol = solve_phase(
             conv,
             h,
@@ -156,9 +167,11 @@ def solve(
             max_iterations=scene.solver.max_iterations,
             p_init=p_prev,
             delta_init=d_prev,
+            block=_block(K_full, n),
         )
         sol.solve_time = time.perf_counter() - t_phase
-        if sol.contact[[0, -1], :].any() or sol.contact[:, [0, -1]].any():
+        touches = sol.contact[[0, -1], :].any() or sol.contact[:, [0, -1]].any()
+        if touches and sol.converged:
             raise ContactEdgeError(
                 f"the contact reaches the domain edge at wt = {wt[i]:.4f} rad "
                 f"(half width {scene.grid.half_width:g} a0): raise [grid] half_width"

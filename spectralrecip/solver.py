@@ -37,6 +37,9 @@ from numpy.typing import NDArray
 
 FloatArray = NDArray[np.float64]
 
+#: largest contact set (cells) for the dense fallback of a stalled GMRES solve
+DENSE_LIMIT = 6000
+
 
 @dataclass
 class PhaseSolution:
@@ -64,6 +67,24 @@ class PhaseSolution:
     message: str
 
 
+def _dense_bordered(
+    block: FloatArray, h_act: FloatArray, load: float, tolerance: float
+) -> tuple[FloatArray, float, bool]:
+    """Direct (LU) solve of the bordered system given the dense block K_II (scaled units)."""
+    n = block.shape[0]
+    A = np.zeros((n + 1, n + 1))
+    A[:n, :n] = block
+    A[:n, n] = -1.0
+    A[n, :n] = 1.0 / load
+    b = np.concatenate([-h_act, [1.0]])
+    try:
+        x = np.linalg.solve(A, b)
+    except np.linalg.LinAlgError:
+        return np.zeros(n), 0.0, False
+    ok = bool(np.linalg.norm(A @ x - b) <= max(tolerance, 1e-12) * 10.0 * np.linalg.norm(b))
+    return x[:n], float(x[n]), ok
+
+
 def _bordered_solve(
     apply: Callable[[FloatArray], FloatArray],
     active: NDArray[np.bool_],
@@ -72,8 +93,13 @@ def _bordered_solve(
     x0: FloatArray,
     tolerance: float,
     max_linear: int,
+    block: Callable[[NDArray[np.bool_]], FloatArray] | None = None,
 ) -> tuple[FloatArray, float, int, bool]:
-    """Solve the bordered system on the active set (scaled units). Returns p_I, delta, iters, ok."""
+    """Solve the bordered system on the active set (scaled units). Returns p_I, delta, iters, ok.
+
+    GMRES first; if it stalls (an ill-conditioned contact set of the indefinite
+    operator) and a dense block is available, a direct LU solve.
+    """
     n = int(active.sum())
     full = np.zeros(active.shape)
 
@@ -103,6 +129,9 @@ def _bordered_solve(
         callback=callback,
         callback_type="pr_norm",
     )
+    if info != 0 and block is not None and n <= DENSE_LIMIT:
+        p_act, delta, ok = _dense_bordered(block(active), h[active], load, tolerance)
+        return p_act, delta, count[0], ok
     return x[:n], float(x[n]), count[0], info == 0
 
 
@@ -116,9 +145,10 @@ def solve_phase(
     *,
     tolerance: float = 1e-10,
     max_iterations: int = 100,
-    max_linear: int = 20000,
+    max_linear: int = 2000,
     p_init: FloatArray | None = None,
     delta_init: float | None = None,
+    block: Callable[[NDArray[np.bool_]], FloatArray] | None = None,
 ) -> PhaseSolution:
     """Solve the load-controlled contact problem for one compliance operator.
 
@@ -143,6 +173,9 @@ def solve_phase(
         Active-set iterations before giving up.
     p_init, delta_init :
         Warm start (e.g. the neighbouring phase).
+    block : callable, optional
+        block(active) -> dense K_II (length/pressure) on a contact set, used when
+        GMRES stalls.
     """
     t0 = time.perf_counter()
     hs = h / length_scale
@@ -150,6 +183,12 @@ def solve_phase(
 
     def op(ps: FloatArray) -> FloatArray:
         return apply(ps * pressure_scale) / length_scale
+
+    scaled_block = None
+    if block is not None:
+
+        def scaled_block(act: NDArray[np.bool_]) -> FloatArray:
+            return block(act) * (pressure_scale / length_scale)
 
     if p_init is not None and np.any(p_init > 0):
         p = p_init / pressure_scale
@@ -166,13 +205,15 @@ def solve_phase(
     converged, message, linear_total, it = False, "", 0, 0
     for it in range(1, max_iterations + 1):
         x0 = np.concatenate([p[active], [delta]])
-        p_act, delta, nlin, ok = _bordered_solve(op, active, hs, load, x0, tolerance, max_linear)
+        p_act, delta, nlin, ok = _bordered_solve(
+            op, active, hs, load, x0, tolerance, max_linear, scaled_block
+        )
         linear_total += nlin
         p = np.zeros(hs.shape)
         p[active] = p_act
         gap = hs - delta + op(p)
         if not ok:
-            message = f"GMRES did not reach rtol={tolerance:g} on {active.sum()} contact cells"
+            message = f"linear solve failed (GMRES and LU) on {active.sum()} contact cells"
             break
         tensile = active & (p < -tolerance * max(p.max(), 1e-300))
         penetrating = ~active & (gap < -tolerance)

@@ -122,8 +122,8 @@ def test_contact_reaching_edge_is_an_error():
 def test_non_convergence_is_flagged_and_exit_code_1(tmp_path, capsys):
     # one active-set iteration cannot settle the contact just after the dead point
     scene = make_scene(wt=[-0.45 * np.pi], cells=16)
-    assert "[solver]" not in scene.text
-    text = scene.text + "\n[solver]\nmax_iterations = 1\n"
+    assert "max_iterations" not in scene.text
+    text = scene.text.replace("[solver]\n", "[solver]\nmax_iterations = 1\n")
     path = tmp_path / "s.toml"
     path.write_text(text)
     ds = sr.solve(sr.load_scene(path))
