@@ -7,6 +7,7 @@ the figures that a set of results supports. matplotlib is imported here only.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -53,6 +54,53 @@ def _phase_title(ds: xr.Dataset, i: int) -> str:
     return f"\u03c9t = {float(ds.wt[i]) / np.pi:.3f}\u03c0"
 
 
+def _panel(ax, ds: xr.Dataset, i: int, lv: np.ndarray):
+    a0 = float(ds.attrs["a0"])
+    x, y = ds.x.values / a0, ds.y.values / a0
+    p = ds.pressure.values[i] / _estar0(ds)
+    cs = ax.contourf(x, y, p.T, levels=lv, cmap="viridis", extend="neither")
+    ax.contour(x, y, ds.contact.values[i].T.astype(float), levels=[0.5], colors="w", linewidths=1.0)
+    v = float(ds.velocity[i])
+    if abs(v) > 1e-12:
+        ax.annotate(
+            "",
+            xy=(0.85 * np.sign(v), -0.9),
+            xytext=(0.0, -0.9),
+            arrowprops={"arrowstyle": "->", "color": "0.3"},
+        )
+    lim = min(1.1, float(np.abs(x).max()))
+    ax.set(xlim=(-lim, lim), ylim=(-lim, lim), aspect="equal", title=_phase_title(ds, i))
+    return cs
+
+
+def plot_sliding_comparison(recip: xr.Dataset, sliding: Sequence[xr.Dataset]):
+    """Reciprocating (top) against steady sliding at the same instantaneous speed (bottom), paper App. B."""
+    plt = _plt()
+    pairs = []
+    for sl in sorted(sliding, key=lambda d: float(d.attrs["v"])):
+        i = int(np.argmin(np.abs(np.abs(recip.velocity.values) - float(sl.attrs["v"]))))
+        pairs.append((i, sl))
+    fig, axes = plt.subplots(
+        2, len(pairs), figsize=(3.0 * len(pairs) + 1.2, 6.0), squeeze=False, constrained_layout=True
+    )
+    vmax = max(
+        float(recip.pressure.max()) / _estar0(recip),
+        *(float(sl.pressure.max()) / _estar0(sl) for _, sl in pairs),
+    )
+    lv = np.linspace(0.0, vmax, 13)[1:]
+    cs = None
+    for col, (i, sl) in enumerate(pairs):
+        cs = _panel(axes[0, col], recip, i, lv)
+        _panel(axes[1, col], sl, 0, lv)
+        axes[1, col].set_title(f"sliding, v = {float(sl.attrs['v']):.3g}")
+        axes[1, col].set_xlabel("x / a0")
+    axes[0, 0].set_ylabel("reciprocating\ny / a0")
+    axes[1, 0].set_ylabel("steady sliding\ny / a0")
+    fig.colorbar(cs, ax=axes, shrink=0.8, label="p / E0*")
+    fig.suptitle("Reciprocating vs steady sliding at the same speed; " + groups_label(recip))
+    return fig
+
+
 def plot_pressure(
     datasets: xr.Dataset | Sequence[xr.Dataset], wt: Sequence[float] | None = None, levels: int = 12
 ):
@@ -66,31 +114,22 @@ def plot_pressure(
     picks = [_pick_phases(ds, wt) for ds in dsl]
     ncol = max(len(p) for p in picks)
     fig, axes = plt.subplots(
-        len(dsl), ncol, figsize=(2.6 * ncol + 0.8, 2.7 * len(dsl) + 0.6), squeeze=False, constrained_layout=True
+        len(dsl),
+        ncol,
+        figsize=(2.6 * ncol + 0.8, 2.7 * len(dsl) + 0.6),
+        squeeze=False,
+        constrained_layout=True,
     )
     vmax = max(float(ds.pressure.isel(wt=p).max()) / _estar0(ds) for ds, p in zip(dsl, picks, strict=True))
     lv = np.linspace(0.0, vmax, levels + 1)[1:]
     cs = None
     for row, (ds, pick) in enumerate(zip(dsl, picks, strict=True)):
-        a0 = float(ds.attrs["a0"])
-        x, y = ds.x.values / a0, ds.y.values / a0
         for col in range(ncol):
             ax = axes[row, col]
             if col >= len(pick):
                 ax.axis("off")
                 continue
-            i = pick[col]
-            p = ds.pressure.values[i] / _estar0(ds)
-            cs = ax.contourf(x, y, p.T, levels=lv, cmap="viridis", extend="neither")
-            ax.contour(x, y, ds.contact.values[i].T.astype(float), levels=[0.5], colors="w", linewidths=1.0)
-            v = float(ds.velocity[i])
-            if abs(v) > 1e-12:
-                ax.annotate(
-                    "", xy=(0.85 * np.sign(v), -0.9), xytext=(0.0, -0.9),
-                    arrowprops={"arrowstyle": "->", "color": "0.3"},
-                )
-            lim = min(1.1, float(np.abs(x).max()))
-            ax.set(xlim=(-lim, lim), ylim=(-lim, lim), aspect="equal", title=_phase_title(ds, i))
+            cs = _panel(ax, ds, pick[col], lv)
             if row == len(dsl) - 1:
                 ax.set_xlabel("x / a0")
             if col == 0:
@@ -116,11 +155,18 @@ def plot_track(ds: xr.Dataset, wt: Sequence[float] | None = None):
         ax.plot(X, u, color=c, label=_phase_title(ds, i))
         xc = float(ds.xc[i]) / xi0
         uc = float(np.interp(xc, X, u))
-        ax.annotate("", xy=(xc, uc), xytext=(xc, uc + 0.25 * (np.nanmax(u) - np.nanmin(u) + 1e-30)),
-                    arrowprops={"arrowstyle": "->", "color": c})
+        ax.annotate(
+            "",
+            xy=(xc, uc),
+            xytext=(xc, uc + 0.25 * (np.nanmax(u) - np.nanmin(u) + 1e-30)),
+            arrowprops={"arrowstyle": "->", "color": c},
+        )
     ax.invert_yaxis()  # displacement into the solid, drawn downwards
-    ax.set(xlabel="x / \u03be0 (lab frame)", ylabel="u(x, y = 0) / R (into the solid)",
-           title="Surface displacement along the track; " + groups_label(ds))
+    ax.set(
+        xlabel="x / \u03be0 (lab frame)",
+        ylabel="u(x, y = 0) / R (into the solid)",
+        title="Surface displacement along the track; " + groups_label(ds),
+    )
     ax.legend(fontsize=8, ncol=2)
     return fig
 
@@ -134,17 +180,29 @@ def plot_hysteresis(datasets: xr.Dataset | Sequence[xr.Dataset], arrows: int = 4
         xc = ds.xc.values / float(ds.attrs["xi0"])
         mu = ds.mu.values
         closed_x, closed_mu = np.append(xc, xc[0]), np.append(mu, mu[0])
-        (line,) = ax.plot(closed_x, closed_mu, "-", label=f"\u039e = {float(np.atleast_1d(ds.attrs['Xi'])[0]):.3g}")
+        label = ", ".join(
+            f"{sym} = {float(np.atleast_1d(ds.attrs[k])[0]):.3g}"
+            for k, sym in (("Xi", "\u039e"), ("Pi", "\u03a0"))
+            if k in ds.attrs
+        )
+        (line,) = ax.plot(closed_x, closed_mu, "-", label=label)
         n = mu.size
         for k in range(arrows):
             i = int((k + 0.5) * n / arrows) % n
             j = (i + 1) % n
-            ax.annotate("", xy=(xc[j], mu[j]), xytext=(xc[i], mu[i]),
-                        arrowprops={"arrowstyle": "-|>", "color": line.get_color(), "lw": 1.2})
+            ax.annotate(
+                "",
+                xy=(xc[j], mu[j]),
+                xytext=(xc[i], mu[i]),
+                arrowprops={"arrowstyle": "-|>", "color": line.get_color(), "lw": 1.2},
+            )
     ax.axhline(0.0, color="0.6", lw=0.6)
-    ax.set(xlabel="x_c / \u03be0", ylabel="Ft / Fn",
-           title="Friction over a cycle; " + groups_label(dsl[0]).split(", \u039e")[0].split(", \u0393")[0]
-           + f", \u0393 = {float(dsl[0].attrs['Gamma']):.3g}")
+    gammas = sorted({round(float(ds.attrs["Gamma"]), 6) for ds in dsl})
+    ax.set(
+        xlabel="x_c / \u03be0",
+        ylabel="Ft / Fn",
+        title="Friction over a cycle, \u0393 = " + ", ".join(f"{g:.3g}" for g in gammas),
+    )
     ax.legend()
     return fig
 
@@ -164,17 +222,23 @@ def plot_files(paths: Sequence[str | Path], outdir: str | Path) -> list[Path]:
         plt.close(fig)
         written.append(path)
 
+    cycles = [ds for ds in dsl if ds.recip.covers_cycle()]
+    maps = [ds for ds in dsl if "pressure" in ds and "contact" in ds]
+    group = os.path.commonprefix(names).rstrip("_") or "combined"
     for ds, name in zip(dsl, names, strict=True):
         if "track_displacement" in ds:
             save(plot_track(ds), f"{name}_track")
-        if "pressure" in ds and "contact" in ds:
+        if len(maps) == 1 and maps[0] is ds:
             save(plot_pressure(ds), f"{name}_pressure")
-        if ds.recip.covers_cycle():
+        if len(cycles) == 1 and cycles[0] is ds:
             save(plot_hysteresis(ds), f"{name}_hysteresis")
-    cycles = [ds for ds in dsl if ds.recip.covers_cycle()]
-    if len(cycles) > 1:
-        save(plot_hysteresis(sorted(cycles, key=lambda d: float(np.atleast_1d(d.attrs["Xi"])[0]))), "hysteresis")
-    maps = [ds for ds in dsl if "pressure" in ds and "contact" in ds]
-    if len(maps) > 1:
-        save(plot_pressure(maps), "pressure_comparison")
+    if len(cycles) > 1:  # one figure for the set, as the paper's Fig. 3
+        key = lambda d: float(np.atleast_1d(d.attrs.get("Xi", np.inf))[0])  # noqa: E731
+        save(plot_hysteresis(sorted(cycles, key=key)), f"{group}_hysteresis")
+    recips = [ds for ds in maps if ds.attrs.get("kind") == "reciprocating"]
+    slides = [ds for ds in maps if ds.attrs.get("kind") == "sliding"]
+    if len(recips) == 1 and slides:  # the paper's Appendix B
+        save(plot_sliding_comparison(recips[0], slides), f"{group}_pressure")
+    elif len(maps) > 1:
+        save(plot_pressure(maps), f"{group}_pressure")
     return written
