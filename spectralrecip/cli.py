@@ -41,7 +41,9 @@ def _summary(ds) -> str:  # noqa: ANN001 - an xarray.Dataset
     lines.append(f"run time {ds.attrs['run_time']:.2f} s, {ds.sizes['wt']} phases ({solved} solved)")
     if ds.recip.covers_cycle():
         W = ds.recip.dissipated_energy()
-        lines.append(f"dissipated energy per cycle W = {W:.6e} (W/(Fn xi0) = {W / (ds.attrs['Fn'] * xi0):.6e})")
+        lines.append(
+            f"dissipated energy per cycle W = {W:.6e} (W/(Fn xi0) = {W / (ds.attrs['Fn'] * xi0):.6e})"
+        )
     return "\n".join(lines)
 
 
