@@ -133,3 +133,14 @@ def test_non_convergence_is_flagged_and_exit_code_1(tmp_path, capsys):
     assert main(["run", str(path), "-o", str(out)]) == 1
     assert "did not converge" in capsys.readouterr().err
     assert out.exists()  # the flagged result is kept for inspection
+
+
+def test_failed_run_does_not_clobber_existing_output(tmp_path, capsys):
+    path = tmp_path / "edge.toml"
+    path.write_text(make_scene(Einf=1.0, wt=[0.0], half_width=0.8, cells=16).text)
+    out = tmp_path / "edge.nc"
+    out.write_bytes(b"previous result")
+    assert main(["run", str(path), "-o", str(out)]) == 1
+    assert "domain edge" in capsys.readouterr().err
+    assert out.read_bytes() == b"previous result"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["edge.nc", "edge.toml"]
