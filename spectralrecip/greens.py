@@ -41,7 +41,6 @@ K. L. Johnson, Contact Mechanics (1985), eq. 3.25 (uniform pressure on a rectang
 
 from __future__ import annotations
 
-import itertools
 import logging
 
 import numpy as np
@@ -64,7 +63,7 @@ MEMORY_TOL = 1e-14
 #: largest trail, in sub-cells, that the assembly accepts (memory bound)
 MAX_TRAIL_POINTS = 2**20
 #: half-width (cells) of the near trail, integrated exactly in real space
-NEAR_CELLS = 4
+NEAR_CELLS = 8
 #: radius (cells) of the patch of offsets where the near trail is corrected
 PATCH_CELLS = 12
 
@@ -249,10 +248,19 @@ def _level_crossings(wt: float, xi0: float, levels: FloatArray) -> FloatArray:
     return np.unique(np.mod(wt - phi, 2.0 * np.pi))
 
 
-def _panel_nodes(cross: FloatArray, lo: float, hi: float) -> tuple[FloatArray, FloatArray]:
-    """Gauss nodes on [lo, hi] with panels broken at the crossings and at most pi/32 long."""
+def _memory_breaks(scale: float, upto: float) -> FloatArray:
+    """Geometric breakpoints scale * 2^-k near 0, to resolve exp(-s/scale) from its start."""
+    b = scale * 2.0 ** -np.arange(1, 13)
+    return b[b < upto]
+
+
+def _panel_nodes(cross: FloatArray, lo: float, hi: float, longest: float) -> tuple[FloatArray, FloatArray]:
+    """Gauss nodes on [lo, hi], panels broken at the given points and at most ``longest`` long."""
     edges = np.unique(np.concatenate([[lo, hi], cross[(cross > lo) & (cross < hi)]]))
-    fine = [np.linspace(a, b, int(np.ceil((b - a) / (np.pi / 32))) + 1) for a, b in itertools.pairwise(edges)]
+    fine = [
+        np.linspace(a, b, int(np.ceil((b - a) / longest)) + 1)
+        for a, b in zip(edges[:-1], edges[1:], strict=True)
+    ]
     return _gauss(np.unique(np.concatenate(fine)))
 
 
@@ -273,14 +281,19 @@ def near_trail(
     """
     C = np.asarray(material.C)
     tau = np.asarray(material.tau)
+    horizon = np.log(1.0 / MEMORY_TOL)  # memory older than tau * horizon is dropped
     if isinstance(motion, Sliding):
-        t_end = reach / motion.v
-        edges = np.unique(np.concatenate([np.arange(0.0, reach + h / 2, h) / motion.v, [t_end]]))
-        t, w = _gauss(edges)
+        t_end = min(reach / motion.v, tau.max() * horizon)
+        cross = np.concatenate(
+            [np.arange(0.0, reach + h / 2, h) / motion.v, _memory_breaks(tau.min(), t_end)]
+        )
+        t, w = _panel_nodes(cross, 0.0, t_end, tau.min())
         weight = w * ((np.exp(-t[:, None] / tau[None, :]) / tau[None, :]) @ C)
         return [(motion.v * t, weight, 0.0)]
     xi0, two_pi = motion.xi0, 2.0 * np.pi
     Xi = motion.omega * tau
+    psi_mem = min(two_pi, Xi.max() * horizon)
+    longest = min(np.pi / 32, Xi.min())
 
     def a_of(p: FloatArray) -> FloatArray:
         return xi0 * (np.sin(wt) - np.sin(wt - p))
@@ -315,20 +328,12 @@ def near_trail(
             taken.append((lo, hi))
     pieces = []
     for (lo, hi), cross, centre in windows:
-        psi, w = _panel_nodes(cross, lo, hi)
+        hi = min(hi, psi_mem)  # no older than the memory
+        if hi <= lo:
+            continue
+        psi, w = _panel_nodes(np.concatenate([cross, _memory_breaks(Xi.min(), hi)]), lo, hi, longest)
         memory = np.exp(-psi[:, None] / Xi[None, :]) / (Xi * -np.expm1(-two_pi / Xi))[None, :]
         pieces.append((a_of(psi), w * (memory @ C), centre))
-    # merge the two halves of the current-position piece
-    if (
-        len(pieces) >= 2
-        and pieces[1][2] == 0.0
-        and windows[1][2] == 0.0
-        and len(taken) > 1
-        and taken[1][1] == two_pi
-    ):
-        a0, w0, _ = pieces.pop(0)
-        a1, w1, _ = pieces.pop(0)
-        pieces.insert(0, (np.concatenate([a0, a1]), np.concatenate([w0, w1]), 0.0))
     return pieces
 
 
@@ -450,13 +455,47 @@ class KernelAssembler:
             spec = np.tensordot(C, M, axes=1)
         return spec.reshape(self.wt.size, *self._Q.shape)
 
-    def trail_weights(self, i: int) -> FloatArray:
-        """Hat-function weights sum_j C_j w_j,n of the trail at phase i, on a_n = (centre + n - ns//2) h."""
+    def _hat_from_spectrum(self, spectrum: NDArray[np.complex128], i: int) -> FloatArray:
+        """Hat weights on a_n = (centre + n - ns//2) h from mu^ on the alias-zone q-grid (ns, nzones)."""
         c = self.centre[i] * self.h
         # the measure centred on c: nu^(q) = exp(i q c) mu^(q); hat weights by one inverse FFT
-        what = np.sum(self._trail_hat[i] * self._hat, axis=1) * np.exp(1j * self._qk * c)
-        w = sfft.ifft(what).real / self.h
-        return np.fft.fftshift(w)
+        what = np.sum(spectrum * self._hat, axis=1) * np.exp(1j * self._qk * c)
+        return np.fft.fftshift(sfft.ifft(what).real / self.h)
+
+    def _deposit(self, a_g: FloatArray, W_g: FloatArray, i: int) -> FloatArray:
+        """Exact hat weights of a discrete measure sum_g W_g delta(a - a_g) on the same sub-lattice."""
+        f = a_g / self.h - (self.centre[i] - self.ns // 2)
+        j = np.floor(f).astype(np.int64)
+        frac = f - j
+        if j.min() < 0 or j.max() + 1 >= self.ns:
+            raise RuntimeError("internal: a near-trail piece lies outside the trail window")
+        out = np.zeros(self.ns)
+        np.add.at(out, j, W_g * (1.0 - frac))
+        np.add.at(out, j + 1, W_g * frac)
+        return out
+
+    def trail_weights(self, i: int, pieces: list | None = None) -> FloatArray:
+        """Hat-function weights sum_j C_j w_j,n of the trail at phase i, on a_n = (centre + n - ns//2) h.
+
+        From the Bessel-series spectrum with ZONES alias zones; the near-trail pieces
+        (if given) enter with their exact deposits instead, so that the zone
+        truncation error of a concentrated (delta-like) piece does not remain.
+        """
+        W = self._hat_from_spectrum(self._trail_hat[i], i)
+        Q = self._Q
+        chunk = max(1, 4_000_000 // Q.size)
+        for a_g, W_g, _ in pieces or ():
+            spec = np.zeros(Q.shape, dtype=complex)
+            for k in range(0, a_g.size, chunk):
+                a, w = a_g[k : k + chunk], W_g[k : k + chunk]
+                spec += np.exp(-1j * Q[..., None] * a) @ w  # mu^(q) = sum_g W_g exp(-i q a_g)
+            W += self._deposit(a_g, W_g, i) - self._hat_from_spectrum(spec, i)
+        return W
+
+    def _pieces(self, i: int) -> list:
+        return near_trail(
+            self.motion, self.material, self.wt[i], self.h, NEAR_CELLS * self.dx, self.reach * self.dx
+        )
 
     def kernel(self, i: int) -> FloatArray:
         """Kernel K(theta_i) at offsets (ix, jy), ix in [-reach, reach], jy in [0, ny-1]."""
@@ -465,21 +504,19 @@ class KernelAssembler:
         K = self._elastic / self.material.Einf
         if self.material.elastic:
             return K
-        W = self.trail_weights(i)
+        pieces = self._pieces(i)
+        W = self.trail_weights(i, pieces)
         Wf = sfft.rfft(W, n=self._lf)
         r = sfft.irfft(np.conj(Wf)[None, :] * self._Kf, n=self._lf, axis=1)
         s0 = int(self.centre[i]) - self.ns // 2 - self._m_lo
         cols = np.arange(-self.reach, self.reach + 1) * SUBCELLS + s0
         K = K + r[:, cols].T
-        self._correct_near(K, i)
+        self._correct_near(K, pieces)
         return K
 
-    def _correct_near(self, K: FloatArray, i: int) -> None:
+    def _correct_near(self, K: FloatArray, pieces: list) -> None:
         """On patches of offsets, replace the hat quadrature of the near trail by exact quadrature."""
         h = self.h
-        pieces = near_trail(
-            self.motion, self.material, self.wt[i], h, NEAR_CELLS * self.dx, self.reach * self.dx
-        )
         for a_g, W_g, centre in pieces:
             if a_g.size == 0:
                 continue
@@ -500,5 +537,7 @@ class KernelAssembler:
             m = np.concatenate([m0, m0 + 1])
             wm = np.concatenate([W_g * (1.0 - frac), W_g * frac])
             cols = ix[:, None] * SUBCELLS + m[None, :] - self._m_lo
+            if cols.min() < 0 or cols.max() >= self._K_sub.shape[1]:
+                raise RuntimeError("internal: near-trail patch outside the sub-lattice kernel")
             approx = np.einsum("yxm,m->xy", self._K_sub[: py + 1][:, cols], wm)
             K[ix + self.reach, : py + 1] += exact - approx

@@ -231,12 +231,28 @@ def solve_phase(
         seen.add(key)
     else:
         message = f"no stable contact set after {max_iterations} iterations"
+    # the checks, from the returned field alone (a fresh operator application)
     u = op(p)
     gap = hs - delta + u
     contact = p > 0
     pressure = p * pressure_scale
-    outside = ~active
+    outside = ~contact
     min_gap = float(gap[outside].min()) if outside.any() else float("inf")
+    min_p = float(p.min())
+    load_error = float(abs(pressure.sum() * dA - Fn) / Fn)
+    comp = float(np.sum(np.abs(p) * np.abs(gap)) / load)
+    if converged:
+        failed = []
+        if min_gap < -10.0 * tolerance:
+            failed.append(f"min gap {min_gap:.2e}")
+        if min_p < -10.0 * tolerance * max(p.max(), 1e-300):
+            failed.append(f"min pressure {min_p:.2e}")
+        if load_error > max(100.0 * tolerance, 1e-12):
+            failed.append(f"load error {load_error:.2e}")
+        if comp > max(1e3 * tolerance, 1e-9):
+            failed.append(f"complementarity {comp:.2e}")
+        if failed:
+            converged, message = False, "contact set stable but checks failed: " + ", ".join(failed)
     return PhaseSolution(
         pressure=pressure,
         displacement=u * length_scale,
@@ -246,10 +262,10 @@ def solve_phase(
         converged=converged,
         iterations=it,
         linear_iterations=linear_total,
-        load_error=float(abs(pressure.sum() * dA - Fn) / Fn),
-        min_pressure=float(p.min()),
+        load_error=load_error,
+        min_pressure=min_p,
         min_gap=min_gap,
-        complementarity=float(np.sum(p * np.abs(gap)) / load),
+        complementarity=comp,
         solve_time=time.perf_counter() - t0,
         message=message,
     )

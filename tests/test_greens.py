@@ -125,3 +125,43 @@ def test_sliding_kernel_matches_real_space():
             ref = ref + mat.C[0] * wi * np.exp(-a / L) / L * greens.love_influence(X + a, Y, 1.0, 1.0, 0.5)
     err = A.kernel(0) - ref
     assert np.max(np.abs(err)) < 3e-3 * np.max(np.abs(ref))
+
+
+@pytest.mark.parametrize("Xi", [1e-2, 1e-3, 1e-5])
+def test_short_memory_kernel(Xi):
+    """Xi -> 0: the trail shrinks to the current position (review finding: up to 4.5e-2 before)."""
+    mat = Material.standard(1.0, 11.0, Xi, 0.5)
+    xi0, wt = 10.0, 0.0
+    A = greens.KernelAssembler(mat, Reciprocating(xi0=xi0, omega=1.0), (11, 11), 1.0, [-0.3, wt])
+    X, Y = np.meshgrid(np.arange(-10, 11) * 1.0, np.arange(11) * 1.0, indexing="ij")
+    # reference: the hereditary integral over the last 40 memory times, graded Gauss panels
+    edges = np.concatenate([[0.0], Xi * np.geomspace(1e-4, 40.0, 200)])
+    t, w = np.polynomial.legendre.leggauss(8)
+    ref = greens.love_influence(X, Y, 1.0, 1.0, 0.5) / 11.0
+    for lo, hi in zip(edges[:-1], edges[1:], strict=True):
+        for psi, wi in zip(0.5 * (hi + lo) + 0.5 * (hi - lo) * t, 0.5 * (hi - lo) * w, strict=True):
+            a = xi0 * (np.sin(wt) - np.sin(wt - psi))
+            ref = ref + mat.C[0] * wi * np.exp(-psi / Xi) / Xi * greens.love_influence(
+                X + a, Y, 1.0, 1.0, 0.5
+            )
+    assert np.max(np.abs(A.kernel(1) - ref)) < 1e-3 * ref.max()
+
+
+@pytest.mark.parametrize("tau", [1e-4, 0.05])
+def test_short_memory_sliding_kernel(tau):
+    mat = Material.standard(1.0, 11.0, tau, 0.5)
+    A = greens.KernelAssembler(mat, Sliding(v=1.0), (9, 9), 1.0, [0.0])
+    X, Y = np.meshgrid(np.arange(-8, 9) * 1.0, np.arange(9) * 1.0, indexing="ij")
+    relaxed = greens.love_influence(X, Y, 1.0, 1.0, 0.5) / mat.E0
+    assert np.max(np.abs(A.kernel(0) - relaxed)) < 0.1 * tau / 0.05 * relaxed.max() + 1e-3 * relaxed.max()
+
+
+def test_kernel_with_turning_point_inside_the_domain():
+    """A turning point half-way across the offsets (review finding: 1.6e-2 with a 4-cell window)."""
+    mat = Material.standard(1.0, 11.0, 0.72, 0.5)
+    xi0, wt = 13.2, -0.0671 * np.pi
+    A = greens.KernelAssembler(mat, Reciprocating(xi0=xi0, omega=1.0), (11, 11), 1.0, [wt])
+    ref = hereditary_kernel(
+        np.arange(-10, 11), np.arange(11), 1.0, 0.5, 11.0, mat.C[0], xi0, 0.72, wt, panels=1000
+    )
+    assert np.max(np.abs(A.kernel(0) - ref)) < 5e-3 * np.max(np.abs(ref))

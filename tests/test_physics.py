@@ -164,3 +164,22 @@ def test_unit_neutrality_and_split_creep_term():
     }
     split = sr.solve(sr.load_scene(d))
     np.testing.assert_allclose(split.mu, ref.mu, rtol=1e-7, atol=1e-10)
+
+
+def test_coarse_short_memory_scenes_run():
+    """Coarse grids with a memory shorter than the patch (review finding: an IndexError before)."""
+    for scene in (
+        make_scene(Xi=1e-3, cells=8, Gamma=0.4, wt=[0.0]),
+        make_scene(sliding_v=1.0, tau=1e-4, cells=8),
+    ):
+        assert bool(sr.solve(scene).converged.all())
+
+
+def test_relaxed_limit_equals_elastic_solution_on_the_same_grid():
+    """Xi -> 0 gives the E0-elastic discrete solution, not just Hertz within the grid error."""
+    wt = [-0.3 * np.pi, 0.0]
+    visco = sr.solve(make_scene(Xi=1e-5, cells=24, wt=wt))
+    elastic = sr.solve(make_scene(Einf=1.0, cells=24, wt=wt))
+    scale = float(elastic.pressure.max())
+    assert float(np.abs(visco.pressure - elastic.pressure).max()) < 2e-3 * scale
+    np.testing.assert_allclose(visco.penetration, elastic.penetration, rtol=1e-3)

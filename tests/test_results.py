@@ -88,7 +88,8 @@ def test_fields_kept_only_when_asked_and_track():
     # the track equals the indenter-frame displacement at the indenter (xc = 0 at wt = 0)
     full = sr.solve(make_scene(wt=[0.0], cells=24))
     u0 = float(full.displacement.sel(wt=0.0, x=0.0, y=0.0))
-    assert float(tr.sel(wt=0.0).interp(X=0.0)) == pytest.approx(u0, rel=1e-9)
+    # (the longer kernel of the track run treats more turning points exactly: 5e-9 apart)
+    assert float(tr.sel(wt=0.0).interp(X=0.0)) == pytest.approx(u0, rel=1e-7)
 
 
 def test_cli_run_and_show(tmp_path, capsys):
