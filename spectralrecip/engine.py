@@ -101,7 +101,8 @@ def solve(
 ) -> xr.Dataset:
     """Solve a scene at all its phases and return the results as an xarray.Dataset.
 
-    Only what the scene asks for is computed: its phases (with ``[solver] mirror``,
+    ``[solver] method = "march"`` selects the exact time march (``march.march``)
+    instead of the time-parametric method. Only what the scene asks for is computed: its phases (with ``[solver] mirror``,
     a phase half a cycle after a solved one is its mirror image, not solved
     again), no harmonics for an elastic material, the track profile only with
     ``[output] track``.
@@ -122,6 +123,17 @@ def solve(
     ContactEdgeError
         If the contact reaches the edge of the domain at some phase.
     """
+    if scene.solver.method == "march":
+        from .march import march
+
+        opts = scene.solver
+        return march(
+            scene,
+            steps_per_cycle=opts.steps_per_cycle,
+            max_cycles=opts.max_cycles,
+            cycle_tolerance=opts.cycle_tolerance,
+            start=opts.start,
+        )
     t_start = time.perf_counter()
     mat, mot, ind = scene.material, scene.motion, scene.indenter
     a0 = scene.a0

@@ -23,6 +23,8 @@ class PhaseRecord:
     Ft: float
     track: NDArray[np.float64] | None = None
     mirrored: bool = False
+    Fn: float | None = None  # when the field is resampled: the load and area of the solved grid
+    contact_area: float | None = None
 
 
 def _meta(units: dict[str, str]) -> dict[str, tuple[str, str]]:
@@ -124,14 +126,21 @@ def to_dataset(
         if not kept.all():
             values[~kept] = False if name == "contact" else np.nan
         data[name] = (("wt", "x", "y"), values)
-    Fn = np.array([s.pressure.sum() * dA for s in sols])
+    Fn = np.array(
+        [r.Fn if r.Fn is not None else s.pressure.sum() * dA for r, s in zip(records, sols, strict=True)]
+    )
     Ft = np.array([r.Ft for r in records])
     per_phase = {
         "Fn": Fn,
         "Ft": Ft,
         "mu": Ft / scene.Fn,
         "penetration": np.array([s.penetration for s in sols]),
-        "contact_area": np.array([s.contact.sum() * dA for s in sols]),
+        "contact_area": np.array(
+            [
+                r.contact_area if r.contact_area is not None else s.contact.sum() * dA
+                for r, s in zip(records, sols, strict=True)
+            ]
+        ),
         "xc": scene.motion.xc(wt),
         "velocity": scene.motion.velocity(wt),
         "converged": np.array([s.converged for s in sols]),

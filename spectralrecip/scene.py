@@ -64,8 +64,25 @@ class Solver:
     tolerance: float = 1e-10
     max_iterations: int = 100
     mirror: bool = True
+    method: str = "timeparametric"
+    steps_per_cycle: int | None = None
+    max_cycles: int = 30
+    cycle_tolerance: float = 1e-4
+    start: str = "periodic"
 
     def __post_init__(self) -> None:
+        if self.method not in ("timeparametric", "march"):
+            raise ValueError(f"solver: method must be 'timeparametric' or 'march', got {self.method!r}")
+        if self.start not in ("periodic", "rest"):
+            raise ValueError(f"solver: start must be 'periodic' or 'rest', got {self.start!r}")
+        if self.steps_per_cycle is not None and (
+            int(self.steps_per_cycle) != self.steps_per_cycle or self.steps_per_cycle < 4
+        ):
+            raise ValueError(f"solver: steps_per_cycle must be an integer >= 4, got {self.steps_per_cycle!r}")
+        if int(self.max_cycles) != self.max_cycles or self.max_cycles < 1:
+            raise ValueError(f"solver: max_cycles must be a positive integer, got {self.max_cycles!r}")
+        if not (0 < self.cycle_tolerance < 1):
+            raise ValueError(f"solver: cycle_tolerance must lie in (0, 1), got {self.cycle_tolerance!r}")
         if not isinstance(self.mirror, bool):
             raise ValueError(f"solver: mirror must be true or false, got {self.mirror!r}")
         if not (0 < self.tolerance < 1e-2):
@@ -180,12 +197,18 @@ class Scene:
                 "tolerance": self.solver.tolerance,
                 "max_iterations": self.solver.max_iterations,
                 "mirror": self.solver.mirror,
+                "method": self.solver.method,
+                "max_cycles": self.solver.max_cycles,
+                "cycle_tolerance": self.solver.cycle_tolerance,
+                "start": self.solver.start,
             },
             output={"fields": list(self.output.fields), "track": self.output.track},
             units={"length": self.units.length, "force": self.units.force, "time": self.units.time},
         )
         if self.output.field_wt is not None:
             d["output"]["field_wt"] = list(self.output.field_wt)
+        if self.solver.steps_per_cycle is not None:
+            d["solver"]["steps_per_cycle"] = self.solver.steps_per_cycle
         return d
 
     def kept_fields(self) -> np.ndarray:

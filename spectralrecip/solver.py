@@ -269,3 +269,100 @@ def solve_phase(
         solve_time=time.perf_counter() - t0,
         message=message,
     )
+
+
+def solve_phase_spd(
+    apply: Callable[[FloatArray], FloatArray],
+    h: FloatArray,
+    Fn: float,
+    dA: float,
+    pressure_scale: float,
+    length_scale: float,
+    *,
+    tolerance: float = 1e-10,
+    max_iterations: int = 2000,
+    p_init: FloatArray | None = None,
+) -> PhaseSolution:
+    """Load-controlled contact for a symmetric positive definite operator: Polonsky and Keer's CG.
+
+    Valid only for a symmetric positive definite compliance (an elastic step of
+    the exact time march), not for the time-parametric operator. Converged when
+    the relative pressure change of an iteration, sum |dp| dA / Fn, is below
+    ``tolerance`` and the same checks as ``solve_phase`` pass.
+
+    References
+    ----------
+    I. A. Polonsky, L. M. Keer, A numerical method for solving rough contact
+    problems based on the multi-level multi-summation and conjugate gradient
+    techniques, Wear 231 (1999) 206, doi:10.1016/S0043-1648(99)00113-1.
+    """
+    t0 = time.perf_counter()
+    hs = h / length_scale
+    load = Fn / (pressure_scale * dA)
+
+    def op(ps: FloatArray) -> FloatArray:
+        return apply(ps * pressure_scale) / length_scale
+
+    if p_init is not None and np.any(p_init > 0):
+        p = np.clip(p_init / pressure_scale, 0.0, None)
+    else:
+        p = np.where(hs < 0.5, np.sqrt(np.clip(1.0 - 2.0 * hs, 0.0, None)), 0.0)
+        if not p.any():
+            p = (hs <= hs.min()).astype(float)
+    p *= load / p.sum()
+    t = np.zeros(hs.shape)
+    G_old, conj, converged, it, message = 1.0, False, False, 0, ""
+    for it in range(1, max_iterations + 1):  # noqa: B007 - it is reported
+        on = p > 0
+        g = op(p) + hs
+        g = g - g[on].mean()
+        G = float(np.sum(g[on] ** 2))
+        t = np.where(on, g + (G / G_old) * t if conj else g, 0.0)
+        G_old = G
+        r = op(t)
+        r = r - r[on].mean()
+        denom = float(np.sum(r[on] * t[on]))
+        tau = float(np.sum(g[on] * t[on])) / denom if denom != 0 else 0.0
+        p_old = p.copy()
+        p = p - tau * t
+        p[p < 0] = 0.0
+        overlap = (p == 0) & (g < 0)
+        conj = not overlap.any()
+        p[overlap] -= tau * g[overlap]
+        p *= load / p.sum()
+        change = float(np.abs(p - p_old).sum() / load)
+        if change < tolerance:
+            converged, message = True, f"CG converged (change {change:.1e})"
+            break
+    else:
+        message = f"CG did not converge in {max_iterations} iterations"
+    u = op(p)
+    on = p > 0
+    delta = float((u + hs)[on].mean()) if on.any() else 0.0
+    gap = hs - delta + u
+    pressure = p * pressure_scale
+    outside = ~on
+    min_gap = float(gap[outside].min()) if outside.any() else float("inf")
+    comp = float(np.sum(p * np.abs(gap)) / load)
+    load_error = float(abs(pressure.sum() * dA - Fn) / Fn)
+    if converged and (min_gap < -1e3 * tolerance or comp > 1e4 * tolerance + 1e-9):
+        converged, message = (
+            False,
+            f"CG stopped but checks failed: min gap {min_gap:.2e}, complementarity {comp:.2e}",
+        )
+    return PhaseSolution(
+        pressure=pressure,
+        displacement=u * length_scale,
+        gap=gap * length_scale,
+        contact=on,
+        penetration=delta * length_scale,
+        converged=converged,
+        iterations=it,
+        linear_iterations=it,
+        load_error=load_error,
+        min_pressure=float(p.min()),
+        min_gap=min_gap,
+        complementarity=comp,
+        solve_time=time.perf_counter() - t0,
+        message=message,
+    )

@@ -1,0 +1,428 @@
+"""Exact lab-frame time marching: the reference for the time-parametric method.
+
+The hereditary law (paper, eq. 2) u(x, t) = int J(t - s) d/ds [G * p](x, s) ds
+with the creep function J(t) = 1/Einf + sum_j C_j (1 - exp(-t/tau_j)) is written
+with internal variables r_j(x, t) = int (1 - exp(-(t-s)/tau_j)) d sigma(x, s),
+where sigma = G * p is the elastic displacement (unit modulus) of the current
+pressure. They obey tau_j dr_j/dt = sigma - r_j; over a step of length Dt with
+sigma linear in time the exact update is
+
+    r_j^{n+1} = e_j r_j^n + (1 - e_j) sigma^n + b_j (sigma^{n+1} - sigma^n),
+    e_j = exp(-Dt/tau_j),  b_j = 1 - (tau_j/Dt)(1 - e_j),
+
+so that u^{n+1} = c_eff sigma^{n+1} + u_hist with c_eff = 1/Einf + sum_j C_j b_j:
+each step is an elastic contact problem (symmetric positive definite operator)
+with a known history displacement u_hist = sum_j C_j [e_j r_j^n + (1 - e_j - b_j) sigma^n].
+
+The lab grid covers the whole path; the contact is solved on a window of the
+time-parametric domain's size around the indenter, and sigma is updated on the
+whole lab grid by one padded FFT convolution per step (isolated half-space).
+The periodic steady state is the fixed point of the map "state at the start of
+a cycle -> state one cycle later", found by Anderson-accelerated sweeps.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import xarray as xr
+from numpy.typing import NDArray
+
+from .convolution import Convolver
+from .greens import love_influence
+from .motion import Reciprocating, Sliding
+from .results import PhaseRecord, to_dataset
+from .scene import Scene
+from .solver import PhaseSolution, solve_phase_spd
+
+log = logging.getLogger(__name__)
+
+FloatArray = NDArray[np.float64]
+
+#: default largest indenter move per step, in cells
+STEP_CELLS = 1.0
+#: steady sliding is marched for this many (longest) creep times
+SLIDING_TAUS = 25.0
+#: most steps of a steady-sliding march
+MAX_SLIDING_STEPS = 200_000
+
+
+@dataclass
+class _Lab:
+    """The lab grid and the contact window."""
+
+    nx: int
+    ny: int
+    dx: float
+    x: FloatArray  # lab cell centres, x = i dx
+    y: FloatArray
+    n: int  # window cells per side (odd)
+
+    def window(self, xc: float) -> tuple[int, int]:
+        """Start indices (ix0, iy0) of the window centred on the lattice point nearest xc."""
+        i = int(np.rint((xc - self.x[0]) / self.dx))
+        return i - self.n // 2, self.ny // 2 - self.n // 2
+
+
+def _love_offsets(nx: int, ny: int, dx: float, nu: float) -> FloatArray:
+    X, Y = np.meshgrid(np.arange(-nx + 1, nx) * dx, np.arange(-ny + 1, ny) * dx, indexing="ij")
+    return love_influence(X, Y, dx, dx, nu)
+
+
+class Marcher:
+    """State and one-step update of the exact march for a scene (reciprocating or sliding).
+
+    Parameters
+    ----------
+    scene : Scene
+        The scene (its grid gives dx and the window size).
+    steps_per_cycle : int
+        Time steps per period (reciprocating), or per time tau_max (sliding).
+    """
+
+    def __init__(self, scene: Scene, steps: int, t_end: float | None = None) -> None:
+        self.scene = scene
+        mat, mot = scene.material, scene.motion
+        a0 = scene.a0
+        n, dx = scene.grid.resolve(a0)
+        W = (n // 2) * dx
+        if isinstance(mot, Reciprocating):
+            lo, hi = -mot.xi0, mot.xi0
+        else:
+            lo, hi = 0.0, mot.v * float(t_end)
+        i_lo, i_hi = int(math.floor((lo - W) / dx)) - 1, int(math.ceil((hi + W) / dx)) + 1
+        x = np.arange(i_lo, i_hi + 1) * dx
+        y = (np.arange(n) - n // 2) * dx
+        self.lab = _Lab(x.size, y.size, dx, x, y, n)
+        self.C = np.asarray(mat.C)
+        self.tau = np.asarray(mat.tau)
+        self.window_conv = Convolver((n, n))
+        self.window_conv.set_kernel(_love_offsets(n, n, dx, mat.nu))
+        self.lab_conv = Convolver((x.size, y.size))
+        self.lab_conv.set_kernel(_love_offsets(x.size, y.size, dx, mat.nu))
+        self.steps = steps
+        self.r = np.zeros((self.C.size, x.size, y.size))  # internal variables r_j
+        self.sigma = np.zeros((x.size, y.size))  # elastic displacement of the current pressure
+        self.p_window: FloatArray | None = None
+        self.delta: float | None = None
+        wx = (np.arange(n) - n // 2) * dx
+        self._wx, self._wy = np.meshgrid(wx, wx, indexing="ij")
+        self.pressure_scale = scene.Fn / (math.pi * a0**2)
+        self.length_scale = a0**2 / scene.indenter.R
+
+    # -- state as one vector, for the periodic fixed point
+    def state(self) -> FloatArray:
+        """The history state (r_j and sigma on the lab grid) as one vector."""
+        return np.concatenate([self.r.ravel(), self.sigma.ravel()])
+
+    def set_state(self, v: FloatArray) -> None:
+        """Set the history state from a vector of ``state()``'s layout."""
+        k = self.r.size
+        self.r = v[:k].reshape(self.r.shape).copy()
+        self.sigma = v[k:].reshape(self.sigma.shape).copy()
+
+    def displacement(self) -> FloatArray:
+        """Total lab-frame displacement u = sigma/Einf + sum_j C_j r_j."""
+        return self.sigma / self.scene.material.Einf + np.tensordot(self.C, self.r, axes=1)
+
+    def step(self, xc_new: float, dt: float) -> tuple[PhaseSolution, tuple[int, int], float]:
+        """Advance by dt to the indenter position xc_new; returns the window solution."""
+        mat, ind = self.scene.material, self.scene.indenter
+        e = np.exp(-dt / self.tau)
+        b = 1.0 - (self.tau / dt) * (1.0 - e) if dt > 0 else np.zeros_like(self.tau)
+        c_eff = 1.0 / mat.Einf + float(np.sum(self.C * b))
+        hist = np.tensordot(self.C * e, self.r, axes=1) + float(np.sum(self.C * (1.0 - e - b))) * self.sigma
+        ix0, iy0 = self.lab.window(xc_new)
+        n = self.lab.n
+        if ix0 < 0 or ix0 + n > self.lab.nx:
+            raise RuntimeError("internal: the contact window left the lab grid")
+        xs = self.lab.x[ix0 : ix0 + n] - xc_new
+        ys = self.lab.y[iy0 : iy0 + n]
+        X, Y = np.meshgrid(xs, ys, indexing="ij")
+        h = ind.height(X, Y) + hist[ix0 : ix0 + n, iy0 : iy0 + n]
+        p_init = self._shifted_warm_start(ix0)
+        conv = self.window_conv
+
+        def apply(p: FloatArray) -> FloatArray:
+            return c_eff * conv(p)
+
+        sol = solve_phase_spd(
+            apply,
+            h,
+            self.scene.Fn,
+            self.lab.dx**2,
+            self.pressure_scale,
+            self.length_scale,
+            tolerance=max(self.scene.solver.tolerance, 1e-12),
+            p_init=p_init,
+        )
+        full = np.zeros((self.lab.nx, self.lab.ny))
+        full[ix0 : ix0 + n, iy0 : iy0 + n] = sol.pressure
+        sigma_new = self.lab_conv(full)
+        self.r = (
+            e[:, None, None] * self.r
+            + (1.0 - e)[:, None, None] * self.sigma[None]
+            + b[:, None, None] * (sigma_new - self.sigma)[None]
+        )
+        self.sigma = sigma_new
+        self.p_window, self._ix0, self.delta = sol.pressure, ix0, sol.penetration
+        slope = ind.slope_x(X, Y)
+        Ft = -float(np.sum(sol.pressure * slope) * self.lab.dx**2)
+        return sol, (ix0, iy0), Ft
+
+    def _shifted_warm_start(self, ix0: int) -> FloatArray | None:
+        if self.p_window is None:
+            return None
+        shift = ix0 - self._ix0
+        p = np.roll(self.p_window, -shift, axis=0)
+        if shift > 0:
+            p[-shift:] = 0.0
+        elif shift < 0:
+            p[:-shift] = 0.0
+        return p
+
+
+def _anderson(history_x: list, history_g: list, x: FloatArray, g: FloatArray) -> FloatArray:
+    """One Anderson (type II) update from the residual history g = F(x) - x."""
+    if not history_x:
+        return x + g
+    dX = np.stack([x - hx for hx in history_x], axis=1)
+    dG = np.stack([g - hg for hg in history_g], axis=1)
+    gamma, *_ = np.linalg.lstsq(dG, g, rcond=None)
+    return x + g - (dX + dG) @ gamma
+
+
+def _sphere_frame(lab: _Lab, field: FloatArray, xc: float, nwin: int) -> FloatArray:
+    """Lab field sampled at the indenter-frame lattice x_k + xc (linear interpolation along x)."""
+    xk = (np.arange(nwin) - nwin // 2) * lab.dx + xc
+    iy0 = lab.ny // 2 - nwin // 2
+    f = (xk - lab.x[0]) / lab.dx
+    i0 = np.floor(f).astype(np.int64)
+    w = (f - i0)[:, None]
+    rows = field[:, iy0 : iy0 + nwin]
+    return (1.0 - w) * rows[i0] + w * rows[i0 + 1]
+
+
+def march(
+    scene: Scene,
+    *,
+    steps_per_cycle: int | None = None,
+    max_cycles: int = 30,
+    cycle_tolerance: float = 1e-4,
+    start: str = "periodic",
+) -> xr.Dataset:
+    """Exact time-marching solution of a reciprocating (or steady sliding) scene.
+
+    Parameters
+    ----------
+    scene : Scene
+        Its phases ``wt`` are where the final cycle is reported.
+    steps_per_cycle : int, optional
+        Time steps per period (default: the indenter moves at most
+        ``STEP_CELLS`` cells per step; rounded up to a multiple of the phases).
+    max_cycles : int
+        Most cycles (sweeps) marched.
+    cycle_tolerance : float
+        Stop when the history state at the start of the cycle changes by less
+        than this (relative, max norm) between sweeps.
+    start : {"periodic", "rest"}
+        "periodic": Anderson-accelerated fixed point of the cycle map;
+        "rest": plain marching cycle after cycle from the undeformed state
+        (the start-up transient), until the same tolerance is met.
+    """
+    t0 = time.perf_counter()
+    mot = scene.motion
+    if isinstance(mot, Sliding):
+        return _march_sliding(scene, steps_per_cycle)
+    if start not in ("periodic", "rest"):
+        raise ValueError(f"march: start must be 'periodic' or 'rest', got {start!r}")
+    wt = np.asarray(scene.wt)
+    n, dx = scene.grid.resolve(scene.a0)
+    if steps_per_cycle is None:
+        steps_per_cycle = int(math.ceil(2.0 * math.pi * mot.xi0 / (STEP_CELLS * dx)))
+    # uniform steps in t; the reported phases are inserted as step ends
+    theta0 = float(wt[0])
+    grid = theta0 + 2.0 * np.pi * np.arange(1, steps_per_cycle + 1) / steps_per_cycle
+    out_theta = theta0 + np.mod(wt - theta0, 2.0 * np.pi)
+    out_theta[out_theta <= theta0 + 1e-12] += 2.0 * np.pi  # the first phase is reported at the cycle's end
+    thetas = np.unique(np.concatenate([grid, out_theta]))
+    marcher = Marcher(scene, steps_per_cycle)
+    omega = mot.omega
+    mu_hist, pen_hist, area_hist, t_hist = [], [], [], []
+    hist_x: list = []
+    hist_g: list = []
+    sweeps, change, records = 0, np.inf, None
+    x_state = marcher.state()
+    for sweeps in range(1, max_cycles + 1):
+        marcher.set_state(x_state)
+        records, all_ok = _one_cycle(
+            marcher, mot, thetas, out_theta, theta0, omega, n, (mu_hist, pen_hist, area_hist, t_hist), sweeps
+        )
+        fx = marcher.state()
+        g = fx - x_state
+        scale = max(float(np.max(np.abs(fx))), 1e-300)
+        change = float(np.max(np.abs(g))) / scale
+        log.info("sweep %d: change %.3e", sweeps, change)
+        if change < cycle_tolerance:
+            break
+        if start == "rest":
+            x_state = fx
+        else:
+            hist_x.append(x_state.copy())
+            hist_g.append(g.copy())
+            x_new = _anderson(hist_x[:-1][-5:], hist_g[:-1][-5:], x_state, g)
+            x_state = x_new
+    recs = list(records)
+    x = (np.arange(n) - n // 2) * dx
+    extra = {
+        "method": "march",
+        "cells": float(2.0 * scene.a0 / dx),
+        "dx": dx,
+        "n": n,
+        "half_width": float((n // 2) * dx / scene.a0),
+        "Estar0": scene.material.reduced(scene.material.E0),
+        "steps_per_cycle": int(steps_per_cycle),
+        "cycles": int(sweeps),
+        "cycle_change": change,
+        "cycle_tolerance": cycle_tolerance,
+        "start": start,
+        "periodic_converged": int(change < cycle_tolerance),
+        "tolerance": scene.solver.tolerance,
+    }
+    ds = to_dataset(
+        scene, x, x.copy(), recs, X=marcher.lab.x if scene.output.track else None, extra_attrs=extra
+    )
+    ds.attrs["method"] = "exact lab-frame time marching (internal variables), periodic state"
+    t = np.asarray(t_hist)
+    ds = ds.assign_coords(t=("t", t, {"units": scene.units.time, "long_name": "time of the march"}))
+    for name, values, unit, long in (
+        ("mu_history", mu_hist, "1", "Ft / Fn at every step of the march"),
+        ("penetration_history", pen_hist, scene.units.length, "penetration at every step"),
+        ("contact_area_history", area_hist, f"{scene.units.length}^2", "contact area at every step"),
+    ):
+        ds[name] = (("t",), np.asarray(values), {"units": unit, "long_name": long})
+    if not (change < cycle_tolerance):
+        ds["converged"][:] = False
+        ds["solver_message"][:] = f"periodic state not reached in {sweeps} cycles (change {change:.2e})"
+    ds.attrs["run_time"] = time.perf_counter() - t0
+    return ds
+
+
+def _one_cycle(marcher, mot, thetas, out_theta, theta0, omega, n, hist, sweep):  # noqa: ANN001, ANN202
+    """March one period; returns the records at the output phases."""
+    mu_hist, pen_hist, area_hist, t_hist = hist
+    records: list[PhaseRecord | None] = [None] * out_theta.size
+    prev = theta0
+    all_ok = True
+    for th in thetas:
+        dt = (th - prev) / omega
+        xc = mot.xc(th)
+        t_start = time.perf_counter()
+        sol, (ix0, iy0), Ft = marcher.step(float(xc), dt)
+        all_ok &= sol.converged
+        prev = th
+        t_hist.append((sweep - 1) * 2.0 * np.pi / omega + (th - theta0) / omega)
+        mu_hist.append(Ft / marcher.scene.Fn)
+        pen_hist.append(sol.penetration)
+        area_hist.append(sol.contact.sum() * marcher.lab.dx**2)
+        hits = np.flatnonzero(np.abs(out_theta - th) < 1e-12)
+        for k in hits:
+            records[k] = _record(marcher, sol, Ft, float(xc), n, time.perf_counter() - t_start)
+    return records, all_ok
+
+
+def _record(
+    marcher: Marcher, sol: PhaseSolution, Ft: float, xc: float, n: int, dt_wall: float
+) -> PhaseRecord:
+    """The indenter-frame record of a lab-frame step (fields interpolated along x)."""
+    lab = marcher.lab
+    full_p = np.zeros((lab.nx, lab.ny))
+    ix0, iy0 = lab.window(xc)
+    full_p[ix0 : ix0 + n, iy0 : iy0 + n] = sol.pressure
+    p = _sphere_frame(lab, full_p, xc, n)
+    u = _sphere_frame(lab, marcher.displacement(), xc, n)
+    X, Y = np.meshgrid((np.arange(n) - n // 2) * lab.dx, (np.arange(n) - n // 2) * lab.dx, indexing="ij")
+    gap = marcher.scene.indenter.height(X, Y) - sol.penetration + u
+    field = PhaseSolution(
+        pressure=p,
+        displacement=u,
+        gap=gap,
+        contact=p > 0,
+        penetration=sol.penetration,
+        converged=sol.converged,
+        iterations=sol.iterations,
+        linear_iterations=sol.linear_iterations,
+        load_error=sol.load_error,
+        min_pressure=sol.min_pressure,
+        min_gap=sol.min_gap,
+        complementarity=sol.complementarity,
+        solve_time=dt_wall,
+        message=sol.message,
+    )
+    track = None
+    if marcher.scene.output.track:
+        track = marcher.displacement()[:, lab.ny // 2].copy()
+    # load and area from the lab-grid solution itself, not from the interpolated field
+    return PhaseRecord(
+        solution=field,
+        Ft=Ft,
+        track=track,
+        Fn=float(sol.pressure.sum() * lab.dx**2),
+        contact_area=float(sol.contact.sum() * lab.dx**2),
+    )
+
+
+def _march_sliding(scene: Scene, steps: int | None) -> xr.Dataset:
+    """Steady sliding: march from rest at constant speed until the memory has faded.
+
+    The march lasts ``SLIDING_TAUS`` times the longest creep time (the transient
+    decays like exp(-t/tau)); the indenter moves at most ``STEP_CELLS`` cells per
+    step (or ``steps`` steps in all).
+    """
+    t0 = time.perf_counter()
+    mot = scene.motion
+    n, dx = scene.grid.resolve(scene.a0)
+    t_end = SLIDING_TAUS * max(scene.material.tau) if scene.material.tau else 0.0
+    if steps is None:
+        steps = max(1, int(math.ceil(mot.v * t_end / (STEP_CELLS * dx))))
+    if steps > MAX_SLIDING_STEPS:
+        raise ValueError(
+            f"march: steady sliding would need {steps} steps (v tau is {mot.v * max(scene.material.tau):.3g}, "
+            f"dx {dx:.3g}); the time-parametric sliding kind is exact for steady sliding"
+        )
+    marcher = Marcher(scene, steps, t_end=t_end)
+    ts = np.linspace(0.0, t_end, steps + 1)
+    mu_hist, pen_hist, area_hist = [], [], []
+    sol, Ft = None, 0.0
+    for k, t in enumerate(ts):
+        dt = t - ts[k - 1] if k else 0.0
+        sol, _, Ft = marcher.step(float(mot.v * t), dt)
+        mu_hist.append(Ft / scene.Fn)
+        pen_hist.append(sol.penetration)
+        area_hist.append(sol.contact.sum() * dx**2)
+    rec = _record(marcher, sol, Ft, float(mot.v * ts[-1]), n, 0.0)
+    x = (np.arange(n) - n // 2) * dx
+    extra = {
+        "cells": float(2.0 * scene.a0 / dx),
+        "dx": dx,
+        "n": n,
+        "steps": int(steps),
+        "march_time": t_end,
+        "Estar0": scene.material.reduced(scene.material.E0),
+        "tolerance": scene.solver.tolerance,
+    }
+    ds = to_dataset(scene, x, x.copy(), [rec], extra_attrs=extra)
+    ds.attrs["method"] = "exact lab-frame time marching (internal variables), from rest"
+    ds = ds.assign_coords(t=("t", ts, {"units": scene.units.time, "long_name": "time of the march"}))
+    for name, values, unit, long in (
+        ("mu_history", mu_hist, "1", "Ft / Fn at every step of the march"),
+        ("penetration_history", pen_hist, scene.units.length, "penetration at every step"),
+        ("contact_area_history", area_hist, f"{scene.units.length}^2", "contact area at every step"),
+    ):
+        ds[name] = (("t",), np.asarray(values), {"units": unit, "long_name": long})
+    ds.attrs["run_time"] = time.perf_counter() - t0
+    return ds
