@@ -1,0 +1,97 @@
+"""The exact time march: elastic and steady limits, step convergence, and the paper's approximation."""
+
+import tomllib
+
+import numpy as np
+import pytest
+
+import spectralrecip as sr
+import spectralrecip.march as march_mod
+from spectralrecip.reference import hertz
+
+from .conftest import ESTAR0, FN_PAPER, make_scene
+
+
+def with_march(scene, **solver):
+    d = tomllib.loads(scene.text)
+    d["solver"].update(method="march", **solver)
+    return sr.scene_from_dict(d)
+
+
+@pytest.fixture(scope="module")
+def paper_loops():
+    """The paper's case at 16 cells, 16 phases: time-parametric and exact periodic loops."""
+    scene = make_scene(n_phases=16, cells=16)
+    return sr.solve(scene), sr.solve(with_march(scene))
+
+
+def test_elastic_march_is_hertz():
+    ds = sr.solve(with_march(make_scene(Einf=1.0, n_phases=4, cells=16)))
+    H = hertz(FN_PAPER, 1.0, ESTAR0)
+    np.testing.assert_allclose(ds.penetration / H.delta, 1.0, atol=2e-3)
+    assert float(np.abs(ds.mu).max()) < 2e-3  # lattice noise of a moving indenter only
+    assert bool(ds.converged.all())
+
+
+def test_slow_reciprocation_equals_time_parametric():
+    scene = make_scene(Xi=0.1, n_phases=16, cells=16)
+    tp, ex = sr.solve(scene), sr.solve(with_march(scene))
+    moving = np.abs(ex.velocity.values) > 0.5 * ex.attrs["xi0"] * ex.attrs["omega"]
+    scale = float(np.abs(ex.mu).max())
+    assert float(np.abs(tp.mu - ex.mu).values[moving].max()) < 0.05 * scale  # measured 0.032
+    np.testing.assert_allclose(tp.penetration, ex.penetration, rtol=5e-3)  # measured 3.4e-3
+
+
+def test_steady_sliding_march_equals_steady_solution():
+    scene = make_scene(tau=1.0, sliding_v=0.2, cells=16)
+    tp, ex = sr.solve(scene), sr.solve(with_march(scene))
+    assert "t" in ex.dims and ex.sizes["wt"] == 1
+    assert float(ex.mu[0]) == pytest.approx(float(tp.mu[0]), rel=1e-2)
+    assert float(ex.contact_area[0]) == pytest.approx(float(tp.contact_area[0]), rel=1e-2)
+    # from rest the friction builds up to the steady value
+    assert abs(float(ex.mu_history[0])) < abs(float(ex.mu_history[-1]))
+
+
+def test_halving_the_step_changes_mu_little(monkeypatch):
+    scene = make_scene(n_phases=8, cells=16)
+    coarse = sr.solve(with_march(scene))
+    monkeypatch.setattr(march_mod, "STEP_CELLS", march_mod.STEP_CELLS / 2)
+    fine = sr.solve(with_march(scene))
+    assert fine.attrs["steps_per_cycle"] >= 2 * coarse.attrs["steps_per_cycle"] - 1
+    # stated (README): at one cell per step, halving the step changes mu by < 5e-3 of max|mu|
+    # (measured 1.9e-3 at 16 cells, 4.3e-3 at 12)
+    assert float(np.abs(fine.mu - coarse.mu).max()) < 5e-3 * float(np.abs(fine.mu).max())
+
+
+def test_periodic_state_from_rest_and_by_acceleration_agree(paper_loops):
+    _, ex = paper_loops
+    rest = sr.solve(with_march(make_scene(n_phases=16, cells=16), start="rest"))
+    assert rest.attrs["cycles"] > ex.attrs["cycles"]  # Anderson needs fewer sweeps
+    assert float(np.abs(rest.mu - ex.mu).max()) < 1e-3 * float(np.abs(ex.mu).max())
+    # the start-up transient is in the history: the first cycle's friction differs from the last
+    per = rest.sizes["t"] // rest.attrs["cycles"]
+    first, last = rest.mu_history.values[:per], rest.mu_history.values[-per:]
+    assert np.abs(first - last).max() > 0.1 * float(np.abs(ex.mu).max())
+
+
+def test_exact_loop_is_mirror_symmetric_and_periodic(paper_loops):
+    _, ex = paper_loops
+    n = ex.sizes["wt"]
+    np.testing.assert_allclose(
+        ex.mu.values[n // 2 :], -ex.mu.values[: n // 2], atol=2e-3 * float(np.abs(ex.mu).max())
+    )
+    assert ex.attrs["periodic_converged"] == 1 and ex.attrs["cycle_change"] < 1e-4
+    for name in ("mu_history", "penetration_history", "contact_area_history"):
+        assert ex[name].dims == ("t",)
+    assert bool(ex.converged.all())
+
+
+def test_time_parametric_error_in_the_paper_case(paper_loops):
+    """PHYSICS.md 5.4: ~50% of max|mu| just after the dead points, ~1% at mid-stroke and at the peak."""
+    tp, ex = paper_loops
+    scale = float(np.abs(ex.mu).max())
+    err = np.abs(tp.mu - ex.mu).values / scale
+    assert err.max() > 0.3  # measured 0.43 at wt = -0.375 pi
+    mid = np.abs(ex.velocity.values) > 0.9 * ex.attrs["xi0"] * ex.attrs["omega"]
+    assert err[mid].max() < 0.03
+    assert float(np.abs(tp.mu).max()) == pytest.approx(scale, rel=0.03)
