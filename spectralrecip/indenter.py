@@ -43,3 +43,7 @@ class Sphere:
     def slope_x(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """dh/dx = x / R (used for the friction force Ft = -int p dh/dx dA)."""
         return x / self.R + 0.0 * y
+
+    def slope_y(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """dh/dy = y / R."""
+        return y / self.R + 0.0 * x

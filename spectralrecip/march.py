@@ -34,7 +34,7 @@ from numpy.typing import NDArray
 
 from .convolution import Convolver
 from .greens import love_influence
-from .motion import Reciprocating, Sliding
+from .motion import Reciprocating, Sliding, Trajectory
 from .results import PhaseRecord, to_dataset
 from .scene import Scene
 from .solver import PhaseSolution, solve_phase_spd
@@ -62,10 +62,11 @@ class _Lab:
     y: FloatArray
     n: int  # window cells per side (odd)
 
-    def window(self, xc: float) -> tuple[int, int]:
-        """Start indices (ix0, iy0) of the window centred on the lattice point nearest xc."""
+    def window(self, xc: float, yc: float = 0.0) -> tuple[int, int]:
+        """Start indices (ix0, iy0) of the window centred on the lattice point nearest (xc, yc)."""
         i = int(np.rint((xc - self.x[0]) / self.dx))
-        return i - self.n // 2, self.ny // 2 - self.n // 2
+        j = int(np.rint((yc - self.y[0]) / self.dx))
+        return i - self.n // 2, j - self.n // 2
 
 
 def _love_offsets(nx: int, ny: int, dx: float, nu: float) -> FloatArray:
@@ -90,13 +91,18 @@ class Marcher:
         a0 = scene.a0
         n, dx = scene.grid.resolve(a0)
         W = (n // 2) * dx
+        ylo = yhi = 0.0
         if isinstance(mot, Reciprocating):
             lo, hi = -mot.xi0, mot.xi0
+        elif isinstance(mot, Trajectory):
+            lo, hi, ylo, yhi = min(mot.x), max(mot.x), min(mot.y), max(mot.y)
         else:
             lo, hi = 0.0, mot.v * float(t_end)
         i_lo, i_hi = int(math.floor((lo - W) / dx)) - 1, int(math.ceil((hi + W) / dx)) + 1
         x = np.arange(i_lo, i_hi + 1) * dx
-        y = (np.arange(n) - n // 2) * dx
+        j_lo, j_hi = int(math.floor((ylo - W) / dx)) - 1, int(math.ceil((yhi + W) / dx)) + 1
+        j_top = max(-j_lo, j_hi)  # symmetric about y = 0, so that y = 0 is a row
+        y = np.arange(-j_top, j_top + 1) * dx
         self.lab = _Lab(x.size, y.size, dx, x, y, n)
         self.C = np.asarray(mat.C)
         self.tau = np.asarray(mat.tau)
@@ -129,22 +135,24 @@ class Marcher:
         """Total lab-frame displacement u = sigma/Einf + sum_j C_j r_j."""
         return self.sigma / self.scene.material.Einf + np.tensordot(self.C, self.r, axes=1)
 
-    def step(self, xc_new: float, dt: float) -> tuple[PhaseSolution, tuple[int, int], float]:
-        """Advance by dt to the indenter position xc_new; returns the window solution."""
+    def step(
+        self, xc_new: float, dt: float, yc_new: float = 0.0
+    ) -> tuple[PhaseSolution, tuple[int, int], float]:
+        """Advance by dt to the indenter position (xc_new, yc_new); returns the window solution."""
         mat, ind = self.scene.material, self.scene.indenter
         e = np.exp(-dt / self.tau)
         b = 1.0 - (self.tau / dt) * (1.0 - e) if dt > 0 else np.zeros_like(self.tau)
         c_eff = 1.0 / mat.Einf + float(np.sum(self.C * b))
         hist = np.tensordot(self.C * e, self.r, axes=1) + float(np.sum(self.C * (1.0 - e - b))) * self.sigma
-        ix0, iy0 = self.lab.window(xc_new)
+        ix0, iy0 = self.lab.window(xc_new, yc_new)
         n = self.lab.n
-        if ix0 < 0 or ix0 + n > self.lab.nx:
+        if ix0 < 0 or ix0 + n > self.lab.nx or iy0 < 0 or iy0 + n > self.lab.ny:
             raise RuntimeError("internal: the contact window left the lab grid")
         xs = self.lab.x[ix0 : ix0 + n] - xc_new
-        ys = self.lab.y[iy0 : iy0 + n]
+        ys = self.lab.y[iy0 : iy0 + n] - yc_new
         X, Y = np.meshgrid(xs, ys, indexing="ij")
         h = ind.height(X, Y) + hist[ix0 : ix0 + n, iy0 : iy0 + n]
-        p_init = self._shifted_warm_start(ix0)
+        p_init = self._shifted_warm_start(ix0, iy0)
         conv = self.window_conv
 
         def apply(p: FloatArray) -> FloatArray:
@@ -169,20 +177,25 @@ class Marcher:
             + b[:, None, None] * (sigma_new - self.sigma)[None]
         )
         self.sigma = sigma_new
-        self.p_window, self._ix0, self.delta = sol.pressure, ix0, sol.penetration
+        self.p_window, self._ix0, self._iy0, self.delta = sol.pressure, ix0, iy0, sol.penetration
         slope = ind.slope_x(X, Y)
         Ft = -float(np.sum(sol.pressure * slope) * self.lab.dx**2)
+        self.Ft_y = -float(np.sum(sol.pressure * ind.slope_y(X, Y)) * self.lab.dx**2)
         return sol, (ix0, iy0), Ft
 
-    def _shifted_warm_start(self, ix0: int) -> FloatArray | None:
+    def _shifted_warm_start(self, ix0: int, iy0: int) -> FloatArray | None:
         if self.p_window is None:
             return None
-        shift = ix0 - self._ix0
-        p = np.roll(self.p_window, -shift, axis=0)
-        if shift > 0:
-            p[-shift:] = 0.0
-        elif shift < 0:
-            p[:-shift] = 0.0
+        p = self.p_window
+        for axis, shift in ((0, ix0 - self._ix0), (1, iy0 - self._iy0)):
+            p = np.roll(p, -shift, axis=axis)
+            idx = [slice(None), slice(None)]
+            if shift > 0:
+                idx[axis] = slice(-shift, None)
+                p[tuple(idx)] = 0.0
+            elif shift < 0:
+                idx[axis] = slice(None, -shift)
+                p[tuple(idx)] = 0.0
         return p
 
 
@@ -196,15 +209,18 @@ def _anderson(history_x: list, history_g: list, x: FloatArray, g: FloatArray) ->
     return x + g - (dX + dG) @ gamma
 
 
-def _sphere_frame(lab: _Lab, field: FloatArray, xc: float, nwin: int) -> FloatArray:
-    """Lab field sampled at the indenter-frame lattice x_k + xc (linear interpolation along x)."""
-    xk = (np.arange(nwin) - nwin // 2) * lab.dx + xc
-    iy0 = lab.ny // 2 - nwin // 2
-    f = (xk - lab.x[0]) / lab.dx
-    i0 = np.floor(f).astype(np.int64)
-    w = (f - i0)[:, None]
-    rows = field[:, iy0 : iy0 + nwin]
-    return (1.0 - w) * rows[i0] + w * rows[i0 + 1]
+def _sphere_frame(lab: _Lab, field: FloatArray, xc: float, yc: float, nwin: int) -> FloatArray:
+    """Lab field sampled at the indenter-frame lattice (x_k + xc, y_l + yc), bilinear interpolation."""
+    k = (np.arange(nwin) - nwin // 2) * lab.dx
+    fx = (k + xc - lab.x[0]) / lab.dx
+    fy = (k + yc - lab.y[0]) / lab.dx
+    i0, j0 = np.floor(fx).astype(np.int64), np.floor(fy).astype(np.int64)
+    wx, wy = (fx - i0)[:, None], (fy - j0)[None, :]
+    f00 = field[np.ix_(i0, j0)]
+    f10 = field[np.ix_(i0 + 1, j0)]
+    f01 = field[np.ix_(i0, j0 + 1)]
+    f11 = field[np.ix_(i0 + 1, j0 + 1)]
+    return (1 - wx) * (1 - wy) * f00 + wx * (1 - wy) * f10 + (1 - wx) * wy * f01 + wx * wy * f11
 
 
 def march(
@@ -305,6 +321,13 @@ def march(
         ("contact_area_history", area_hist, f"{scene.units.length}^2", "contact area at every step"),
     ):
         ds[name] = (("t",), np.asarray(values), {"units": unit, "long_name": long})
+    if isinstance(mot, Trajectory):
+        ds["yc"] = (("wt",), mot.yc(wt), {"units": scene.units.length, "long_name": "indenter centre y_c"})
+        ds["Ft_y"] = (
+            ("wt",),
+            marcher.Ft_y_out.copy(),
+            {"units": scene.units.force, "long_name": "y-force on the indenter"},
+        )
     if not (change < cycle_tolerance):
         ds["converged"][:] = False
         ds["solver_message"][:] = f"periodic state not reached in {sweeps} cycles (change {change:.2e})"
@@ -316,13 +339,15 @@ def _one_cycle(marcher, mot, thetas, out_theta, theta0, omega, n, hist, sweep): 
     """March one period; returns the records at the output phases."""
     mu_hist, pen_hist, area_hist, t_hist = hist
     records: list[PhaseRecord | None] = [None] * out_theta.size
+    marcher.Ft_y_out = np.zeros(out_theta.size)
     prev = theta0
     all_ok = True
     for th in thetas:
         dt = (th - prev) / omega
-        xc = mot.xc(th)
+        xc = float(mot.xc(th))
+        yc = float(mot.yc(th)) if isinstance(mot, Trajectory) else 0.0
         t_start = time.perf_counter()
-        sol, (ix0, iy0), Ft = marcher.step(float(xc), dt)
+        sol, (ix0, iy0), Ft = marcher.step(xc, dt, yc)
         all_ok &= sol.converged
         prev = th
         t_hist.append((sweep - 1) * 2.0 * np.pi / omega + (th - theta0) / omega)
@@ -331,20 +356,21 @@ def _one_cycle(marcher, mot, thetas, out_theta, theta0, omega, n, hist, sweep): 
         area_hist.append(sol.contact.sum() * marcher.lab.dx**2)
         hits = np.flatnonzero(np.abs(out_theta - th) < 1e-12)
         for k in hits:
-            records[k] = _record(marcher, sol, Ft, float(xc), n, time.perf_counter() - t_start)
+            records[k] = _record(marcher, sol, Ft, xc, yc, n, time.perf_counter() - t_start)
+            marcher.Ft_y_out[k] = marcher.Ft_y
     return records, all_ok
 
 
 def _record(
-    marcher: Marcher, sol: PhaseSolution, Ft: float, xc: float, n: int, dt_wall: float
+    marcher: Marcher, sol: PhaseSolution, Ft: float, xc: float, yc: float, n: int, dt_wall: float
 ) -> PhaseRecord:
-    """The indenter-frame record of a lab-frame step (fields interpolated along x)."""
+    """The indenter-frame record of a lab-frame step (fields interpolated to the indenter lattice)."""
     lab = marcher.lab
     full_p = np.zeros((lab.nx, lab.ny))
-    ix0, iy0 = lab.window(xc)
+    ix0, iy0 = lab.window(xc, yc)
     full_p[ix0 : ix0 + n, iy0 : iy0 + n] = sol.pressure
-    p = _sphere_frame(lab, full_p, xc, n)
-    u = _sphere_frame(lab, marcher.displacement(), xc, n)
+    p = _sphere_frame(lab, full_p, xc, yc, n)
+    u = _sphere_frame(lab, marcher.displacement(), xc, yc, n)
     X, Y = np.meshgrid((np.arange(n) - n // 2) * lab.dx, (np.arange(n) - n // 2) * lab.dx, indexing="ij")
     gap = marcher.scene.indenter.height(X, Y) - sol.penetration + u
     field = PhaseSolution(
@@ -404,7 +430,7 @@ def _march_sliding(scene: Scene, steps: int | None) -> xr.Dataset:
         mu_hist.append(Ft / scene.Fn)
         pen_hist.append(sol.penetration)
         area_hist.append(sol.contact.sum() * dx**2)
-    rec = _record(marcher, sol, Ft, float(mot.v * ts[-1]), n, 0.0)
+    rec = _record(marcher, sol, Ft, float(mot.v * ts[-1]), 0.0, n, 0.0)
     x = (np.arange(n) - n // 2) * dx
     extra = {
         "cells": float(2.0 * scene.a0 / dx),

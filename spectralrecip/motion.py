@@ -70,7 +70,77 @@ class Sliding:
         return np.full_like(np.asarray(wt, dtype=float), self.v)
 
 
-Motion = Reciprocating | Sliding
+@dataclass(frozen=True)
+class Trajectory:
+    """A periodic path of the indenter centre given by samples over one period (exact march only).
+
+    Scene keys: ``kind = "path"``, ``period``, ``t``, ``xc`` and optionally ``yc``.
+
+    Parameters
+    ----------
+    period : float
+        Period T of the path, time units; the phase is wt = 2 pi t / T.
+    times : tuple of float
+        Sample times in [0, T), increasing.
+    x, y : tuple of float
+        Centre positions at those times, length units (linear in between, periodic).
+    """
+
+    period: float
+    times: tuple[float, ...]
+    x: tuple[float, ...]
+    y: tuple[float, ...] = ()
+
+    kind = "path"
+
+    def __post_init__(self) -> None:
+        t = tuple(float(v) for v in self.times)
+        x = tuple(float(v) for v in self.x)
+        y = tuple(float(v) for v in self.y) or tuple(0.0 for _ in t)
+        object.__setattr__(self, "times", t)
+        object.__setattr__(self, "x", x)
+        object.__setattr__(self, "y", y)
+        if not np.isfinite(self.period) or self.period <= 0:
+            raise ValueError(f"motion: period must be a positive time, got {self.period!r}")
+        if len(t) < 3 or len(x) != len(t) or len(y) != len(t):
+            raise ValueError("motion: a path needs at least 3 samples, and t, xc (and yc) of the same length")
+        ta = np.asarray(t)
+        if np.any(np.diff(ta) <= 0) or ta[0] < 0 or ta[-1] >= self.period:
+            raise ValueError("motion: path times t must increase within [0, period)")
+        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
+            raise ValueError("motion: path positions must be finite")
+
+    @property
+    def omega(self) -> float:
+        """Angular frequency 2 pi / T of the path."""
+        return 2.0 * np.pi / self.period
+
+    @property
+    def xi0(self) -> float:
+        """Half the largest extent of the path (its 'amplitude'), length units."""
+        return 0.5 * max(np.ptp(self.x), np.ptp(self.y), 1e-300)
+
+    def _interp(self, values: tuple[float, ...], wt: np.ndarray | float) -> np.ndarray:
+        tt = np.mod(np.asarray(wt, dtype=float) / self.omega, self.period)
+        ts = np.concatenate([self.times, [self.times[0] + self.period]])
+        vs = np.concatenate([values, [values[0]]])
+        return np.interp(tt, ts, vs)
+
+    def xc(self, wt: np.ndarray | float) -> np.ndarray:
+        """x_c at phase wt."""
+        return self._interp(self.x, wt)
+
+    def yc(self, wt: np.ndarray | float) -> np.ndarray:
+        """y_c at phase wt."""
+        return self._interp(self.y, wt)
+
+    def velocity(self, wt: np.ndarray | float) -> np.ndarray:
+        """x-velocity at phase wt (central difference of the path)."""
+        d = 1e-6 * 2.0 * np.pi
+        return (self.xc(np.asarray(wt) + d) - self.xc(np.asarray(wt) - d)) / (2.0 * d / self.omega)
+
+
+Motion = Reciprocating | Sliding | Trajectory
 
 
 def motion_from_dict(d: dict[str, Any]) -> Motion:
@@ -85,4 +155,8 @@ def motion_from_dict(d: dict[str, Any]) -> Motion:
         if set(d) != {"v"}:
             raise ValueError(f"motion: sliding needs exactly v, got {sorted(d)}")
         return Sliding(**d)
-    raise ValueError(f"motion: kind must be 'reciprocating' or 'sliding', got {kind!r}")
+    if kind == "path":
+        if not {"period", "t", "xc"} <= set(d) <= {"period", "t", "xc", "yc"}:
+            raise ValueError(f"motion: a path needs period, t, xc (and optionally yc), got {sorted(d)}")
+        return Trajectory(period=d["period"], times=d["t"], x=d["xc"], y=d.get("yc", ()))
+    raise ValueError(f"motion: kind must be 'reciprocating', 'sliding' or 'path', got {kind!r}")

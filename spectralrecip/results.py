@@ -10,7 +10,7 @@ from numpy.typing import NDArray
 
 from ._version import __version__
 from .groups import Gamma, Pi, Xi
-from .motion import Reciprocating
+from .motion import Reciprocating, Trajectory
 from .scene import Scene
 from .solver import PhaseSolution
 
@@ -80,15 +80,20 @@ def _attrs(scene: Scene, extra: dict[str, float | int | str]) -> dict[str, objec
         tau = np.asarray(mat.tau)
         attrs["C"] = np.asarray(mat.C) if len(mat.C) > 1 else mat.C[0]
         attrs["tau"] = tau if tau.size > 1 else float(tau[0])
-        speed = mot.xi0 * mot.omega if isinstance(mot, Reciprocating) else mot.v
+        if isinstance(mot, Trajectory):
+            speed = float(np.abs(mot.velocity(np.linspace(0, 2 * np.pi, 721))).max())
+        else:
+            speed = mot.xi0 * mot.omega if isinstance(mot, Reciprocating) else mot.v
         pi = Pi(tau, a0, speed)
         attrs["Pi"] = pi if tau.size > 1 else float(pi[0])
-        if isinstance(mot, Reciprocating):
+        if isinstance(mot, Reciprocating | Trajectory):
             xi = Xi(mot.omega, tau)
             attrs["Xi"] = xi if tau.size > 1 else float(xi[0])
-    if isinstance(mot, Reciprocating):
+    if isinstance(mot, Reciprocating | Trajectory):
         attrs.update(xi0=mot.xi0, omega=mot.omega, Gamma=Gamma(a0, mot.xi0))
-    else:
+    if isinstance(mot, Trajectory):
+        attrs["period"] = mot.period
+    elif not isinstance(mot, Reciprocating):
         attrs["v"] = mot.v
     attrs.update(extra)
     attrs["scene"] = scene.text
@@ -181,7 +186,7 @@ class RecipAccessor:
     def covers_cycle(self) -> bool:
         """True when the phases are uniform and cover one full cycle."""
         wt = np.asarray(self._ds["wt"])
-        if wt.size < 4 or self._ds.attrs.get("kind") != "reciprocating":
+        if wt.size < 4 or self._ds.attrs.get("kind") not in ("reciprocating", "path"):
             return False
         step = np.diff(wt)
         return bool(np.allclose(step, step[0]) and np.isclose(step[0] * wt.size, 2.0 * np.pi))

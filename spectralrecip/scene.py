@@ -20,7 +20,7 @@ import numpy as np
 from .groups import hertz_radius
 from .indenter import Sphere
 from .material import Material
-from .motion import Motion, Reciprocating, Sliding, motion_from_dict
+from .motion import Motion, Reciprocating, Sliding, Trajectory, motion_from_dict
 
 FIELDS = ("pressure", "displacement", "contact")
 TABLES = ("material", "indenter", "motion", "load", "phases", "grid", "solver", "output", "units")
@@ -157,8 +157,12 @@ class Scene:
         object.__setattr__(self, "wt", wt)
         if isinstance(self.motion, Sliding) and len(wt) != 1:
             raise ValueError("phases: steady sliding has a single state; give no [phases]")
-        if self.output.track and not isinstance(self.motion, Reciprocating):
-            raise ValueError("output: track needs a reciprocating motion")
+        if self.output.track and isinstance(self.motion, Sliding):
+            raise ValueError("output: track needs a reciprocating motion or a path")
+        if isinstance(self.motion, Trajectory) and self.solver.method != "march":
+            raise ValueError(
+                'motion: a path is solved by the exact march only: set [solver] method = "march"'
+            )
         if self.output.field_wt is not None:
             missing = [w for w in self.output.field_wt if np.min(np.abs(np.asarray(wt) - w)) > 1e-9]
             if missing:
@@ -178,6 +182,14 @@ class Scene:
             material["creep"] = [{"C": c, "tau": t} for c, t in zip(mat.C, mat.tau, strict=True)]
         if isinstance(mot, Reciprocating):
             motion: dict[str, Any] = {"kind": "reciprocating", "xi0": mot.xi0, "omega": mot.omega}
+        elif isinstance(mot, Trajectory):
+            motion = {
+                "kind": "path",
+                "period": mot.period,
+                "t": list(mot.times),
+                "xc": list(mot.x),
+                "yc": list(mot.y),
+            }
         else:
             motion = {"kind": "sliding", "v": mot.v}
         grid: dict[str, Any] = {"cells": self.grid.cells, "half_width": self.grid.half_width}
@@ -189,7 +201,7 @@ class Scene:
             "motion": motion,
             "load": {"Fn": self.Fn},
         }
-        if isinstance(mot, Reciprocating):
+        if not isinstance(mot, Sliding):
             d["phases"] = {"wt": list(self.wt)}
         d.update(
             grid=grid,

@@ -95,3 +95,44 @@ def test_time_parametric_error_in_the_paper_case(paper_loops):
     mid = np.abs(ex.velocity.values) > 0.9 * ex.attrs["xi0"] * ex.attrs["omega"]
     assert err[mid].max() < 0.03
     assert float(np.abs(tp.mu).max()) == pytest.approx(scale, rel=0.03)
+
+
+def _path_scene(t, xc, yc=None, n_phases=16, cells=16):
+    d = tomllib.loads(make_scene(n_phases=n_phases, cells=cells).text)
+    d["motion"] = {"kind": "path", "period": 2 * np.pi, "t": list(t), "xc": list(xc)}
+    if yc is not None:
+        d["motion"]["yc"] = list(yc)
+    d["solver"]["method"] = "march"
+    return sr.scene_from_dict(d)
+
+
+def test_sampled_sine_path_equals_reciprocating(paper_loops):
+    _, ex = paper_loops
+    t = np.linspace(0, 2 * np.pi, 512, endpoint=False)
+    ds = sr.solve(_path_scene(t, np.sin(t)))
+    assert ds.attrs["kind"] == "path"
+    scale = float(np.abs(ex.mu).max())
+    assert float(np.abs(ds.mu - ex.mu).max()) < 2e-2 * scale  # the path is piecewise linear
+    np.testing.assert_allclose(ds.penetration, ex.penetration, rtol=2e-3)
+
+
+def test_triangle_and_elliptical_paths():
+    t = np.linspace(0, 2 * np.pi, 4, endpoint=False)
+    tri = sr.solve(_path_scene(t, [0.0, 1.0, 0.0, -1.0], n_phases=8, cells=12))
+    assert bool(tri.converged.all())
+    v = tri.velocity.values
+    moving = np.abs(v) > 0.1
+    assert np.all((tri.Ft.values * v)[moving][1::2] < 0) or np.mean((tri.Ft.values * v)[moving] < 0) > 0.5
+    t = np.linspace(0, 2 * np.pi, 128, endpoint=False)
+    ell = sr.solve(_path_scene(t, np.cos(t), 0.5 * np.sin(t), n_phases=8, cells=12))
+    assert "yc" in ell and "Ft_y" in ell and bool(ell.converged.all())
+    # on a closed loop the friction opposes the velocity on average: energy is dissipated
+    vx = ell.velocity.values
+    assert float(np.mean(ell.Ft.values * vx)) < 0
+
+
+def test_path_needs_the_march():
+    d = tomllib.loads(make_scene(n_phases=4).text)
+    d["motion"] = {"kind": "path", "period": 1.0, "t": [0, 0.3, 0.6], "xc": [0, 1, 0]}
+    with pytest.raises(ValueError, match="march"):
+        sr.scene_from_dict(d)

@@ -121,3 +121,19 @@ def test_sliding_at_rest_is_relaxed_hertz():
     ds = sr.solve(sr.load_scene(d))
     H = sr.hertz(0.0186, 1.0, 1.0 / 0.75)
     assert float(ds.penetration[0]) == pytest.approx(H.delta, rel=2e-3)
+
+
+def test_path_scene_round_trips_its_toml():
+    d = copy.deepcopy(BASE)
+    d["motion"] = {
+        "kind": "path",
+        "period": 2.0,
+        "t": [0.0, 0.5, 1.0, 1.5],
+        "xc": [0, 1, 0, -1],
+        "yc": [0, 0.2, 0, -0.2],
+    }
+    d["solver"] = {"method": "march"}
+    scene = sr.load_scene(d)
+    back = sr.Scene(**{**scene.__dict__, "text": ""})
+    assert sr.load_scene(__import__("tomllib").loads(back.text)).motion == scene.motion
+    assert float(scene.motion.yc(0.5 * np.pi)) == pytest.approx(0.2)
