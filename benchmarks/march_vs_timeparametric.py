@@ -47,9 +47,9 @@ def main(cells: float = 16, n_phases: int = 32) -> None:
             {
                 "Gamma": Gamma,
                 "xi0/a0": 1 / Gamma,
-                "max|mu| exact": scale,
-                "max dmu / max|mu|": float(dmu.max()),
-                "rms dmu / max|mu|": float(np.sqrt(np.mean(dmu**2))),
+                "max abs mu exact": scale,
+                "max dmu / max abs mu": float(dmu.max()),
+                "rms dmu / max abs mu": float(np.sqrt(np.mean(dmu**2))),
                 "wt/pi of max dmu": float(tp.wt[np.argmax(dmu)] / np.pi),
                 "max dpenetration (rel)": dpen,
                 "max pressure L2 (rel)": float(l2.max()),
@@ -79,8 +79,8 @@ def main(cells: float = 16, n_phases: int = 32) -> None:
     out.with_suffix(".md").write_text(head + "\n".join(lines) + "\n")
     fig, ax = plt.subplots(figsize=(5.5, 3.8), constrained_layout=True)
     G = [r["Gamma"] for r in rows]
-    ax.loglog(G, [r["max dmu / max|mu|"] for r in rows], "o-", label="max |dmu| / max|mu|")
-    ax.loglog(G, [r["rms dmu / max|mu|"] for r in rows], "s-", label="rms dmu / max|mu|")
+    ax.loglog(G, [r["max dmu / max abs mu"] for r in rows], "o-", label="max |dmu| / max|mu|")
+    ax.loglog(G, [r["rms dmu / max abs mu"] for r in rows], "s-", label="rms dmu / max abs mu")
     ax.loglog(G, [r["max pressure L2 (rel)"] for r in rows], "^-", label="max rel. L2 of pressure")
     ax.loglog(G, [r["max dpenetration (rel)"] for r in rows], "v-", label="max rel. penetration")
     ax.set(

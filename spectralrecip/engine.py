@@ -202,6 +202,7 @@ def solve(
     for j in np.flatnonzero(source >= 0):
         records[j] = _mirrored(records[source[j]], float(wt[source[j]]))
     extra = {
+        "solver_method": "timeparametric",
         "cells": float(2.0 * a0 / dx),
         "dx": dx,
         "n": n,

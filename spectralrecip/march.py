@@ -295,7 +295,7 @@ def march(
     recs = list(records)
     x = (np.arange(n) - n // 2) * dx
     extra = {
-        "method": "march",
+        "solver_method": "march",
         "cells": float(2.0 * scene.a0 / dx),
         "dx": dx,
         "n": n,

@@ -48,6 +48,11 @@ def _pick_phases(ds: xr.Dataset, wt: Sequence[float] | None, most: int = 6) -> l
     return [int(i) for i in idx]
 
 
+def method_label(ds: xr.Dataset) -> str:
+    """'time-parametric' or 'exact march', from the Dataset's attrs."""
+    return "exact march" if ds.attrs.get("solver_method") == "march" else "time-parametric"
+
+
 def _phase_title(ds: xr.Dataset, i: int) -> str:
     if ds.attrs.get("kind") == "sliding":
         return f"v = {float(ds.velocity[i]):.3g}"
@@ -133,34 +138,47 @@ def plot_pressure(
             if row == len(dsl) - 1:
                 ax.set_xlabel("x / a0")
             if col == 0:
-                ax.set_ylabel(("sliding\n" if ds.attrs.get("kind") == "sliding" else "") + "y / a0")
+                kind = "sliding" if ds.attrs.get("kind") == "sliding" else method_label(ds)
+                ax.set_ylabel(f"{kind}\ny / a0" if len(dsl) > 1 else "y / a0")
     if cs is not None:
         fig.colorbar(cs, ax=axes, shrink=0.8, label="p / E0*")
     fig.suptitle("Contact pressure and contact outline; " + groups_label(dsl[0]))
     return fig
 
 
-def plot_track(ds: xr.Dataset, wt: Sequence[float] | None = None):
-    """Lab-frame track displacement u(x, y=0)/R against x/xi0, arrows at the indenter (paper, Fig. 1)."""
+def plot_track(datasets: xr.Dataset | Sequence[xr.Dataset], wt: Sequence[float] | None = None):
+    """Lab-frame track displacement u(x, y=0)/R against x/xi0, arrows at the indenter (paper, Fig. 1).
+
+    Several Datasets (e.g. time-parametric and exact march) are drawn with
+    different line styles at the same phases.
+    """
     plt = _plt()
-    if "track_displacement" not in ds:
-        raise ValueError("plot_track: the Dataset has no track_displacement ([output] track = true)")
+    dsl = [datasets] if isinstance(datasets, xr.Dataset) else list(datasets)
+    for d in dsl:
+        if "track_displacement" not in d:
+            raise ValueError("plot_track: a Dataset has no track_displacement ([output] track = true)")
+    ds = dsl[0]
     fig, ax = plt.subplots(figsize=(7.5, 4.2), constrained_layout=True)
     R, xi0 = float(ds.attrs["R"]), float(ds.attrs["xi0"])
-    X = ds.X.values / xi0
     idx = range(ds.sizes["wt"]) if wt is None else [int(np.argmin(np.abs(ds.wt.values - w))) for w in wt]
     colors = plt.cm.plasma(np.linspace(0.0, 0.85, len(list(idx))))
-    for c, i in zip(colors, idx, strict=True):
-        u = ds.track_displacement.values[i] / R
-        ax.plot(X, u, color=c, label=_phase_title(ds, i))
-        xc = float(ds.xc[i]) / xi0
-        uc = float(np.interp(xc, X, u))
-        ax.annotate(
-            "",
-            xy=(xc, uc),
-            xytext=(xc, uc + 0.25 * (np.nanmax(u) - np.nanmin(u) + 1e-30)),
-            arrowprops={"arrowstyle": "->", "color": c},
-        )
+    for k, d in enumerate(dsl):
+        X = d.X.values / xi0
+        style = ("-", "--", ":")[k % 3]
+        for c, i in zip(colors, idx, strict=True):
+            j = int(np.argmin(np.abs(d.wt.values - float(ds.wt[i]))))
+            u = d.track_displacement.values[j] / R
+            label = _phase_title(ds, i) + (f" ({method_label(d)})" if len(dsl) > 1 else "")
+            ax.plot(X, u, style, color=c, label=label if k == 0 or len(dsl) > 1 and i == idx[0] else None)
+            if k == 0:
+                xc = float(ds.xc[i]) / xi0
+                uc = float(np.interp(xc, X, u))
+                ax.annotate(
+                    "",
+                    xy=(xc, uc),
+                    xytext=(xc, uc + 0.25 * (np.nanmax(u) - np.nanmin(u) + 1e-30)),
+                    arrowprops={"arrowstyle": "->", "color": c},
+                )
     ax.invert_yaxis()  # displacement into the solid, drawn downwards
     ax.set(
         xlabel="x / \u03be0 (lab frame)",
@@ -185,7 +203,10 @@ def plot_hysteresis(datasets: xr.Dataset | Sequence[xr.Dataset], arrows: int = 4
             for k, sym in (("Xi", "\u039e"), ("Pi", "\u03a0"))
             if k in ds.attrs
         )
-        (line,) = ax.plot(closed_x, closed_mu, "-", label=label)
+        if len({d.attrs.get("solver_method") for d in dsl}) > 1:
+            label = f"{label}, {method_label(ds)}"
+        style = "--" if ds.attrs.get("solver_method") == "march" else "-"
+        (line,) = ax.plot(closed_x, closed_mu, style, label=label)
         n = mu.size
         for k in range(arrows):
             i = int((k + 0.5) * n / arrows) % n
@@ -225,8 +246,9 @@ def plot_files(paths: Sequence[str | Path], outdir: str | Path) -> list[Path]:
     cycles = [ds for ds in dsl if ds.recip.covers_cycle()]
     maps = [ds for ds in dsl if "pressure" in ds and "contact" in ds]
     group = os.path.commonprefix(names).rstrip("_") or "combined"
+    tracks = [ds for ds in dsl if "track_displacement" in ds]
     for ds, name in zip(dsl, names, strict=True):
-        if "track_displacement" in ds:
+        if len(tracks) == 1 and tracks[0] is ds:
             save(plot_track(ds), f"{name}_track")
         if len(maps) == 1 and maps[0] is ds:
             save(plot_pressure(ds), f"{name}_pressure")
@@ -235,6 +257,8 @@ def plot_files(paths: Sequence[str | Path], outdir: str | Path) -> list[Path]:
     if len(cycles) > 1:  # one figure for the set, as the paper's Fig. 3
         key = lambda d: float(np.atleast_1d(d.attrs.get("Xi", np.inf))[0])  # noqa: E731
         save(plot_hysteresis(sorted(cycles, key=key)), f"{group}_hysteresis")
+    if len(tracks) > 1:
+        save(plot_track(tracks), f"{group}_track")
     recips = [ds for ds in maps if ds.attrs.get("kind") == "reciprocating"]
     slides = [ds for ds in maps if ds.attrs.get("kind") == "sliding"]
     if len(recips) == 1 and slides:  # the paper's Appendix B
