@@ -259,7 +259,11 @@ def march(
     wt = np.asarray(scene.wt)
     n, dx = scene.grid.resolve(scene.a0)
     if steps_per_cycle is None:
-        steps_per_cycle = int(math.ceil(2.0 * math.pi * mot.xi0 / (STEP_CELLS * dx)))
+        speed = float(np.abs(mot.velocity(np.linspace(0.0, 2.0 * np.pi, 2049))).max()) / mot.omega
+        steps_per_cycle = int(math.ceil(2.0 * math.pi * speed / (STEP_CELLS * dx)))
+        uniform = wt.size > 1 and np.allclose(np.diff(wt), 2.0 * np.pi / wt.size)
+        if uniform:  # the reported phases fall on the steps
+            steps_per_cycle = wt.size * int(math.ceil(steps_per_cycle / wt.size))
     # uniform steps in t; the reported phases are inserted as step ends
     theta0 = float(wt[0])
     grid = theta0 + 2.0 * np.pi * np.arange(1, steps_per_cycle + 1) / steps_per_cycle
