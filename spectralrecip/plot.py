@@ -245,7 +245,7 @@ def plot_files(paths: Sequence[str | Path], outdir: str | Path) -> list[Path]:
 
     cycles = [ds for ds in dsl if ds.recip.covers_cycle()]
     maps = [ds for ds in dsl if "pressure" in ds and "contact" in ds]
-    group = os.path.commonprefix(names).rstrip("_") or "combined"
+    group = (os.path.commonprefix(names).rstrip("_") or "results") + "_set"  # figures of a set of files
     tracks = [ds for ds in dsl if "track_displacement" in ds]
     for ds, name in zip(dsl, names, strict=True):
         if len(tracks) == 1 and tracks[0] is ds:
