@@ -136,9 +136,9 @@ class Marcher:
         return self.sigma / self.scene.material.Einf + np.tensordot(self.C, self.r, axes=1)
 
     def step(
-        self, xc_new: float, dt: float, yc_new: float = 0.0
+        self, xc_new: float, dt: float, yc_new: float = 0.0, Fn: float | None = None
     ) -> tuple[PhaseSolution, tuple[int, int], float]:
-        """Advance by dt to the indenter position (xc_new, yc_new); returns the window solution."""
+        """Advance by dt to the indenter position (xc_new, yc_new) under the load Fn (default the scene's)."""
         mat, ind = self.scene.material, self.scene.indenter
         e = np.exp(-dt / self.tau)
         b = 1.0 - (self.tau / dt) * (1.0 - e) if dt > 0 else np.zeros_like(self.tau)
@@ -161,7 +161,7 @@ class Marcher:
         sol = solve_phase_spd(
             apply,
             h,
-            self.scene.Fn,
+            self.scene.Fn if Fn is None else Fn,
             self.lab.dx**2,
             self.pressure_scale,
             self.length_scale,
@@ -351,11 +351,13 @@ def _one_cycle(marcher, mot, thetas, out_theta, theta0, omega, n, hist, sweep): 
         xc = float(mot.xc(th))
         yc = float(mot.yc(th)) if isinstance(mot, Trajectory) else 0.0
         t_start = time.perf_counter()
-        sol, (ix0, iy0), Ft = marcher.step(xc, dt, yc)
+        t_now = th / omega
+        Fn_now = float(marcher.scene.load(t_now))
+        sol, (ix0, iy0), Ft = marcher.step(xc, dt, yc, Fn_now)
         all_ok &= sol.converged
         prev = th
         t_hist.append((sweep - 1) * 2.0 * np.pi / omega + (th - theta0) / omega)
-        mu_hist.append(Ft / marcher.scene.Fn)
+        mu_hist.append(Ft / Fn_now)
         pen_hist.append(sol.penetration)
         area_hist.append(sol.contact.sum() * marcher.lab.dx**2)
         hits = np.flatnonzero(np.abs(out_theta - th) < 1e-12)
@@ -430,8 +432,9 @@ def _march_sliding(scene: Scene, steps: int | None) -> xr.Dataset:
     sol, Ft = None, 0.0
     for k, t in enumerate(ts):
         dt = t - ts[k - 1] if k else 0.0
-        sol, _, Ft = marcher.step(float(mot.v * t), dt)
-        mu_hist.append(Ft / scene.Fn)
+        Fn_now = float(scene.load(t))
+        sol, _, Ft = marcher.step(float(mot.v * t), dt, 0.0, Fn_now)
+        mu_hist.append(Ft / Fn_now)
         pen_hist.append(sol.penetration)
         area_hist.append(sol.contact.sum() * dx**2)
     rec = _record(marcher, sol, Ft, float(mot.v * ts[-1]), 0.0, n, 0.0)

@@ -110,6 +110,15 @@ class Trajectory:
         if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
             raise ValueError("motion: path positions must be finite")
 
+    @classmethod
+    def from_function(cls, f, period: float, samples: int = 512) -> Trajectory:  # noqa: ANN001
+        """Sample a periodic path (x, y) = f(t) at ``samples`` times over one period."""
+        t = np.arange(samples) * period / samples
+        xy = [f(ti) for ti in t]
+        x = [float(np.atleast_1d(v)[0]) for v in xy]
+        y = [float(np.atleast_1d(v)[1]) if np.size(v) > 1 else 0.0 for v in xy]
+        return cls(period=period, times=tuple(t), x=tuple(x), y=tuple(y))
+
     @property
     def omega(self) -> float:
         """Angular frequency 2 pi / T of the path."""

@@ -138,7 +138,7 @@ def to_dataset(
     per_phase = {
         "Fn": Fn,
         "Ft": Ft,
-        "mu": Ft / scene.Fn,
+        "mu": Ft / Fn,  # the load of each phase (constant, or Fn(t) for the march)
         "penetration": np.array([s.penetration for s in sols]),
         "contact_area": np.array(
             [

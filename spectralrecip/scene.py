@@ -142,6 +142,8 @@ class Scene:
     motion: Motion
     Fn: float
     wt: tuple[float, ...]
+    Fn_t: tuple[float, ...] = ()
+    Fn_values: tuple[float, ...] = ()
     grid: Grid = field(default_factory=Grid)
     solver: Solver = field(default_factory=Solver)
     output: Output = field(default_factory=Output)
@@ -151,6 +153,18 @@ class Scene:
     def __post_init__(self) -> None:
         if not np.isfinite(self.Fn) or self.Fn <= 0:
             raise ValueError(f"load: Fn must be a positive force, got {self.Fn!r}")
+        if self.Fn_values:
+            object.__setattr__(self, "Fn_t", tuple(float(v) for v in self.Fn_t))
+            object.__setattr__(self, "Fn_values", tuple(float(v) for v in self.Fn_values))
+            tv, fv = np.asarray(self.Fn_t), np.asarray(self.Fn_values)
+            if tv.size != fv.size or tv.size < 2 or np.any(np.diff(tv) <= 0) or tv[0] < 0:
+                raise ValueError("load: a varying load needs increasing times t >= 0 and as many Fn values")
+            if np.any(~np.isfinite(fv)) or np.any(fv <= 0):
+                raise ValueError("load: every Fn value must be a positive force")
+            if self.solver.method != "march":
+                raise ValueError(
+                    'load: a load varying in time is solved by the exact march: [solver] method = "march"'
+                )
         wt = tuple(float(w) for w in np.atleast_1d(self.wt))
         if not wt or not all(np.isfinite(wt)):
             raise ValueError(f"phases: wt must be a non-empty list of finite phases, got {self.wt!r}")
@@ -199,7 +213,7 @@ class Scene:
             "material": material,
             "indenter": {"shape": "sphere", "R": self.indenter.R},
             "motion": motion,
-            "load": {"Fn": self.Fn},
+            "load": {"Fn": list(self.Fn_values), "t": list(self.Fn_t)} if self.Fn_values else {"Fn": self.Fn},
         }
         if not isinstance(mot, Sliding):
             d["phases"] = {"wt": list(self.wt)}
@@ -229,6 +243,19 @@ class Scene:
         if self.output.field_wt is None:
             return np.ones(wt.size, dtype=bool)
         return np.array([np.min(np.abs(np.asarray(self.output.field_wt) - w)) <= 1e-9 for w in wt])
+
+    def load(self, t: np.ndarray | float) -> np.ndarray:
+        """Normal load Fn(t), force units: constant, or the samples interpolated (periodic
+        over the motion's period when it has one, else held beyond the last sample)."""
+        if not self.Fn_values:
+            return np.full(np.shape(t), self.Fn)
+        tv, fv = np.asarray(self.Fn_t), np.asarray(self.Fn_values)
+        period = getattr(self.motion, "period", None) or (
+            2.0 * np.pi / self.motion.omega if hasattr(self.motion, "omega") else None
+        )
+        if period is not None:
+            return np.interp(np.mod(t, period), tv, fv, period=period)
+        return np.interp(t, tv, fv)
 
     @property
     def a0(self) -> float:
@@ -270,14 +297,23 @@ def scene_from_dict(d: dict[str, Any], text: str | None = None) -> Scene:
         if key not in d:
             raise ValueError(f"scene: the [{key}] table is required")
     load = dict(d["load"])
-    if set(load) != {"Fn"}:
-        raise ValueError(f"load: needs exactly the key Fn, got {sorted(load)}")
+    if set(load) not in ({"Fn"}, {"Fn", "t"}):
+        raise ValueError(f"load: needs Fn (a force), or Fn and t (samples in time), got {sorted(load)}")
+    Fn_t: tuple = ()
+    Fn_values: tuple = ()
+    if "t" in load:
+        if not isinstance(load["Fn"], list) or not isinstance(load["t"], list):
+            raise ValueError("load: with t, Fn must be a list of forces at those times")
+        Fn_t, Fn_values = tuple(load["t"]), tuple(load["Fn"])
+        load["Fn"] = float(np.mean(Fn_values))  # the reference load (a0, scales)
     motion = motion_from_dict(d["motion"])
     return Scene(
         material=Material.from_dict(d["material"]),
         indenter=Sphere.from_dict(d["indenter"]),
         motion=motion,
         Fn=float(load["Fn"]),
+        Fn_t=Fn_t,
+        Fn_values=Fn_values,
         wt=_phases(d.get("phases"), motion),
         grid=_table(Grid, d.get("grid"), "grid"),
         solver=_table(Solver, d.get("solver"), "solver"),

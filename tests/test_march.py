@@ -136,3 +136,40 @@ def test_path_needs_the_march():
     d["motion"] = {"kind": "path", "period": 1.0, "t": [0, 0.3, 0.6], "xc": [0, 1, 0]}
     with pytest.raises(ValueError, match="march"):
         sr.scene_from_dict(d)
+
+
+def test_load_varying_in_time():
+    """Elastic material: at every phase the march is the Hertz contact of the current load Fn(t)."""
+    d = tomllib.loads(make_scene(Einf=1.0, n_phases=8, cells=16).text)
+    T = 2 * np.pi
+    d["load"] = {
+        "t": [0.0, 0.25 * T, 0.5 * T, 0.75 * T],
+        "Fn": [FN_PAPER, 1.5 * FN_PAPER, FN_PAPER, 0.5 * FN_PAPER],
+    }
+    d["solver"]["method"] = "march"
+    scene = sr.scene_from_dict(d)
+    ds = sr.solve(scene)
+    Fn_t = scene.load(ds.wt.values / ds.attrs["omega"])
+    np.testing.assert_allclose(ds.Fn, Fn_t, rtol=1e-8)
+    expected = np.array([hertz(f, 1.0, ESTAR0).delta for f in Fn_t])
+    np.testing.assert_allclose(ds.penetration, expected, rtol=5e-3)
+    with pytest.raises(ValueError, match="march"):
+        d["solver"]["method"] = "timeparametric"
+        sr.scene_from_dict(d)
+
+
+def test_path_from_a_function_and_split_creep_terms():
+    from spectralrecip.motion import Trajectory
+
+    tr = Trajectory.from_function(lambda t: (np.sin(t), 0.0), 2 * np.pi, samples=64)
+    assert tr.xc(0.5 * np.pi) == pytest.approx(1.0)
+    one = make_scene(n_phases=8, cells=12)
+    d = tomllib.loads(one.text)
+    C = 1.0 - 1.0 / 11.0
+    d["material"] = {
+        "Einf": 11.0,
+        "nu": 0.5,
+        "creep": [{"C": 0.4 * C, "tau": 5.0}, {"C": 0.6 * C, "tau": 5.0}],
+    }
+    a, b = sr.solve(with_march(one)), sr.solve(with_march(sr.scene_from_dict(d)))
+    np.testing.assert_allclose(a.mu, b.mu, atol=1e-6 * float(np.abs(a.mu).max()))
