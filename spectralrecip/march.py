@@ -317,14 +317,7 @@ def march(
         scene, x, x.copy(), recs, X=marcher.lab.x if scene.output.track else None, extra_attrs=extra
     )
     ds.attrs["method"] = "exact lab-frame time marching (internal variables), periodic state"
-    t = np.asarray(t_hist)
-    ds = ds.assign_coords(t=("t", t, {"units": scene.units.time, "long_name": "time of the march"}))
-    for name, values, unit, long in (
-        ("mu_history", mu_hist, "1", "Ft / Fn at every step of the march"),
-        ("penetration_history", pen_hist, scene.units.length, "penetration at every step"),
-        ("contact_area_history", area_hist, f"{scene.units.length}^2", "contact area at every step"),
-    ):
-        ds[name] = (("t",), np.asarray(values), {"units": unit, "long_name": long})
+    ds = _with_history(ds, scene, t_hist, mu_hist, pen_hist, area_hist)
     if isinstance(mot, Trajectory):
         ds["yc"] = (("wt",), mot.yc(wt), {"units": scene.units.length, "long_name": "indenter centre y_c"})
         ds["Ft_y"] = (
@@ -336,6 +329,20 @@ def march(
         ds["converged"][:] = False
         ds["solver_message"][:] = f"periodic state not reached in {sweeps} cycles (change {change:.2e})"
     ds.attrs["run_time"] = time.perf_counter() - t0
+    return ds
+
+
+def _with_history(ds: xr.Dataset, scene: Scene, t, mu, penetration, area) -> xr.Dataset:  # noqa: ANN001
+    """Add the scalars of every step on a time dimension t."""
+    ds = ds.assign_coords(
+        t=("t", np.asarray(t), {"units": scene.units.time, "long_name": "time of the march"})
+    )
+    for name, values, unit, long in (
+        ("mu_history", mu, "1", "Ft / Fn at every step of the march"),
+        ("penetration_history", penetration, scene.units.length, "penetration at every step"),
+        ("contact_area_history", area, f"{scene.units.length}^2", "contact area at every step"),
+    ):
+        ds[name] = (("t",), np.asarray(values), {"units": unit, "long_name": long})
     return ds
 
 
@@ -450,12 +457,6 @@ def _march_sliding(scene: Scene, steps: int | None) -> xr.Dataset:
     }
     ds = to_dataset(scene, x, x.copy(), [rec], extra_attrs=extra)
     ds.attrs["method"] = "exact lab-frame time marching (internal variables), from rest"
-    ds = ds.assign_coords(t=("t", ts, {"units": scene.units.time, "long_name": "time of the march"}))
-    for name, values, unit, long in (
-        ("mu_history", mu_hist, "1", "Ft / Fn at every step of the march"),
-        ("penetration_history", pen_hist, scene.units.length, "penetration at every step"),
-        ("contact_area_history", area_hist, f"{scene.units.length}^2", "contact area at every step"),
-    ):
-        ds[name] = (("t",), np.asarray(values), {"units": unit, "long_name": long})
+    ds = _with_history(ds, scene, ts, mu_hist, pen_hist, area_hist)
     ds.attrs["run_time"] = time.perf_counter() - t0
     return ds

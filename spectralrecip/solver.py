@@ -135,6 +135,66 @@ def _bordered_solve(
     return x[:n], float(x[n]), count[0], info == 0
 
 
+def _finish(
+    p: FloatArray,
+    delta: float,
+    op: Callable[[FloatArray], FloatArray],
+    hs: FloatArray,
+    scales: tuple[float, float, float, float],
+    converged: bool,
+    message: str,
+    iterations: tuple[int, int],
+    thresholds: tuple[float, float, float, float],
+    t0: float,
+) -> PhaseSolution:
+    """The solution with its checks, from the returned field alone (a fresh operator application).
+
+    ``scales`` = (pressure_scale, length_scale, dA, Fn); ``thresholds`` are the
+    largest accepted (negative gap, relative tensile pressure, load error,
+    complementarity): a converged iteration that fails one is reported as not converged.
+    """
+    pressure_scale, length_scale, dA, Fn = scales
+    load = Fn / (pressure_scale * dA)
+    u = op(p)
+    gap = hs - delta + u
+    contact = p > 0
+    pressure = p * pressure_scale
+    outside = ~contact
+    min_gap = float(gap[outside].min()) if outside.any() else float("inf")
+    min_p = float(p.min())
+    load_error = float(abs(pressure.sum() * dA - Fn) / Fn)
+    comp = float(np.sum(np.abs(p) * np.abs(gap)) / load)
+    if converged:
+        gap_tol, p_tol, load_tol, comp_tol = thresholds
+        failed = []
+        if min_gap < -gap_tol:
+            failed.append(f"min gap {min_gap:.2e}")
+        if min_p < -p_tol * max(p.max(), 1e-300):
+            failed.append(f"min pressure {min_p:.2e}")
+        if load_error > load_tol:
+            failed.append(f"load error {load_error:.2e}")
+        if comp > comp_tol:
+            failed.append(f"complementarity {comp:.2e}")
+        if failed:
+            converged, message = False, "iteration stopped but checks failed: " + ", ".join(failed)
+    return PhaseSolution(
+        pressure=pressure,
+        displacement=u * length_scale,
+        gap=gap * length_scale,
+        contact=contact,
+        penetration=delta * length_scale,
+        converged=converged,
+        iterations=iterations[0],
+        linear_iterations=iterations[1],
+        load_error=load_error,
+        min_pressure=min_p,
+        min_gap=min_gap,
+        complementarity=comp,
+        solve_time=time.perf_counter() - t0,
+        message=message,
+    )
+
+
 def solve_phase(
     apply: Callable[[FloatArray], FloatArray],
     h: FloatArray,
@@ -231,44 +291,14 @@ def solve_phase(
         seen.add(key)
     else:
         message = f"no stable contact set after {max_iterations} iterations"
-    # the checks, from the returned field alone (a fresh operator application)
-    u = op(p)
-    gap = hs - delta + u
-    contact = p > 0
-    pressure = p * pressure_scale
-    outside = ~contact
-    min_gap = float(gap[outside].min()) if outside.any() else float("inf")
-    min_p = float(p.min())
-    load_error = float(abs(pressure.sum() * dA - Fn) / Fn)
-    comp = float(np.sum(np.abs(p) * np.abs(gap)) / load)
-    if converged:
-        failed = []
-        if min_gap < -10.0 * tolerance:
-            failed.append(f"min gap {min_gap:.2e}")
-        if min_p < -10.0 * tolerance * max(p.max(), 1e-300):
-            failed.append(f"min pressure {min_p:.2e}")
-        if load_error > max(100.0 * tolerance, 1e-12):
-            failed.append(f"load error {load_error:.2e}")
-        if comp > max(1e3 * tolerance, 1e-9):
-            failed.append(f"complementarity {comp:.2e}")
-        if failed:
-            converged, message = False, "contact set stable but checks failed: " + ", ".join(failed)
-    return PhaseSolution(
-        pressure=pressure,
-        displacement=u * length_scale,
-        gap=gap * length_scale,
-        contact=contact,
-        penetration=delta * length_scale,
-        converged=converged,
-        iterations=it,
-        linear_iterations=linear_total,
-        load_error=load_error,
-        min_pressure=min_p,
-        min_gap=min_gap,
-        complementarity=comp,
-        solve_time=time.perf_counter() - t0,
-        message=message,
+    thresholds = (
+        10.0 * tolerance,
+        10.0 * tolerance,
+        max(100.0 * tolerance, 1e-12),
+        max(1e3 * tolerance, 1e-9),
     )
+    scales = (pressure_scale, length_scale, dA, Fn)
+    return _finish(p, delta, op, hs, scales, converged, message, (it, linear_total), thresholds, t0)
 
 
 def solve_phase_spd(
@@ -336,33 +366,9 @@ def solve_phase_spd(
             break
     else:
         message = f"CG did not converge in {max_iterations} iterations"
-    u = op(p)
     on = p > 0
-    delta = float((u + hs)[on].mean()) if on.any() else 0.0
-    gap = hs - delta + u
-    pressure = p * pressure_scale
-    outside = ~on
-    min_gap = float(gap[outside].min()) if outside.any() else float("inf")
-    comp = float(np.sum(p * np.abs(gap)) / load)
-    load_error = float(abs(pressure.sum() * dA - Fn) / Fn)
-    if converged and (min_gap < -1e3 * tolerance or comp > 1e4 * tolerance + 1e-9):
-        converged, message = (
-            False,
-            f"CG stopped but checks failed: min gap {min_gap:.2e}, complementarity {comp:.2e}",
-        )
-    return PhaseSolution(
-        pressure=pressure,
-        displacement=u * length_scale,
-        gap=gap * length_scale,
-        contact=on,
-        penetration=delta * length_scale,
-        converged=converged,
-        iterations=it,
-        linear_iterations=it,
-        load_error=load_error,
-        min_pressure=float(p.min()),
-        min_gap=min_gap,
-        complementarity=comp,
-        solve_time=time.perf_counter() - t0,
-        message=message,
-    )
+    delta = float((op(p) + hs)[on].mean()) if on.any() else 0.0
+    # the CG tolerance bounds the pressure change: the gaps are checked more loosely
+    thresholds = (1e3 * tolerance, np.inf, 1e-12, 1e4 * tolerance + 1e-9)
+    scales = (pressure_scale, length_scale, dA, Fn)
+    return _finish(p, delta, op, hs, scales, converged, message, (it, it), thresholds, t0)
