@@ -38,6 +38,11 @@ def _summary(ds) -> str:  # noqa: ANN001 - an xarray.Dataset
             f"{'yes' if bool(r.converged) else 'NO'}{' (mirrored)' if bool(r.get('mirrored', False)) else ''}"
         )
     solved = ds.attrs.get("phases_solved", ds.sizes["wt"])
+    if "mu_error" in ds:
+        lines.append(
+            f"mu error ~ {float(ds.mu_error.max()):.1e} (penetration ~ {float(ds.penetration_error.max()):.1e}, "
+            f"contact area ~ {float(ds.contact_area_error.max()):.1e}), run time {ds.attrs['run_time']:.2f} s"
+        )
     lines.append(f"run time {ds.attrs['run_time']:.2f} s, {ds.sizes['wt']} phases ({solved} solved)")
     if ds.recip.covers_cycle():
         W = ds.recip.dissipated_energy()

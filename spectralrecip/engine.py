@@ -220,5 +220,61 @@ def solve(
     if isinstance(mot, Reciprocating):
         extra["track_margin"] = scene.grid.half_width * a0 if X_lab is not None else 0.0
     ds = to_dataset(scene, x, x.copy(), records, X=X_lab, extra_attrs=extra)
+    if scene.solver.error_estimate:
+        edges = np.array([_edge_cells(r.solution.contact[None])[0] for r in records])
+        add_error_estimate(ds, scene, edges, backend=backend, threads=threads)
     ds.attrs["run_time"] = time.perf_counter() - t_start
     return ds
+
+
+def add_error_estimate(ds: xr.Dataset, scene: Scene, edges: np.ndarray, **kw) -> None:  # noqa: ANN003
+    """Add mu_error, penetration_error and contact_area_error (per phase) to a time-parametric Dataset.
+
+    The estimate is the difference against the same scene on a grid of cells
+    twice as large (Richardson's estimate for a first-order method, so an upper
+    bound when the convergence is faster: measured orders are 1 to 2), plus half
+    its rms over the phases (where the two grids happen to cross), plus the
+    solver's residual (the load error times the quantity) and, for the contact
+    area, half a cell for each cell on the contact edge (the lattice count). The
+    harmonic truncation (|J_k| < 1e-16) adds nothing visible.
+    """
+    coarse_scene = replace(
+        scene,
+        grid=scene.grid.coarsened(),
+        solver=replace(scene.solver, error_estimate=False),
+        output=replace(scene.output, fields=(), track=False, field_wt=None),
+        text="",
+    )
+    try:
+        coarse = solve(coarse_scene, **kw)
+    except ContactEdgeError:  # a coarse domain is the same size: should not happen
+        coarse = None
+    resid = ds["load_error"].values
+    dA = float(ds.attrs["dx"]) ** 2
+    units = {"mu": "1", "penetration": scene.units.length, "contact_area": f"{scene.units.length}^2"}
+    for name in ("mu", "penetration", "contact_area"):
+        fine = ds[name].values
+        diff = np.abs(fine - coarse[name].values) if coarse is not None else np.full(fine.shape, np.nan)
+        # a phase where the two grids happen to agree still has an error: add half the rms over the phases
+        est = diff + 0.5 * np.sqrt(np.mean(diff**2)) + np.abs(fine) * resid
+        if name == "contact_area":
+            est = est + 0.5 * dA * edges
+        ds[f"{name}_error"] = (
+            ("wt",),
+            est,
+            {
+                "units": units[name],
+                "long_name": f"a posteriori error estimate of {name} (grid halving + residual)",
+            },
+        )
+    ds.attrs["error_estimate"] = (
+        "difference against cells twice as large + residual (+ edge cells for the area)"
+    )
+
+
+def _edge_cells(contact: np.ndarray) -> np.ndarray:
+    """Per phase, contact cells with a neighbour out of contact."""
+    c = contact.astype(bool)
+    inner = c.copy()
+    inner[:, 1:-1, 1:-1] &= c[:, :-2, 1:-1] & c[:, 2:, 1:-1] & c[:, 1:-1, :-2] & c[:, 1:-1, 2:]
+    return (c & ~inner).sum(axis=(1, 2)).astype(float)

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -49,6 +49,12 @@ class Grid:
         if not np.isfinite(self.half_width) or self.half_width <= 0.5:
             raise ValueError(f"grid: half_width (in a0) must be > 0.5, got {self.half_width!r}")
 
+    def coarsened(self) -> Grid:
+        """The same domain with cells twice as large (for the error estimate)."""
+        if self.n is not None and self.dx is not None:
+            return replace(self, n=max(3, (self.n // 2) | 1), dx=2.0 * self.dx)
+        return replace(self, cells=self.cells / 2.0)
+
     def resolve(self, a0: float) -> tuple[int, float]:
         """Odd cell count n (per side) and cell size dx for Hertz radius a0."""
         if self.n is not None and self.dx is not None:
@@ -69,8 +75,11 @@ class Solver:
     max_cycles: int = 30
     cycle_tolerance: float = 1e-4
     start: str = "periodic"
+    error_estimate: bool = True
 
     def __post_init__(self) -> None:
+        if not isinstance(self.error_estimate, bool):
+            raise ValueError(f"solver: error_estimate must be true or false, got {self.error_estimate!r}")
         if self.method not in ("timeparametric", "march"):
             raise ValueError(f"solver: method must be 'timeparametric' or 'march', got {self.method!r}")
         if self.start not in ("periodic", "rest"):
@@ -227,6 +236,7 @@ class Scene:
                 "max_cycles": self.solver.max_cycles,
                 "cycle_tolerance": self.solver.cycle_tolerance,
                 "start": self.solver.start,
+                "error_estimate": self.solver.error_estimate,
             },
             output={"fields": list(self.output.fields), "track": self.output.track},
             units={"length": self.units.length, "force": self.units.force, "time": self.units.time},
