@@ -173,3 +173,12 @@ def test_path_from_a_function_and_split_creep_terms():
     }
     a, b = sr.solve(with_march(one)), sr.solve(with_march(sr.scene_from_dict(d)))
     np.testing.assert_allclose(a.mu, b.mu, atol=1e-6 * float(np.abs(a.mu).max()))
+
+
+def test_march_dataset_round_trips(paper_loops, tmp_path):
+    import xarray as xr
+
+    _, ex = paper_loops
+    ex.to_netcdf(tmp_path / "m.nc", engine="netcdf4")
+    with xr.open_dataset(tmp_path / "m.nc") as back:
+        xr.testing.assert_identical(ex, back.load())
