@@ -4,11 +4,12 @@ Conventions
 -----------
 The grid has n = (nx, ny) cells; a kernel is given at the lattice offsets
 (ix, iy), ix in [-(nx-1), nx-1], iy in [-(ny-1), ny-1], as an array of shape
-(2nx-1, 2ny-1) whose centre element is the zero offset. The padded grid has
-(2nx, 2ny) points (Hockney's doubling): the pressure sits in the first (nx, ny)
-block, zeros elsewhere, the kernel is wrapped (negative offsets at the end), so
-that the circular convolution on the padded grid equals the linear one on the
-first block exactly. FFTs are unnormalised forward, 1/N on the inverse (FFTW's
+(2nx-1, 2ny-1) whose centre element is the zero offset. The padded grid has at
+least (2nx-1, 2ny-1) points (Hockney's doubling), rounded up to sizes with small
+prime factors (a prime size such as 2*97 makes FFTW ~25x slower): the pressure
+sits in the first (nx, ny) block, zeros elsewhere, the kernel is wrapped
+(negative offsets at the end), so that the circular convolution on the padded
+grid equals the linear one on the first block exactly. FFTs are unnormalised forward, 1/N on the inverse (FFTW's
 and numpy's convention), real-to-complex along both axes with the half
 spectrum on the last axis. This module knows nothing of the physics: the
 kernel is just an array.
@@ -22,6 +23,7 @@ import pickle
 from pathlib import Path
 
 import numpy as np
+import scipy.fft
 from numpy.typing import NDArray
 
 log = logging.getLogger(__name__)
@@ -99,7 +101,10 @@ class Convolver:
         if backend not in BACKENDS:
             raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
         self.shape = (int(shape[0]), int(shape[1]))
-        self.padded_shape = (2 * self.shape[0], 2 * self.shape[1])
+        self.padded_shape = (
+            scipy.fft.next_fast_len(2 * self.shape[0] - 1, real=True),
+            scipy.fft.next_fast_len(2 * self.shape[1] - 1, real=True),
+        )
         self.backend = backend
         self.kernel_hat: NDArray[np.complex128] | None = None
         self.calls = 0

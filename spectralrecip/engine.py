@@ -238,17 +238,20 @@ def add_error_estimate(ds: xr.Dataset, scene: Scene, edges: np.ndarray, **kw) ->
     area, half a cell for each cell on the contact edge (the lattice count). The
     harmonic truncation (|J_k| < 1e-16) adds nothing visible.
     """
-    coarse_scene = replace(
-        scene,
-        grid=scene.grid.coarsened(),
-        solver=replace(scene.solver, error_estimate=False),
-        output=replace(scene.output, fields=(), track=False, field_wt=None),
-        text="",
-    )
+    note = "difference against cells twice as large + residual (+ edge cells for the area)"
     try:
+        coarse_scene = replace(
+            scene,
+            grid=scene.grid.coarsened(),
+            solver=replace(scene.solver, error_estimate=False),
+            output=replace(scene.output, fields=(), track=False, field_wt=None),
+            text="",
+        )
         coarse = solve(coarse_scene, **kw)
-    except ContactEdgeError:  # a coarse domain is the same size: should not happen
-        coarse = None
+        if not bool(coarse["converged"].all()):
+            coarse, note = None, "not available: the coarse-grid run did not converge at every phase"
+    except (ContactEdgeError, ValueError) as exc:  # e.g. too few cells to halve
+        coarse, note = None, f"not available: {exc}"
     resid = ds["load_error"].values
     dA = float(ds.attrs["dx"]) ** 2
     units = {"mu": "1", "penetration": scene.units.length, "contact_area": f"{scene.units.length}^2"}
@@ -267,9 +270,7 @@ def add_error_estimate(ds: xr.Dataset, scene: Scene, edges: np.ndarray, **kw) ->
                 "long_name": f"a posteriori error estimate of {name} (grid halving + residual)",
             },
         )
-    ds.attrs["error_estimate"] = (
-        "difference against cells twice as large + residual (+ edge cells for the area)"
-    )
+    ds.attrs["error_estimate"] = note
 
 
 def _edge_cells(contact: np.ndarray) -> np.ndarray:

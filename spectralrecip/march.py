@@ -69,6 +69,15 @@ class _Lab:
         return i - self.n // 2, j - self.n // 2
 
 
+def march_grid(scene: Scene) -> tuple[int, float]:
+    """Window cells n (odd) and dx: the scene's grid, widened for the largest load of a varying one."""
+    n, dx = scene.grid.resolve(scene.a0)
+    if scene.Fn_values:
+        grow = (max(scene.Fn_values) / scene.Fn) ** (1.0 / 3.0)  # Hertz radius ~ Fn^(1/3)
+        n = 2 * int(math.ceil(grow * (n // 2))) + 1
+    return n, dx
+
+
 def _love_offsets(nx: int, ny: int, dx: float, nu: float) -> FloatArray:
     X, Y = np.meshgrid(np.arange(-nx + 1, nx) * dx, np.arange(-ny + 1, ny) * dx, indexing="ij")
     return love_influence(X, Y, dx, dx, nu)
@@ -89,7 +98,7 @@ class Marcher:
         self.scene = scene
         mat, mot = scene.material, scene.motion
         a0 = scene.a0
-        n, dx = scene.grid.resolve(a0)
+        n, dx = march_grid(scene)
         W = (n // 2) * dx
         ylo = yhi = 0.0
         if isinstance(mot, Reciprocating):
@@ -140,8 +149,11 @@ class Marcher:
     ) -> tuple[PhaseSolution, tuple[int, int], float]:
         """Advance by dt to the indenter position (xc_new, yc_new) under the load Fn (default the scene's)."""
         mat, ind = self.scene.material, self.scene.indenter
-        e = np.exp(-dt / self.tau)
-        b = 1.0 - (self.tau / dt) * (1.0 - e) if dt > 0 else np.zeros_like(self.tau)
+        x = dt / self.tau
+        e = np.exp(-x)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            # b = 1 - (1 - e)/x, by its series where the difference cancels
+            b = np.where(x > 1e-3, 1.0 + np.expm1(-x) / np.where(x > 0, x, 1.0), x / 2.0 - x**2 / 6.0)
         c_eff = 1.0 / mat.Einf + float(np.sum(self.C * b))
         hist = np.tensordot(self.C * e, self.r, axes=1) + float(np.sum(self.C * (1.0 - e - b))) * self.sigma
         ix0, iy0 = self.lab.window(xc_new, yc_new)
@@ -168,6 +180,12 @@ class Marcher:
             tolerance=max(self.scene.solver.tolerance, 1e-12),
             p_init=p_init,
         )
+        if sol.converged and (sol.contact[[0, -1], :].any() or sol.contact[:, [0, -1]].any()):
+            from .engine import ContactEdgeError
+
+            raise ContactEdgeError(
+                f"the contact reaches the edge of the march window at x_c = {xc_new:.4g}: raise [grid] half_width"
+            )
         full = np.zeros((self.lab.nx, self.lab.ny))
         full[ix0 : ix0 + n, iy0 : iy0 + n] = sol.pressure
         sigma_new = self.lab_conv(full)
@@ -257,10 +275,10 @@ def march(
     if start not in ("periodic", "rest"):
         raise ValueError(f"march: start must be 'periodic' or 'rest', got {start!r}")
     wt = np.asarray(scene.wt)
-    n, dx = scene.grid.resolve(scene.a0)
+    n, dx = march_grid(scene)
     if steps_per_cycle is None:
-        speed = float(np.abs(mot.velocity(np.linspace(0.0, 2.0 * np.pi, 2049))).max()) / mot.omega
-        steps_per_cycle = int(math.ceil(2.0 * math.pi * speed / (STEP_CELLS * dx)))
+        speed = float(np.max(_speed(mot, np.linspace(0.0, 2.0 * np.pi, 2049)))) / mot.omega
+        steps_per_cycle = max(16, int(math.ceil(2.0 * math.pi * speed / (STEP_CELLS * dx))))
         uniform = wt.size > 1 and np.allclose(np.diff(wt), 2.0 * np.pi / wt.size)
         if uniform:  # the reported phases fall on the steps
             steps_per_cycle = wt.size * int(math.ceil(steps_per_cycle / wt.size))
@@ -269,24 +287,36 @@ def march(
     grid = theta0 + 2.0 * np.pi * np.arange(1, steps_per_cycle + 1) / steps_per_cycle
     out_theta = theta0 + np.mod(wt - theta0, 2.0 * np.pi)
     out_theta[out_theta <= theta0 + 1e-12] += 2.0 * np.pi  # the first phase is reported at the cycle's end
+    near = np.abs(out_theta[:, None] - grid[None, :]).argmin(axis=1)  # snap to the steps within 1e-9
+    snap = np.abs(out_theta - grid[near]) < 1e-9
+    out_theta[snap] = grid[near[snap]]
     thetas = np.unique(np.concatenate([grid, out_theta]))
     marcher = Marcher(scene, steps_per_cycle)
     omega = mot.omega
     mu_hist, pen_hist, area_hist, t_hist = [], [], [], []
     hist_x: list = []
     hist_g: list = []
-    sweeps, change, records = 0, np.inf, None
+    sweeps, change, records, steps_ok = 0, np.inf, None, True
+    rho = float(np.exp(-2.0 * np.pi / (omega * max(scene.material.tau)))) if scene.material.tau else 0.0
+    prev_change = None
     x_state = marcher.state()
     for sweeps in range(1, max_cycles + 1):
         marcher.set_state(x_state)
-        records, all_ok = _one_cycle(
+        u_start = marcher.displacement()
+        records, steps_ok = _one_cycle(
             marcher, mot, thetas, out_theta, theta0, omega, n, (mu_hist, pen_hist, area_hist, t_hist), sweeps
         )
         fx = marcher.state()
         g = fx - x_state
-        scale = max(float(np.max(np.abs(fx))), 1e-300)
-        change = float(np.max(np.abs(g))) / scale
-        log.info("sweep %d: change %.3e", sweeps, change)
+        # the change of the displacement over the cycle, as a distance to the fixed point: a step
+        # of a map contracting by rho is (1 - rho) times the distance (rho measured, or exp(-T/tau))
+        u_end = marcher.displacement()
+        step = float(np.max(np.abs(u_end - u_start))) / max(float(np.max(np.abs(u_end))), 1e-300)
+        if prev_change is not None and prev_change > 0:
+            rho = min(max(step / prev_change, 0.0), 0.95)
+        prev_change = step
+        change = step / (1.0 - rho)
+        log.info("sweep %d: change %.3e (contraction %.2f)", sweeps, change, rho)
         if change < cycle_tolerance:
             break
         if start == "rest":
@@ -328,8 +358,18 @@ def march(
     if not (change < cycle_tolerance):
         ds["converged"][:] = False
         ds["solver_message"][:] = f"periodic state not reached in {sweeps} cycles (change {change:.2e})"
+    if not steps_ok:
+        ds["converged"][:] = False
+        ds["solver_message"][:] = "a contact solve between the reported phases failed in the last cycle"
     ds.attrs["run_time"] = time.perf_counter() - t0
     return ds
+
+
+def _speed(mot, wt: FloatArray) -> FloatArray:  # noqa: ANN001
+    """Speed of the centre (both components for a path), length per time."""
+    if isinstance(mot, Trajectory):
+        return mot.speed(wt)
+    return np.abs(mot.velocity(wt))
 
 
 def _with_history(ds: xr.Dataset, scene: Scene, t, mu, penetration, area) -> xr.Dataset:  # noqa: ANN001
@@ -384,13 +424,16 @@ def _record(
     full_p[ix0 : ix0 + n, iy0 : iy0 + n] = sol.pressure
     p = _sphere_frame(lab, full_p, xc, yc, n)
     u = _sphere_frame(lab, marcher.displacement(), xc, yc, n)
+    full_c = np.zeros((lab.nx, lab.ny))
+    full_c[ix0 : ix0 + n, iy0 : iy0 + n] = sol.contact
+    contact = _sphere_frame(lab, full_c, xc, yc, n) >= 0.5  # nearest lab cell, not a widened p > 0
     X, Y = np.meshgrid((np.arange(n) - n // 2) * lab.dx, (np.arange(n) - n // 2) * lab.dx, indexing="ij")
     gap = marcher.scene.indenter.height(X, Y) - sol.penetration + u
     field = PhaseSolution(
         pressure=p,
         displacement=u,
         gap=gap,
-        contact=p > 0,
+        contact=contact,
         penetration=sol.penetration,
         converged=sol.converged,
         iterations=sol.iterations,
@@ -424,7 +467,7 @@ def _march_sliding(scene: Scene, steps: int | None) -> xr.Dataset:
     """
     t0 = time.perf_counter()
     mot = scene.motion
-    n, dx = scene.grid.resolve(scene.a0)
+    n, dx = march_grid(scene)
     t_end = SLIDING_TAUS * max(scene.material.tau) if scene.material.tau else 0.0
     if steps is None:
         steps = max(1, int(math.ceil(mot.v * t_end / (STEP_CELLS * dx))))
@@ -437,10 +480,12 @@ def _march_sliding(scene: Scene, steps: int | None) -> xr.Dataset:
     ts = np.linspace(0.0, t_end, steps + 1)
     mu_hist, pen_hist, area_hist = [], [], []
     sol, Ft = None, 0.0
+    steps_ok = True
     for k, t in enumerate(ts):
         dt = t - ts[k - 1] if k else 0.0
         Fn_now = float(scene.load(t))
         sol, _, Ft = marcher.step(float(mot.v * t), dt, 0.0, Fn_now)
+        steps_ok &= sol.converged
         mu_hist.append(Ft / Fn_now)
         pen_hist.append(sol.penetration)
         area_hist.append(sol.contact.sum() * dx**2)

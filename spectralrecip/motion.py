@@ -143,10 +143,17 @@ class Trajectory:
         """y_c at phase wt."""
         return self._interp(self.y, wt)
 
+    def _rate(self, f, wt: np.ndarray | float) -> np.ndarray:  # noqa: ANN001
+        d = 1e-6 * 2.0 * np.pi
+        return (f(np.asarray(wt) + d) - f(np.asarray(wt) - d)) / (2.0 * d / self.omega)
+
     def velocity(self, wt: np.ndarray | float) -> np.ndarray:
         """x-velocity at phase wt (central difference of the path)."""
-        d = 1e-6 * 2.0 * np.pi
-        return (self.xc(np.asarray(wt) + d) - self.xc(np.asarray(wt) - d)) / (2.0 * d / self.omega)
+        return self._rate(self.xc, wt)
+
+    def speed(self, wt: np.ndarray | float) -> np.ndarray:
+        """Speed |(dx_c/dt, dy_c/dt)| at phase wt."""
+        return np.hypot(self._rate(self.xc, wt), self._rate(self.yc, wt))
 
 
 Motion = Reciprocating | Sliding | Trajectory

@@ -81,7 +81,7 @@ def _attrs(scene: Scene, extra: dict[str, float | int | str]) -> dict[str, objec
         attrs["C"] = np.asarray(mat.C) if len(mat.C) > 1 else mat.C[0]
         attrs["tau"] = tau if tau.size > 1 else float(tau[0])
         if isinstance(mot, Trajectory):
-            speed = float(np.abs(mot.velocity(np.linspace(0, 2 * np.pi, 721))).max())
+            speed = float(mot.speed(np.linspace(0, 2 * np.pi, 721)).max())
         else:
             speed = mot.xi0 * mot.omega if isinstance(mot, Reciprocating) else mot.v
         pi = Pi(tau, a0, speed)

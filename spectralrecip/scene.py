@@ -52,7 +52,7 @@ class Grid:
     def coarsened(self) -> Grid:
         """The same domain with cells twice as large (for the error estimate)."""
         if self.n is not None and self.dx is not None:
-            return replace(self, n=max(3, (self.n // 2) | 1), dx=2.0 * self.dx)
+            return replace(self, n=2 * math.ceil((self.n // 2) / 2) + 1, dx=2.0 * self.dx)  # same domain
         return replace(self, cells=self.cells / 2.0)
 
     def resolve(self, a0: float) -> tuple[int, float]:
@@ -174,6 +174,11 @@ class Scene:
                 raise ValueError(
                     'load: a load varying in time is solved by the exact march: [solver] method = "march"'
                 )
+            period = self._period()
+            if period is not None and tv[-1] >= period * (1.0 - 1e-12):
+                raise ValueError(
+                    f"load: the load times t must lie in [0, period = {period:.6g}) of the motion"
+                )
         wt = tuple(float(w) for w in np.atleast_1d(self.wt))
         if not wt or not all(np.isfinite(wt)):
             raise ValueError(f"phases: wt must be a non-empty list of finite phases, got {self.wt!r}")
@@ -254,15 +259,20 @@ class Scene:
             return np.ones(wt.size, dtype=bool)
         return np.array([np.min(np.abs(np.asarray(self.output.field_wt) - w)) <= 1e-9 for w in wt])
 
+    def _period(self) -> float | None:
+        if isinstance(self.motion, Trajectory):
+            return self.motion.period
+        if isinstance(self.motion, Reciprocating):
+            return 2.0 * np.pi / self.motion.omega
+        return None
+
     def load(self, t: np.ndarray | float) -> np.ndarray:
         """Normal load Fn(t), force units: constant, or the samples interpolated (periodic
         over the motion's period when it has one, else held beyond the last sample)."""
         if not self.Fn_values:
             return np.full(np.shape(t), self.Fn)
         tv, fv = np.asarray(self.Fn_t), np.asarray(self.Fn_values)
-        period = getattr(self.motion, "period", None) or (
-            2.0 * np.pi / self.motion.omega if hasattr(self.motion, "omega") else None
-        )
+        period = self._period()
         if period is not None:
             return np.interp(np.mod(t, period), tv, fv, period=period)
         return np.interp(t, tv, fv)

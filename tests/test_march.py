@@ -182,3 +182,44 @@ def test_march_dataset_round_trips(paper_loops, tmp_path):
     ex.to_netcdf(tmp_path / "m.nc", engine="netcdf4")
     with xr.open_dataset(tmp_path / "m.nc") as back:
         xr.testing.assert_identical(ex, back.load())
+
+
+def test_a_failed_step_between_reported_phases_is_flagged(monkeypatch):
+    """Review finding: failures between the output phases must not be lost."""
+    calls = [0]
+    original = march_mod.solve_phase_spd
+
+    def flaky(*a, **k):
+        sol = original(*a, **k)
+        calls[0] += 1
+        if calls[0] % 7 == 3:
+            sol.converged = False
+        return sol
+
+    monkeypatch.setattr(march_mod, "solve_phase_spd", flaky)
+    ds = sr.solve(with_march(make_scene(n_phases=4, cells=12), max_cycles=2))
+    assert not bool(ds.converged.any())
+
+
+def test_march_window_edge_is_an_error():
+    with pytest.raises(sr.ContactEdgeError, match="half_width"):
+        sr.solve(with_march(make_scene(Einf=1.0, n_phases=4, cells=12, half_width=0.8)))
+
+
+def test_path_along_y_equals_path_along_x():
+    t = np.linspace(0, 2 * np.pi, 256, endpoint=False)
+    along_x = sr.solve(_path_scene(t, np.sin(t), n_phases=8, cells=12))
+    along_y = sr.solve(_path_scene(t, np.zeros_like(t), np.sin(t), n_phases=8, cells=12))
+    assert along_y.attrs["steps_per_cycle"] == along_x.attrs["steps_per_cycle"]
+    assert along_y.attrs["Pi"] == pytest.approx(along_x.attrs["Pi"], rel=1e-6)
+    scale = float(np.abs(along_x.mu).max())
+    np.testing.assert_allclose(along_y.Ft_y / along_y.Fn, along_x.mu, atol=2e-2 * scale)
+    np.testing.assert_allclose(along_y.penetration, along_x.penetration, rtol=2e-3)
+
+
+def test_load_times_must_lie_within_the_period():
+    d = tomllib.loads(make_scene(n_phases=4).text)
+    d["load"] = {"t": [0.0, np.pi, 2 * np.pi], "Fn": [1.0, 2.0, 3.0]}
+    d["solver"]["method"] = "march"
+    with pytest.raises(ValueError, match="period"):
+        sr.scene_from_dict(d)

@@ -1,0 +1,167 @@
+"""Error against run time: a ladder of discretizations for three cases (issue 5, part 2).
+
+Run: python benchmarks/error_vs_time.py [--quick]
+Writes benchmarks/error_vs_time.md and .csv, and docs/figures/error_vs_time.png.
+Outside the test suite (it takes several minutes on 2 cores).
+"""
+
+import csv
+import sys
+import time
+import tomllib
+import tracemalloc
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+import spectralrecip as sr
+from spectralrecip import greens
+from spectralrecip.reference import hertz
+
+ROOT = Path(__file__).resolve().parents[1]
+CASES = {
+    "paper (Einf/E0 = 11)": {"Einf": 11.0},
+    "stiff (Einf/E0 = 1000)": {"Einf": 1000.0},
+    "elastic Hertz": {"Einf": 1.0},
+}
+
+
+def scene(Einf: float, cells: float, tolerance: float, n_phases: int) -> sr.Scene:
+    d = tomllib.loads(sr.load_scene().text)
+    d["material"]["Einf"] = Einf
+    d["grid"]["cells"] = cells
+    d["phases"] = {"n": n_phases}
+    d["solver"] = {"tolerance": tolerance, "error_estimate": False}
+    d["output"] = {"fields": [], "track": False}
+    return sr.scene_from_dict(d)
+
+
+def run(case: str, cells: float, tolerance: float, subcells: int, n_phases: int) -> dict:
+    greens.SUBCELLS = subcells
+    tracemalloc.start()
+    t = time.perf_counter()
+    try:
+        ds = sr.solve(scene(CASES[case]["Einf"], cells, tolerance, n_phases))
+    finally:
+        greens.SUBCELLS = 2
+    wall = time.perf_counter() - t
+    peak = tracemalloc.get_traced_memory()[1] / 2**20
+    tracemalloc.stop()
+    return {
+        "case": case,
+        "cells": cells,
+        "tolerance": tolerance,
+        "subcells": subcells,
+        "wall s": wall,
+        "peak MiB": peak,
+        "iterations": int(ds.iterations.sum()),
+        "gmres": int(ds.linear_iterations.sum()),
+        "converged": f"{int(ds.converged.sum())}/{ds.sizes['wt']}",
+        "ds": ds,
+    }
+
+
+def errors(row: dict, ref, case: str) -> None:
+    ds = row.pop("ds")
+    if case == "elastic Hertz":
+        H = hertz(ds.attrs["Fn"], ds.attrs["R"], ds.attrs["Estar0"])
+        row["mu err"] = float(np.abs(ds.mu).max())
+        row["penetration err"] = float(np.abs(ds.penetration / H.delta - 1).max())
+        row["area err"] = float(np.abs(ds.contact_area / (np.pi * H.a**2) - 1).max())
+        row["reference"] = "Hertz"
+        return
+    scale = float(np.abs(ref.mu).max())
+    row["mu err"] = float(np.abs(ds.mu - ref.mu).max()) / scale
+    row["penetration err"] = float(np.abs(ds.penetration / ref.penetration - 1).max())
+    row["area err"] = float(np.abs(ds.contact_area / ref.contact_area - 1).max())
+    row["reference"] = f"{ref.attrs['cells']:.0f} cells"
+
+
+def pareto(points: list[tuple[float, float]]) -> list[int]:
+    order = sorted(range(len(points)), key=lambda i: points[i][0])
+    front, best = [], np.inf
+    for i in order:
+        if points[i][1] < best:
+            front.append(i)
+            best = points[i][1]
+    return front
+
+
+def main(quick: bool = False) -> None:
+    ladder = [8, 16, 32] if quick else [8, 16, 32, 64]
+    finest = 64 if quick else 128
+    n_phases = 16 if quick else 32
+    rows = []
+    for case in CASES:
+        ref_row = run(case, finest, 1e-10, 2, n_phases)
+        ref = ref_row["ds"]
+        for cells in ladder:
+            for tol in (1e-6, 1e-10):
+                row = run(case, cells, tol, 2, n_phases)
+                errors(row, ref, case)
+                rows.append(row)
+                print({k: v for k, v in row.items()}, flush=True)
+        row = run(case, ladder[-1], 1e-10, 4, n_phases)  # kernel quadrature: sub-lattice dx/4
+        errors(row, ref, case)
+        rows.append(row)
+        ref_row.pop("ds")
+        errors_ref = dict(
+            ref_row,
+            **{"mu err": np.nan, "penetration err": np.nan, "area err": np.nan, "reference": "(reference)"},
+        )
+        rows.append(errors_ref)
+    out = ROOT / "benchmarks" / "error_vs_time"
+    keys = [
+        "case",
+        "cells",
+        "tolerance",
+        "subcells",
+        "wall s",
+        "peak MiB",
+        "iterations",
+        "gmres",
+        "converged",
+        "mu err",
+        "penetration err",
+        "area err",
+        "reference",
+    ]
+    with open(out.with_suffix(".csv"), "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys)
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: r[k] for k in keys})
+    fmt = lambda v: f"{v:.3g}" if isinstance(v, float) else str(v)  # noqa: E731
+    lines = ["| " + " | ".join(keys) + " |", "|" + "---|" * len(keys)]
+    lines += ["| " + " | ".join(fmt(r[k]) for k in keys) + " |" for r in rows]
+    (out.with_suffix(".md")).write_text(
+        f"`python benchmarks/error_vs_time.py{' --quick' if quick else ''}`: {n_phases} phases over a cycle, "
+        f"errors of mu (max over the loop / max|mu|), penetration and contact area (max relative), against "
+        f"the finest run ({finest} cells) or Hertz.\n\n" + "\n".join(lines) + "\n"
+    )
+    fig, ax = plt.subplots(figsize=(6.5, 4.5), constrained_layout=True)
+    for case, marker in zip(CASES, "osd", strict=True):
+        pts = [
+            (r["wall s"], r["penetration err"] if case == "elastic Hertz" else r["mu err"])
+            for r in rows
+            if r["case"] == case and np.isfinite(r["mu err"])
+        ]
+        pts = [p for p in pts if p[1] > 0]
+        if not pts:
+            continue
+        x, y = zip(*pts, strict=True)
+        (line,) = ax.loglog(x, y, marker, ls="none", alpha=0.6, label=case)
+        front = pareto(pts)
+        ax.loglog([x[i] for i in front], [y[i] for i in front], "-", color=line.get_color())
+    ax.set(
+        xlabel="wall time of the loop, s",
+        ylabel="error (mu / max|mu|; Hertz: penetration)",
+        title="Error against run time (lines: Pareto front)",
+    )
+    ax.legend(fontsize=8)
+    fig.savefig(ROOT / "docs" / "figures" / "error_vs_time.png", dpi=110)
+
+
+if __name__ == "__main__":
+    main("--quick" in sys.argv)
