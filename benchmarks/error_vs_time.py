@@ -6,10 +6,11 @@ Outside the test suite (it takes several minutes on 2 cores).
 """
 
 import csv
+import multiprocessing as mp
+import resource
 import sys
 import time
 import tomllib
-import tracemalloc
 from pathlib import Path
 
 import matplotlib.pyplot as plt
@@ -37,24 +38,30 @@ def scene(Einf: float, cells: float, tolerance: float, n_phases: int) -> sr.Scen
     return sr.scene_from_dict(d)
 
 
-def run(case: str, cells: float, tolerance: float, subcells: int, n_phases: int) -> dict:
+def _child(args: tuple) -> dict:
+    """One run in a fresh process: wall time, peak resident memory, the results."""
+    case, cells, tolerance, subcells, n_phases = args
     greens.SUBCELLS = subcells
-    tracemalloc.start()
     t = time.perf_counter()
-    try:
-        ds = sr.solve(scene(CASES[case]["Einf"], cells, tolerance, n_phases))
-    finally:
-        greens.SUBCELLS = 2
+    ds = sr.solve(scene(CASES[case]["Einf"], cells, tolerance, n_phases))
     wall = time.perf_counter() - t
-    peak = tracemalloc.get_traced_memory()[1] / 2**20
-    tracemalloc.stop()
+    keep = ds[["mu", "penetration", "contact_area", "converged", "iterations", "linear_iterations"]]
+    keep.attrs = {k: ds.attrs[k] for k in ("Fn", "R", "Estar0", "cells")}
+    return {"wall": wall, "rss": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, "ds": keep.load()}
+
+
+def run(case: str, cells: float, tolerance: float, subcells: int, n_phases: int) -> dict:
+    """Run one configuration in a fresh process (so that its peak memory is its own)."""
+    with mp.get_context("spawn").Pool(1) as pool:
+        out = pool.apply(_child, ((case, cells, tolerance, subcells, n_phases),))
+    ds = out["ds"]
     return {
         "case": case,
         "cells": cells,
         "tolerance": tolerance,
         "subcells": subcells,
-        "wall s": wall,
-        "peak MiB": peak,
+        "wall s": out["wall"],
+        "peak MiB": out["rss"],
         "iterations": int(ds.iterations.sum()),
         "gmres": int(ds.linear_iterations.sum()),
         "converged": f"{int(ds.converged.sum())}/{ds.sizes['wt']}",
@@ -102,7 +109,7 @@ def main(quick: bool = False) -> None:
                 errors(row, ref, case)
                 rows.append(row)
                 print({k: v for k, v in row.items()}, flush=True)
-        row = run(case, ladder[-1], 1e-10, 4, n_phases)  # kernel quadrature: sub-lattice dx/4
+        row = run(case, ladder[1], 1e-10, 4, n_phases)  # kernel quadrature: sub-lattice dx/4
         errors(row, ref, case)
         rows.append(row)
         ref_row.pop("ds")
@@ -138,7 +145,10 @@ def main(quick: bool = False) -> None:
     (out.with_suffix(".md")).write_text(
         f"`python benchmarks/error_vs_time.py{' --quick' if quick else ''}`: {n_phases} phases over a cycle, "
         f"errors of mu (max over the loop / max|mu|), penetration and contact area (max relative), against "
-        f"the finest run ({finest} cells) or Hertz.\n\n" + "\n".join(lines) + "\n"
+        f"the finest run ({finest} cells) or Hertz; peak MiB is the resident set of a fresh process "
+        f"per run (the interpreter and libraries included); no error estimate (error_estimate = false).\n\n"
+        + "\n".join(lines)
+        + "\n"
     )
     fig, ax = plt.subplots(figsize=(6.5, 4.5), constrained_layout=True)
     for case, marker in zip(CASES, "osd", strict=True):

@@ -528,8 +528,12 @@ class KernelAssembler:
             py = min(self.ny - 1, PATCH_CELLS)
             X, Y = np.meshgrid(ix * self.dx, np.arange(py + 1) * self.dx, indexing="ij")
             exact = np.zeros(X.shape)
-            for a, w in zip(a_g, W_g, strict=True):
-                exact += w * love_influence(X + a, Y, self.dx, self.dx, self.material.nu)
+            chunk = max(1, 2_000_000 // X.size)
+            for k in range(0, a_g.size, chunk):  # all nodes of a chunk at once
+                a, w = a_g[k : k + chunk, None, None], W_g[k : k + chunk]
+                exact += np.tensordot(
+                    w, love_influence(X[None] + a, Y[None], self.dx, self.dx, self.material.nu), 1
+                )
             # hat weights of the piece (deposit on the sub-lattice) and their hat quadrature
             f = a_g / h
             m0 = np.floor(f).astype(np.int64)
