@@ -95,12 +95,14 @@ def pareto(points: list[tuple[float, float]]) -> list[int]:
     return front
 
 
-def main(quick: bool = False) -> None:
+def main(quick: bool = False, stiff: bool = False) -> None:
     ladder = [8, 16, 32] if quick else [8, 16, 32, 64]
     finest = 64 if quick else 128
     n_phases = 16 if quick else 32
     rows = []
-    for case in CASES:
+    # the stiff case does not converge at every phase and then spends minutes per run on the
+    # iteration caps (issue 6): only with --stiff
+    for case in [c for c in CASES if stiff or "stiff" not in c]:
         ref_row = run(case, finest, 1e-10, 2, n_phases)
         ref = ref_row["ds"]
         for cells in ladder:
@@ -152,6 +154,8 @@ def main(quick: bool = False) -> None:
     )
     fig, ax = plt.subplots(figsize=(6.5, 4.5), constrained_layout=True)
     for case, marker in zip(CASES, "osd", strict=True):
+        if not any(r["case"] == case for r in rows):
+            continue
         pts = [
             (r["wall s"], r["penetration err"] if case == "elastic Hertz" else r["mu err"])
             for r in rows
@@ -174,4 +178,4 @@ def main(quick: bool = False) -> None:
 
 
 if __name__ == "__main__":
-    main("--quick" in sys.argv)
+    main("--quick" in sys.argv, "--stiff" in sys.argv)
