@@ -90,11 +90,11 @@ class Marcher:
     ----------
     scene : Scene
         The scene (its grid gives dx and the window size).
-    steps_per_cycle : int
-        Time steps per period (reciprocating), or per time tau_max (sliding).
+    t_end : float, optional
+        Steady sliding only: the duration of the march (sets the lab grid's length).
     """
 
-    def __init__(self, scene: Scene, steps: int, t_end: float | None = None) -> None:
+    def __init__(self, scene: Scene, t_end: float | None = None) -> None:
         self.scene = scene
         mat, mot = scene.material, scene.motion
         a0 = scene.a0
@@ -119,7 +119,6 @@ class Marcher:
         self.window_conv.set_kernel(_love_offsets(n, n, dx, mat.nu))
         self.lab_conv = Convolver((x.size, y.size))
         self.lab_conv.set_kernel(_love_offsets(x.size, y.size, dx, mat.nu))
-        self.steps = steps
         self.r = np.zeros((self.C.size, x.size, y.size))  # internal variables r_j
         self.sigma = np.zeros((x.size, y.size))  # elastic displacement of the current pressure
         self.p_window: FloatArray | None = None
@@ -291,7 +290,7 @@ def march(
     snap = np.abs(out_theta - grid[near]) < 1e-9
     out_theta[snap] = grid[near[snap]]
     thetas = np.unique(np.concatenate([grid, out_theta]))
-    marcher = Marcher(scene, steps_per_cycle)
+    marcher = Marcher(scene)
     omega = mot.omega
     mu_hist, pen_hist, area_hist, t_hist = [], [], [], []
     hist_x: list = []
@@ -476,7 +475,7 @@ def _march_sliding(scene: Scene, steps: int | None) -> xr.Dataset:
             f"march: steady sliding would need {steps} steps (v tau is {mot.v * max(scene.material.tau):.3g}, "
             f"dx {dx:.3g}); the time-parametric sliding kind is exact for steady sliding"
         )
-    marcher = Marcher(scene, steps, t_end=t_end)
+    marcher = Marcher(scene, t_end=t_end)
     ts = np.linspace(0.0, t_end, steps + 1)
     mu_hist, pen_hist, area_hist = [], [], []
     sol, Ft = None, 0.0
