@@ -233,7 +233,8 @@ def add_error_estimate(ds: xr.Dataset, scene: Scene, edges: np.ndarray, **kw) ->
     The estimate is the difference against the same scene on a grid of cells
     twice as large (Richardson's estimate for a first-order method, so an upper
     bound when the convergence is faster: measured orders are 1 to 2), plus half
-    its rms over the phases (where the two grids happen to cross), plus the
+    its rms over the phases (where the two grids happen to cross), plus round-off
+    (1e-14 of a0/R for mu, of the value otherwise), plus the
     solver's residual (the load error times the quantity) and, for the contact
     area, half a cell for each cell on the contact edge (the lattice count). The
     harmonic truncation (|J_k| < 1e-16) adds nothing visible.
@@ -260,6 +261,8 @@ def add_error_estimate(ds: xr.Dataset, scene: Scene, edges: np.ndarray, **kw) ->
         diff = np.abs(fine - coarse[name].values) if coarse is not None else np.full(fine.shape, np.nan)
         # a phase where the two grids happen to agree still has an error: add half the rms over the phases
         est = diff + 0.5 * np.sqrt(np.mean(diff**2)) + np.abs(fine) * resid
+        # round-off: 1e-14 of the quantity's natural scale (a0/R for mu: the contact-edge slope)
+        est = est + 1e-14 * (float(ds.attrs["a0"]) / float(ds.attrs["R"]) if name == "mu" else np.abs(fine))
         if name == "contact_area":
             est = est + 0.5 * dA * edges
         ds[f"{name}_error"] = (

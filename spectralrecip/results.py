@@ -51,7 +51,7 @@ def _meta(units: dict[str, str]) -> dict[str, tuple[str, str]]:
         "min_gap": ("1", "min gap out of contact / (a0^2 / R)"),
         "complementarity": ("1", "sum |p| |gap| dA / (Fn a0^2 / R)"),
         "iterations": ("1", "active-set iterations"),
-        "linear_iterations": ("1", "GMRES iterations, all active-set steps"),
+        "linear_iterations": ("1", "GMRES iterations, all active-set steps (0: solved directly by LU)"),
         "solve_time": ("s", "wall time of the phase: kernel assembly and contact solve"),
         "mirrored": ("1", "phase obtained as the x-mirror of the phase half a cycle earlier"),
         "field_kept": ("1", "the (wt, x, y) fields are kept at this phase"),

@@ -39,6 +39,9 @@ FloatArray = NDArray[np.float64]
 
 #: largest contact set (cells) for the dense fallback of a stalled GMRES solve
 DENSE_LIMIT = 6000
+#: contact sets up to this size are solved directly (LU beats ~100 GMRES steps there;
+#: measured: the paper's loop at 32 cells 1.9x faster, at 64 cells no change)
+DENSE_FIRST = 800
 
 
 @dataclass
@@ -97,10 +100,15 @@ def _bordered_solve(
 ) -> tuple[FloatArray, float, int, bool]:
     """Solve the bordered system on the active set (scaled units). Returns p_I, delta, iters, ok.
 
-    GMRES first; if it stalls (an ill-conditioned contact set of the indefinite
-    operator) and a dense block is available, a direct LU solve.
+    Small sets (``DENSE_FIRST``) by a direct LU solve of the dense block; otherwise
+    GMRES, and if it stalls (an ill-conditioned contact set of the indefinite
+    operator) and a dense block is available, LU.
     """
     n = int(active.sum())
+    if block is not None and n <= DENSE_FIRST:
+        p_act, delta, ok = _dense_bordered(block(active), h[active], load, tolerance)
+        if ok:
+            return p_act, delta, 0, ok
     full = np.zeros(active.shape)
 
     def matvec(x: FloatArray) -> FloatArray:
