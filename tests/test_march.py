@@ -120,9 +120,11 @@ def test_triangle_and_elliptical_paths():
     t = np.linspace(0, 2 * np.pi, 4, endpoint=False)
     tri = sr.solve(_path_scene(t, [0.0, 1.0, 0.0, -1.0], n_phases=8, cells=12))
     assert bool(tri.converged.all())
-    v = tri.velocity.values
-    moving = np.abs(v) > 0.1
-    assert np.all((tri.Ft.values * v)[moving][1::2] < 0) or np.mean((tri.Ft.values * v)[moving] < 0) > 0.5
+    # x(t + T/2) = -x(t): the loop is antisymmetric, and energy is dissipated over the cycle
+    n = tri.sizes["wt"]
+    scale = float(np.abs(tri.mu).max())
+    np.testing.assert_allclose(tri.mu.values[n // 2 :], -tri.mu.values[: n // 2], atol=5e-3 * scale)
+    assert float(np.mean(tri.Ft.values * tri.velocity.values)) < 0
     t = np.linspace(0, 2 * np.pi, 128, endpoint=False)
     ell = sr.solve(_path_scene(t, np.cos(t), 0.5 * np.sin(t), n_phases=8, cells=12))
     assert "yc" in ell and "Ft_y" in ell and bool(ell.converged.all())
