@@ -28,32 +28,36 @@ CASES = {
 }
 
 
-def scene(Einf: float, cells: float, tolerance: float, n_phases: int) -> sr.Scene:
+def scene(
+    Einf: float, cells: float, tolerance: float, n_phases: int, method: str = "timeparametric"
+) -> sr.Scene:
     d = tomllib.loads(sr.load_scene().text)
     d["material"]["Einf"] = Einf
     d["grid"]["cells"] = cells
     d["phases"] = {"n": n_phases}
-    d["solver"] = {"tolerance": tolerance, "error_estimate": False}
+    d["solver"] = {"tolerance": tolerance, "error_estimate": False, "method": method}
     d["output"] = {"fields": [], "track": False}
     return sr.scene_from_dict(d)
 
 
 def _child(args: tuple) -> dict:
     """One run in a fresh process: wall time, peak resident memory, the results."""
-    case, cells, tolerance, subcells, n_phases = args
+    case, cells, tolerance, subcells, n_phases, method = args
     greens.SUBCELLS = subcells
     t = time.perf_counter()
-    ds = sr.solve(scene(CASES[case]["Einf"], cells, tolerance, n_phases))
+    ds = sr.solve(scene(CASES[case]["Einf"], cells, tolerance, n_phases, method))
     wall = time.perf_counter() - t
     keep = ds[["mu", "penetration", "contact_area", "converged", "iterations", "linear_iterations"]]
     keep.attrs = {k: ds.attrs[k] for k in ("Fn", "R", "Estar0", "cells")}
     return {"wall": wall, "rss": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, "ds": keep.load()}
 
 
-def run(case: str, cells: float, tolerance: float, subcells: int, n_phases: int) -> dict:
+def run(
+    case: str, cells: float, tolerance: float, subcells: int, n_phases: int, method: str = "timeparametric"
+) -> dict:
     """Run one configuration in a fresh process (so that its peak memory is its own)."""
     with mp.get_context("spawn").Pool(1) as pool:
-        out = pool.apply(_child, ((case, cells, tolerance, subcells, n_phases),))
+        out = pool.apply(_child, ((case, cells, tolerance, subcells, n_phases, method),))
     ds = out["ds"]
     return {
         "case": case,
@@ -120,6 +124,22 @@ def main(quick: bool = False, stiff: bool = False) -> None:
             **{"mu err": np.nan, "penetration err": np.nan, "area err": np.nan, "reference": "(reference)"},
         )
         rows.append(errors_ref)
+        if CASES[case]["Einf"] != 1.0:  # the modelling error: time-parametric against the exact march
+            for cells in ladder[1:]:
+                tp = next(
+                    r for r in rows if r["case"] == case and r["cells"] == cells and r["tolerance"] == 1e-10
+                )
+                ex = run(case, cells, 1e-10, 2, n_phases, method="march")
+                ds_ex = ex.pop("ds")
+                tp_ds = run(case, cells, 1e-10, 2, n_phases)["ds"]
+                scale = float(np.abs(ds_ex.mu).max())
+                ex.update(case=f"{case}: exact march", tolerance=1e-10)
+                ex["mu err"] = float(np.abs(tp_ds.mu - ds_ex.mu).max()) / scale
+                ex["penetration err"] = float(np.abs(tp_ds.penetration / ds_ex.penetration - 1).max())
+                ex["area err"] = float(np.abs(tp_ds.contact_area / ds_ex.contact_area - 1).max())
+                ex["reference"] = f"time-parametric at {cells:g} cells ({tp['wall s']:.2f} s) vs this march"
+                rows.append(ex)
+                print(ex, flush=True)
     out = ROOT / "benchmarks" / "error_vs_time"
     keys = [
         "case",
@@ -153,7 +173,7 @@ def main(quick: bool = False, stiff: bool = False) -> None:
         + "\n"
     )
     fig, ax = plt.subplots(figsize=(6.5, 4.5), constrained_layout=True)
-    for case, marker in zip(CASES, "osd", strict=True):
+    for case, marker in zip([*CASES, *(f"{c}: exact march" for c in CASES)], "osdxv^", strict=True):
         if not any(r["case"] == case for r in rows):
             continue
         pts = [
@@ -165,7 +185,8 @@ def main(quick: bool = False, stiff: bool = False) -> None:
         if not pts:
             continue
         x, y = zip(*pts, strict=True)
-        (line,) = ax.loglog(x, y, marker, ls="none", alpha=0.6, label=case)
+        label = case.replace(": exact march", ": time-parametric modelling error, at the march's cost")
+        (line,) = ax.loglog(x, y, marker, ls="none", alpha=0.6, label=label)
         front = pareto(pts)
         ax.loglog([x[i] for i in front], [y[i] for i in front], "-", color=line.get_color())
     ax.set(
