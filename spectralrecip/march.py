@@ -422,7 +422,8 @@ def _record(
     ix0, iy0 = lab.window(xc, yc)
     full_p[ix0 : ix0 + n, iy0 : iy0 + n] = sol.pressure
     p = _sphere_frame(lab, full_p, xc, yc, n)
-    u = _sphere_frame(lab, marcher.displacement(), xc, yc, n)
+    u_lab = marcher.displacement()
+    u = _sphere_frame(lab, u_lab, xc, yc, n)
     full_c = np.zeros((lab.nx, lab.ny))
     full_c[ix0 : ix0 + n, iy0 : iy0 + n] = sol.contact
     contact = _sphere_frame(lab, full_c, xc, yc, n) >= 0.5  # nearest lab cell, not a widened p > 0
@@ -446,7 +447,7 @@ def _record(
     )
     track = None
     if marcher.scene.output.track:
-        track = marcher.displacement()[:, lab.ny // 2].copy()
+        track = u_lab[:, lab.ny // 2].copy()
     # load and area from the lab-grid solution itself, not from the interpolated field
     return PhaseRecord(
         solution=field,

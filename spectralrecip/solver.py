@@ -143,6 +143,28 @@ def _bordered_solve(
     return x[:n], float(x[n]), count[0], info == 0
 
 
+def _scaled(
+    apply: Callable[[FloatArray], FloatArray],
+    h: FloatArray,
+    Fn: float,
+    dA: float,
+    pressure_scale: float,
+    length_scale: float,
+) -> tuple[FloatArray, float, Callable[[FloatArray], FloatArray]]:
+    """The problem in scaled units: profile h / length_scale, the load as a sum of scaled pressures, the operator."""
+
+    def op(ps: FloatArray) -> FloatArray:
+        return apply(ps * pressure_scale) / length_scale
+
+    return h / length_scale, Fn / (pressure_scale * dA), op
+
+
+def _hertz_start(hs: FloatArray) -> FloatArray:
+    """Hertz-like initial pressure: h / (a0^2/R) < 1/2 is r < a0 for a sphere (scaled units)."""
+    p = np.where(hs < 0.5, np.sqrt(np.clip(1.0 - 2.0 * hs, 0.0, None)), 0.0)
+    return p if p.any() else (hs <= hs.min()).astype(float)
+
+
 def _finish(
     p: FloatArray,
     delta: float,
@@ -246,12 +268,7 @@ def solve_phase(
         GMRES stalls.
     """
     t0 = time.perf_counter()
-    hs = h / length_scale
-    load = Fn / (pressure_scale * dA)  # sum of scaled pressures
-
-    def op(ps: FloatArray) -> FloatArray:
-        return apply(ps * pressure_scale) / length_scale
-
+    hs, load, op = _scaled(apply, h, Fn, dA, pressure_scale, length_scale)
     scaled_block = None
     if block is not None:
 
@@ -263,11 +280,8 @@ def solve_phase(
         active = p > 0
         delta = (delta_init if delta_init is not None else 0.0) / length_scale
     else:
-        # Hertz-like start: h / (a0^2/R) < 1/2 is r < a0 for a sphere
-        active = hs < 0.5
-        if not active.any():
-            active = hs <= hs.min()
-        p = np.where(active, np.sqrt(np.clip(1.0 - 2.0 * hs, 0.0, None)), 0.0)
+        p = _hertz_start(hs)
+        active = p > 0
         delta = 1.0
     seen: set[bytes] = set()
     converged, message, linear_total, it = False, "", 0, 0
@@ -335,18 +349,11 @@ def solve_phase_spd(
     techniques, Wear 231 (1999) 206, doi:10.1016/S0043-1648(99)00113-1.
     """
     t0 = time.perf_counter()
-    hs = h / length_scale
-    load = Fn / (pressure_scale * dA)
-
-    def op(ps: FloatArray) -> FloatArray:
-        return apply(ps * pressure_scale) / length_scale
-
+    hs, load, op = _scaled(apply, h, Fn, dA, pressure_scale, length_scale)
     if p_init is not None and np.any(p_init > 0):
         p = np.clip(p_init / pressure_scale, 0.0, None)
     else:
-        p = np.where(hs < 0.5, np.sqrt(np.clip(1.0 - 2.0 * hs, 0.0, None)), 0.0)
-        if not p.any():
-            p = (hs <= hs.min()).astype(float)
+        p = _hertz_start(hs)
     p *= load / p.sum()
     t = np.zeros(hs.shape)
     G_old, conj, converged, it, message = 1.0, False, False, 0, ""

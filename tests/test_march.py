@@ -225,3 +225,25 @@ def test_load_times_must_lie_within_the_period():
     d["solver"]["method"] = "march"
     with pytest.raises(ValueError, match="period"):
         sr.scene_from_dict(d)
+
+
+def test_constant_load_at_rest_creeps_as_lee_radok():
+    """A fixed indenter under a constant load: a(t)^3 = 3 Fn R J(t) / (4 / (1 - nu^2)) (Lee and Radok).
+
+    Checks the exact internal-variable update against the material's creep function J(t).
+    """
+    scene = make_scene(n_phases=4, cells=32)  # the glassy contact at t = 0 is 0.45 a0 wide
+    m = march_mod.Marcher(scene)
+    mat = scene.material
+    t, dt = 0.0, 0.5
+    for k in range(41):
+        sol, _, _ = m.step(0.0, 0.0 if k == 0 else dt)
+        t += 0.0 if k == 0 else dt
+        if k in (0, 4, 40):
+            a3 = 3.0 * scene.Fn * 1.0 * (1.0 - mat.nu**2) * float(mat.creep_function(t)) / 4.0
+            assert sol.penetration == pytest.approx(a3 ** (2.0 / 3.0), rel=3e-3), t
+    # the material's two descriptions agree at their limits
+    assert float(mat.creep_function(0.0)) == pytest.approx(1 / mat.Einf)
+    assert float(mat.creep_function(1e6)) == pytest.approx(1 / mat.E0)
+    assert complex(mat.compliance(0.0)) == pytest.approx(1 / mat.E0)
+    assert complex(mat.compliance(1e9)).real == pytest.approx(1 / mat.Einf, rel=1e-6)
