@@ -43,6 +43,53 @@ def _block(K_full: np.ndarray, n: int):  # noqa: ANN202
     return block
 
 
+class _Boxes:
+    """Convolutions on sub-grids (contact-set bounding boxes) with the current kernel cropped.
+
+    Box shapes are rounded up to multiples of 8 cells (within the grid) so that a
+    few plans serve a whole run; a box's kernel is transformed once per phase.
+    """
+
+    def __init__(self, n: int, backend: str, threads: int | None) -> None:
+        self.n, self.backend, self.threads = n, backend, threads
+        self.K_full: np.ndarray | None = None
+        self.version = 0
+        self._cache: dict[tuple[int, int], tuple[Convolver, list[int]]] = {}
+
+    def set_kernel(self, K_full: np.ndarray) -> None:
+        self.K_full = K_full
+        self.version += 1
+
+    def __call__(self, shape: tuple[int, int]) -> Convolver:
+        shape = (min(self.n, -(-shape[0] // 8) * 8), min(self.n, -(-shape[1] // 8) * 8))
+        if shape not in self._cache:
+            self._cache[shape] = (Convolver(shape, backend=self.backend, threads=self.threads), [-1])
+        conv, version = self._cache[shape]
+        if version[0] != self.version:
+            c, (bx, by) = self.n - 1, shape
+            conv.set_kernel(self.K_full[c - bx + 1 : c + bx, c - by + 1 : c + by])
+            version[0] = self.version
+        return _Cropped(conv, shape)
+
+    @property
+    def calls(self) -> int:
+        return sum(conv.calls for conv, _ in self._cache.values())
+
+
+class _Cropped:
+    """A box convolver applied to a smaller array (zero-extended, then cut back)."""
+
+    def __init__(self, conv: Convolver, shape: tuple[int, int]) -> None:
+        self.conv, self.shape = conv, shape
+
+    def __call__(self, p: np.ndarray) -> np.ndarray:
+        if p.shape == self.shape:
+            return self.conv(p)
+        big = np.zeros(self.shape)
+        big[: p.shape[0], : p.shape[1]] = p
+        return self.conv(big)[: p.shape[0], : p.shape[1]]
+
+
 def _track(K_half: np.ndarray, reach: int, p: np.ndarray, kmax: int) -> np.ndarray:
     """u(x_k, y=0) in the indenter frame for x_k = k dx, |k| <= kmax (odd grid, y=0 is a row)."""
     nx, ny = p.shape
@@ -159,6 +206,7 @@ def solve(
     assembler = KernelAssembler(mat, mot, (n, n), dx, wt[to_solve], reach=reach)
     t_setup = time.perf_counter() - t0
     conv = Convolver((n, n), backend=backend, threads=threads)
+    boxes = _Boxes(n, backend, threads)
     pressure_scale = scene.Fn / (math.pi * a0**2)
     length_scale = a0**2 / ind.R
     records: list[PhaseRecord | None] = [None] * wt.size
@@ -168,6 +216,7 @@ def solve(
         K_half = assembler.kernel(k)
         K_full = _full_kernel(K_half, reach, n)
         conv.set_kernel(K_full)
+        boxes.set_kernel(K_full)
         sol = solve_phase(
             conv,
             h,
@@ -180,6 +229,8 @@ def solve(
             p_init=p_prev,
             delta_init=d_prev,
             block=_block(K_full, n),
+            restrict=boxes,
+            symmetric=assembler.symmetric,
         )
         sol.solve_time = time.perf_counter() - t_phase
         touches = sol.contact[[0, -1], :].any() or sol.contact[:, [0, -1]].any()

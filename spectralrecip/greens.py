@@ -399,7 +399,9 @@ class KernelAssembler:
         self._elastic = love_influence(X, Y, self.dx, self.dx, material.nu)
         # steady sliding at v = 0 is the relaxed elastic contact: no trail
         self._at_rest = isinstance(motion, Sliding) and motion.v == 0.0
-        if not material.elastic and not self._at_rest:
+        #: the kernel is the elastic one (symmetric positive definite): no memory trail
+        self.symmetric = material.elastic or self._at_rest
+        if not self.symmetric:
             self._setup_trail()
 
     # -- elastic scenes need none of what follows

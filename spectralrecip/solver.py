@@ -42,6 +42,12 @@ DENSE_LIMIT = 6000
 #: contact sets up to this size are solved directly (LU beats ~100 GMRES steps there;
 #: measured: the paper's loop at 32 cells 1.9x faster, at 64 cells no change)
 DENSE_FIRST = 800
+#: the GMRES products use a convolution on the bounding box of the contact set when
+#: that box has at most this fraction of the grid's cells (elastic Hertz at 511^2,
+#: contact diameter half the width: 19 ms -> 2.5 ms per product)
+LOCAL_FRACTION = 0.6
+
+Restrict = Callable[[tuple[int, int]], Callable[[FloatArray], FloatArray]]
 
 
 @dataclass
@@ -88,6 +94,43 @@ def _dense_bordered(
     return x[:n], float(x[n]), ok
 
 
+def _projected_cg(
+    matvec: Callable[[FloatArray], FloatArray],
+    h_act: FloatArray,
+    load: float,
+    x0: FloatArray,
+    tolerance: float,
+    max_linear: int,
+) -> tuple[FloatArray, float, int, bool]:
+    """The bordered system for a symmetric positive definite K_II: CG on sum(p) = load.
+
+    Minimises p.K p / 2 + h.p on the affine plane sum(p) = load: the residual is
+    projected on that plane (its mean removed), the Lagrange multiplier is the
+    penetration, delta = mean(K p + h). One product per iteration, no basis kept.
+    """
+    p = x0[:-1].copy()
+    p = p * (load / p.sum()) if p.sum() > 0 else np.full(p.size, load / p.size)
+    r = -h_act - matvec(p)
+    r -= r.mean()
+    bnorm = float(np.sqrt(np.dot(h_act, h_act) + 1.0))
+    rr = float(np.dot(r, r))
+    d = r.copy()
+    for it in range(1, max_linear + 1):
+        if np.sqrt(rr) <= tolerance * bnorm:
+            return p, float(-np.mean(-h_act - matvec(p))), it - 1, True
+        Kd = matvec(d)
+        curvature = float(np.dot(d, Kd))
+        if curvature <= 0.0:  # not positive definite on this set
+            return p, 0.0, it, False
+        alpha = rr / curvature
+        p += alpha * d
+        Kd -= Kd.mean()
+        r -= alpha * Kd
+        rr, rr_old = float(np.dot(r, r)), rr
+        d = r + (rr / rr_old) * d
+    return p, 0.0, max_linear, False
+
+
 def _bordered_solve(
     apply: Callable[[FloatArray], FloatArray],
     active: NDArray[np.bool_],
@@ -97,12 +140,14 @@ def _bordered_solve(
     tolerance: float,
     max_linear: int,
     block: Callable[[NDArray[np.bool_]], FloatArray] | None = None,
+    symmetric: bool = False,
 ) -> tuple[FloatArray, float, int, bool]:
     """Solve the bordered system on the active set (scaled units). Returns p_I, delta, iters, ok.
 
     Small sets (``DENSE_FIRST``) by a direct LU solve of the dense block; otherwise
-    GMRES, and if it stalls (an ill-conditioned contact set of the indefinite
-    operator) and a dense block is available, LU.
+    projected CG for a symmetric positive definite operator, GMRES for any other;
+    if that stalls (an ill-conditioned contact set of the indefinite operator)
+    and a dense block is available, LU.
     """
     n = int(active.sum())
     if block is not None and n <= DENSE_FIRST:
@@ -119,6 +164,18 @@ def _bordered_solve(
         out[n] = x[:n].sum() / load
         return out
 
+    if symmetric:
+
+        def product(x: FloatArray) -> FloatArray:
+            full[...] = 0.0
+            full[active] = x
+            return apply(full)[active]
+
+        p_act, delta, count_cg, ok = _projected_cg(product, h[active], load, x0, tolerance, max_linear)
+        if ok or block is None or n > DENSE_LIMIT:
+            return p_act, delta, count_cg, ok
+        p_act, delta, ok = _dense_bordered(block(active), h[active], load, tolerance)
+        return p_act, delta, count_cg, ok
     A = spla.LinearOperator((n + 1, n + 1), matvec=matvec, dtype=float)
     b = np.concatenate([-h[active], [1.0]])
     count = [0]
@@ -141,6 +198,33 @@ def _bordered_solve(
         p_act, delta, ok = _dense_bordered(block(active), h[active], load, tolerance)
         return p_act, delta, count[0], ok
     return x[:n], float(x[n]), count[0], info == 0
+
+
+def _local(
+    op: Callable[[FloatArray], FloatArray],
+    restrict: Restrict | None,
+    active: NDArray[np.bool_],
+    pressure_scale: float,
+    length_scale: float,
+) -> tuple[tuple[slice, slice], Callable[[FloatArray], FloatArray]]:
+    """The operator on the bounding box of the contact set (products there need only that box).
+
+    ``restrict(shape)`` returns the same convolution on a grid of that shape (the
+    kernel cropped to its offsets). Used when the box is small enough to pay off.
+    """
+    full = (slice(None), slice(None))
+    if restrict is None:
+        return full, op
+    rows, cols = np.flatnonzero(active.any(axis=1)), np.flatnonzero(active.any(axis=0))
+    shape = (int(rows[-1] - rows[0] + 1), int(cols[-1] - cols[0] + 1))
+    if shape[0] * shape[1] > LOCAL_FRACTION * active.size:
+        return full, op
+    box = restrict(shape)
+
+    def local(ps: FloatArray) -> FloatArray:
+        return box(ps * pressure_scale) / length_scale
+
+    return (slice(rows[0], rows[-1] + 1), slice(cols[0], cols[-1] + 1)), local
 
 
 def _scaled(
@@ -239,6 +323,8 @@ def solve_phase(
     p_init: FloatArray | None = None,
     delta_init: float | None = None,
     block: Callable[[NDArray[np.bool_]], FloatArray] | None = None,
+    restrict: Restrict | None = None,
+    symmetric: bool = False,
 ) -> PhaseSolution:
     """Solve the load-controlled contact problem for one compliance operator.
 
@@ -264,8 +350,15 @@ def solve_phase(
     p_init, delta_init :
         Warm start (e.g. the neighbouring phase).
     block : callable, optional
-        block(active) -> dense K_II (length/pressure) on a contact set, used when
-        GMRES stalls.
+        block(active) -> dense K_II (length/pressure) on a contact set, used for
+        small sets and when GMRES stalls.
+    restrict : callable, optional
+        restrict(shape) -> the same operator on a grid of that shape (length /
+        pressure): the GMRES products then run on the bounding box of the
+        contact set, the full grid being needed only for the gaps.
+    symmetric : bool
+        The operator is symmetric positive definite (elastic): the linear solves
+        use projected CG instead of GMRES.
     """
     t0 = time.perf_counter()
     hs, load, op = _scaled(apply, h, Fn, dA, pressure_scale, length_scale)
@@ -287,8 +380,9 @@ def solve_phase(
     converged, message, linear_total, it = False, "", 0, 0
     for it in range(1, max_iterations + 1):
         x0 = np.concatenate([p[active], [delta]])
+        box, op_box = _local(op, restrict, active, pressure_scale, length_scale)
         p_act, delta, nlin, ok = _bordered_solve(
-            op, active, hs, load, x0, tolerance, max_linear, scaled_block
+            op_box, active[box], hs[box], load, x0, tolerance, max_linear, scaled_block, symmetric
         )
         linear_total += nlin
         p = np.zeros(hs.shape)

@@ -3,7 +3,7 @@
 import numpy as np
 
 import spectralrecip as sr
-from spectralrecip import greens
+from spectralrecip import engine, greens, solver
 from spectralrecip.convolution import Convolver
 from spectralrecip.reference import hereditary_kernel
 from spectralrecip.solver import solve_phase
@@ -57,3 +57,51 @@ def test_solution_satisfies_an_independent_kernel():
     # measured: |gap| <= 7e-5 a0^2/R in contact (the penetration is 0.56 a0^2/R)
     assert np.abs(gap[p > 0]).max() < 5e-4 * scale
     assert gap[p <= 0].min() > -1e-4 * scale
+
+
+def _hertz_solve(n, **kw):
+    """Elastic Hertz on n x n cells (contact diameter about half the width), with solver options."""
+    dx = 4.0 * 0.2 / n
+    conv, h = _elastic_problem(n, dx)
+    Fn = 0.02
+    a = (3 * Fn / (4 / 0.75)) ** (1 / 3)
+    return solve_phase(conv, h, Fn, dx * dx, Fn / (np.pi * a**2), a**2, tolerance=1e-11, **kw)
+
+
+def test_projected_cg_equals_gmres_on_the_elastic_operator():
+    """Projected CG (symmetric operators) and GMRES solve the same bordered system on a large set."""
+    a = _hertz_solve(61)
+    b = _hertz_solve(61, symmetric=True)
+    assert a.converged and b.converged
+    assert int(a.contact.sum()) > solver.DENSE_FIRST  # neither went the LU way
+    scale = a.pressure.max()
+    assert np.abs(a.pressure - b.pressure).max() < 1e-8 * scale
+    assert abs(a.penetration - b.penetration) < 1e-9 * a.penetration
+    assert b.linear_iterations < a.linear_iterations * 1.5  # one product per iteration, no more
+
+
+def test_products_on_the_contact_box_change_nothing():
+    """Restricting the products to the contact set's bounding box gives the full-grid solution."""
+    n = 61
+    dx = 4.0 * 0.2 / n
+    conv, _ = _elastic_problem(n, dx)
+    K = greens.love_influence(
+        *np.meshgrid(np.arange(-n + 1, n) * dx, np.arange(-n + 1, n) * dx, indexing="ij"), dx, dx, 0.5
+    )
+    boxes = engine._Boxes(n, "numpy", None)
+    boxes.set_kernel(K)
+    shapes = []
+
+    def restrict(shape):
+        shapes.append(shape)
+        return boxes(shape)
+
+    full = _hertz_solve(n, symmetric=True)
+    local = _hertz_solve(n, symmetric=True, restrict=restrict)
+    assert shapes and max(s[0] for s in shapes) < n  # the box was used
+    assert np.abs(full.pressure - local.pressure).max() < 1e-10 * full.pressure.max()
+    # the box convolution itself, at an odd box size (rounded up inside), against the full grid
+    rng = np.random.default_rng(1)
+    p = np.zeros((n, n))
+    p[10:31, 5:28] = rng.random((21, 23))
+    assert np.allclose(boxes((21, 23))(p[10:31, 5:28]), conv(p)[10:31, 5:28], rtol=0, atol=1e-13)
