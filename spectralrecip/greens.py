@@ -484,15 +484,37 @@ class KernelAssembler:
         truncation error of a concentrated (delta-like) piece does not remain.
         """
         W = self._hat_from_spectrum(self._trail_hat[i], i)
-        Q = self._Q
-        chunk = max(1, 4_000_000 // Q.size)
         for a_g, W_g, _ in pieces or ():
-            spec = np.zeros(Q.shape, dtype=complex)
-            for k in range(0, a_g.size, chunk):
-                a, w = a_g[k : k + chunk], W_g[k : k + chunk]
-                spec += np.exp(-1j * Q[..., None] * a) @ w  # mu^(q) = sum_g W_g exp(-i q a_g)
+            spec = self._measure_spectrum(a_g, W_g)
             W += self._deposit(a_g, W_g, i) - self._hat_from_spectrum(spec, i)
         return W
+
+    def _measure_spectrum(self, a_g: FloatArray, W_g: FloatArray) -> NDArray[np.complex128]:
+        """mu^(Q) = sum_g W_g exp(-i Q a_g) on the alias-zone q-grid, shape (ns, nzones).
+
+        Q = 2 pi K / (ns h) for the consecutive integers K = k + m ns (k the FFT
+        frequency index, m the zone). With K = K0 + B b + r the exponential
+        factorises, exp(-i Q a) = u^K0 u^(B b) u^r (u = exp(-2 pi i a / (ns h))),
+        each factor a direct exponential: the sum is one complex matrix product
+        of (b, g) by (g, r), with ~2 sqrt(5 ns) exponentials per node instead of 5 ns.
+        """
+        ns, nz = self._Q.shape
+        k = np.rint(self._qk * ns * self.h / (2.0 * np.pi)).astype(np.int64)
+        K = k[:, None] + ns * (np.arange(nz) - ZONES)[None, :]
+        K0, total = int(K.min()), int(K.max() - K.min() + 1)
+        B = int(np.ceil(np.sqrt(total)))
+        nb = -(-total // B)
+        out = np.zeros(nb * B, dtype=complex)
+        theta = -2.0 * np.pi / (ns * self.h)
+        chunk = 4096
+        for s in range(0, a_g.size, chunk):
+            a, w = a_g[s : s + chunk], W_g[s : s + chunk]
+            left = (w * np.exp(1j * theta * K0 * a))[None, :] * np.exp(
+                1j * theta * B * np.arange(nb)[:, None] * a[None, :]
+            )
+            right = np.exp(1j * theta * np.arange(B)[None, :] * a[:, None])
+            out += (left @ right).ravel()
+        return out[K - K0]
 
     def _pieces(self, i: int) -> list:
         return near_trail(
@@ -516,6 +538,25 @@ class KernelAssembler:
         self._correct_near(K, pieces)
         return K
 
+    def _patch_exact(self, ix: NDArray[np.int64], py: int, a_g: FloatArray, W_g: FloatArray) -> FloatArray:
+        """sum_g W_g K_el(ix dx + a_g, iy dx) for iy = 0..py (unit modulus), shape (ix.size, py + 1).
+
+        Love's cell coefficient is a double difference of the corner function F at
+        the cell edges (love_influence); the edges of neighbouring offsets are
+        shared, so F is evaluated once per edge and node, and the weighted sum
+        over the nodes is taken before the differences.
+        """
+        dx = self.dx
+        xe = (np.arange(ix[0], ix[-1] + 2) - 0.5) * dx  # x edges of the offsets
+        ye = (np.arange(py + 2) - 0.5) * dx
+        H = np.zeros((xe.size, ye.size))
+        chunk = max(1, 2_000_000 // H.size)
+        for k in range(0, a_g.size, chunk):
+            a, w = a_g[k : k + chunk], W_g[k : k + chunk]
+            H += np.tensordot(w, _corner((xe[None, :] + a[:, None])[..., None], ye[None, None, :]), 1)
+        s = H[1:, 1:] - H[1:, :-1] - H[:-1, 1:] + H[:-1, :-1]
+        return (1.0 - self.material.nu**2) / np.pi * s
+
     def _correct_near(self, K: FloatArray, pieces: list) -> None:
         """On patches of offsets, replace the hat quadrature of the near trail by exact quadrature."""
         h = self.h
@@ -528,14 +569,7 @@ class KernelAssembler:
             if ix.size == 0:
                 continue
             py = min(self.ny - 1, PATCH_CELLS)
-            X, Y = np.meshgrid(ix * self.dx, np.arange(py + 1) * self.dx, indexing="ij")
-            exact = np.zeros(X.shape)
-            chunk = max(1, 2_000_000 // X.size)
-            for k in range(0, a_g.size, chunk):  # all nodes of a chunk at once
-                a, w = a_g[k : k + chunk, None, None], W_g[k : k + chunk]
-                exact += np.tensordot(
-                    w, love_influence(X[None] + a, Y[None], self.dx, self.dx, self.material.nu), 1
-                )
+            exact = self._patch_exact(ix, py, a_g, W_g)
             # hat weights of the piece (deposit on the sub-lattice) and their hat quadrature
             f = a_g / h
             m0 = np.floor(f).astype(np.int64)

@@ -165,3 +165,27 @@ def test_kernel_with_turning_point_inside_the_domain():
         np.arange(-10, 11), np.arange(11), 1.0, 0.5, 11.0, mat.C[0], xi0, 0.72, wt, panels=1000
     )
     assert np.max(np.abs(A.kernel(0) - ref)) < 5e-3 * np.max(np.abs(ref))
+
+
+def test_factorised_measure_spectrum_equals_direct_sum():
+    """The BLAS-factorised spectrum of a near-trail piece equals sum_g W_g exp(-i Q a_g)."""
+    mat = Material(Einf=11.0, C=(10.0,), tau=(5.0,), nu=0.5)
+    A = greens.KernelAssembler(mat, Reciprocating(xi0=1.0, omega=1.0), (25, 25), 0.02, np.array([0.3]))
+    rng = np.random.default_rng(3)
+    a = rng.uniform(-0.3, 0.3, 700)
+    w = rng.standard_normal(700)
+    direct = np.exp(-1j * A._Q[..., None] * a) @ w
+    assert np.abs(A._measure_spectrum(a, w) - direct).max() < 1e-12 * np.abs(w).sum()
+
+
+def test_patch_exact_equals_love_coefficients():
+    """The shared-edge evaluation of the near-trail patch equals the sum of Love coefficients."""
+    mat = Material(Einf=11.0, C=(10.0,), tau=(5.0,), nu=0.3)
+    dx = 0.02
+    A = greens.KernelAssembler(mat, Reciprocating(xi0=1.0, omega=1.0), (25, 25), dx, np.array([0.3]))
+    rng = np.random.default_rng(4)
+    a, w = rng.uniform(-0.1, 0.1, 50), rng.standard_normal(50)
+    ix = np.arange(-7, 9)
+    X, Y = np.meshgrid(ix * dx, np.arange(6) * dx, indexing="ij")
+    direct = sum(wg * greens.love_influence(X + ag, Y, dx, dx, 0.3) for ag, wg in zip(a, w, strict=True))
+    assert np.abs(A._patch_exact(ix, 5, a, w) - direct).max() < 1e-12 * np.abs(direct).max()
