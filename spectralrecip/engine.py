@@ -174,13 +174,18 @@ def solve(
         from .march import march
 
         opts = scene.solver
-        return march(
+        t_start = time.perf_counter()
+        ds = march(
             scene,
             steps_per_cycle=opts.steps_per_cycle,
             max_cycles=opts.max_cycles,
             cycle_tolerance=opts.cycle_tolerance,
             start=opts.start,
         )
+        if opts.error_estimate:
+            add_error_estimate(ds, scene, _march_edges(ds), backend=backend, threads=threads)
+            ds.attrs["run_time"] = time.perf_counter() - t_start
+        return ds
     t_start = time.perf_counter()
     mat, mot, ind = scene.material, scene.motion, scene.indenter
     a0 = scene.a0
@@ -279,11 +284,12 @@ def solve(
 
 
 def add_error_estimate(ds: xr.Dataset, scene: Scene, edges: np.ndarray, **kw) -> None:  # noqa: ANN003
-    """Add mu_error, penetration_error and contact_area_error (per phase) to a time-parametric Dataset.
+    """Add mu_error, penetration_error and contact_area_error (per phase) to a Dataset of ``solve``.
 
     The estimate is the difference against the same scene on a grid of cells
     twice as large (Richardson's estimate for a first-order method, so an upper
-    bound when the convergence is faster: measured orders are 1 to 2), plus half
+    bound when the convergence is faster: measured orders are 1 to 2; for the
+    march the coarse run also takes time steps twice as long), plus half
     its rms over the phases (where the two grids happen to cross), plus round-off
     (1e-14 of a0/R for mu, of the value otherwise), plus the
     solver's residual (the load error times the quantity) and, for the contact
@@ -325,6 +331,15 @@ def add_error_estimate(ds: xr.Dataset, scene: Scene, edges: np.ndarray, **kw) ->
             },
         )
     ds.attrs["error_estimate"] = note
+
+
+def _march_edges(ds: xr.Dataset) -> np.ndarray:
+    """Contact-edge cells per reported phase of a march: counted if the contact field is
+    kept, else those of a disc of the same area (2 sqrt(pi N) for N cells)."""
+    if "contact" in ds:
+        return _edge_cells(ds["contact"].values)
+    cells = ds["contact_area"].values / float(ds.attrs["dx"]) ** 2
+    return 2.0 * np.sqrt(np.pi * cells)
 
 
 def _edge_cells(contact: np.ndarray) -> np.ndarray:

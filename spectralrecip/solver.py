@@ -40,8 +40,10 @@ FloatArray = NDArray[np.float64]
 #: largest contact set (cells) for the dense fallback of a stalled GMRES solve
 DENSE_LIMIT = 6000
 #: contact sets up to this size are solved directly (LU beats ~100 GMRES steps there;
-#: measured: the paper's loop at 32 cells 1.9x faster, at 64 cells no change)
-DENSE_FIRST = 800
+#: measured with the bounding-box products, paper loop, 64 phases: at 32 cells 0.44 s
+#: (400) vs 0.45 s (800) vs 0.69 s (GMRES only); at 64 cells LU for 400..800-cell sets
+#: was slower: 2.4 s (800) vs 1.5 s (GMRES only, as 400 there))
+DENSE_FIRST = 400
 #: the GMRES products use a convolution on the bounding box of the contact set when
 #: that box has at most this fraction of the grid's cells (elastic Hertz at 511^2,
 #: contact diameter half the width: 19 ms -> 2.5 ms per product)

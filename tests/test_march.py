@@ -247,3 +247,17 @@ def test_constant_load_at_rest_creeps_as_lee_radok():
     assert float(mat.creep_function(1e6)) == pytest.approx(1 / mat.E0)
     assert complex(mat.compliance(0.0)) == pytest.approx(1 / mat.E0)
     assert complex(mat.compliance(1e9)).real == pytest.approx(1 / mat.Einf, rel=1e-6)
+
+
+def test_march_error_estimate_brackets_hertz_and_a_finer_march(paper_loops):
+    """The march carries the same a posteriori estimate (grid and time step halved)."""
+    el = sr.solve(with_march(make_scene(Einf=1.0, n_phases=4, cells=16, fields=[])))
+    H = hertz(FN_PAPER, 1.0, ESTAR0)
+    assert np.all(el.penetration_error.values >= np.abs(el.penetration.values - H.delta))
+    assert np.all(el.mu_error.values >= np.abs(el.mu.values))  # the exact mu is 0
+    _, fine = paper_loops
+    coarse = sr.solve(with_march(make_scene(n_phases=16, cells=8, fields=[])))
+    for name in ("mu", "penetration", "contact_area"):
+        true = np.abs(coarse[name] - fine[name]).values
+        assert np.all(coarse[f"{name}_error"].values >= true), name
+    assert float(coarse.mu_error.max()) < 20 * float(np.abs(coarse.mu - fine.mu).max())
