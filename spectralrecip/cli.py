@@ -16,6 +16,7 @@ import os
 import sys
 import tempfile
 import tomllib
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
@@ -133,10 +134,13 @@ def _run(args: argparse.Namespace) -> int:
         print(_summary(ds))
         print(f"wrote {out}")
         if not ds.recip.all_converged():
-            bad = ds.wt.values[~ds.converged.values]
+            failed = ~ds.converged.values
+            bad = ds.wt.values[failed]
+            reasons = ", ".join(f"{k}: {v}" for k, v in Counter(ds.status.values[failed]).items())
             print(
                 f"spectralrecip: numerical failure: {out.stem}: {bad.size} phase(s) did not converge "
-                f"(wt/pi = {np.round(bad / np.pi, 4).tolist()}); see solver_message in {out}",
+                f"({reasons}; wt/pi = {np.round(bad / np.pi, 4).tolist()}); see status and solver_message "
+                f"in {out}",
                 file=sys.stderr,
             )
             status = 1

@@ -236,6 +236,7 @@ def solve(
             block=_block(K_full, n),
             restrict=boxes,
             symmetric=assembler.symmetric,
+            time_limit=scene.solver.time_limit,
         )
         sol.solve_time = time.perf_counter() - t_phase
         touches = sol.contact[[0, -1], :].any() or sol.contact[:, [0, -1]].any()

@@ -357,9 +357,11 @@ def march(
     if not (change < cycle_tolerance):
         ds["converged"][:] = False
         ds["solver_message"][:] = f"periodic state not reached in {sweeps} cycles (change {change:.2e})"
+        ds["status"][:] = "periodic_not_reached"
     if not steps_ok:
         ds["converged"][:] = False
         ds["solver_message"][:] = "a contact solve between the reported phases failed in the last cycle"
+        ds["status"][:] = "step_failed"
     ds.attrs["run_time"] = time.perf_counter() - t0
     return ds
 

@@ -12,7 +12,7 @@ from ._version import __version__
 from .groups import Gamma, Pi, Xi
 from .motion import Reciprocating, Trajectory
 from .scene import Scene
-from .solver import PhaseSolution
+from .solver import STATUSES, PhaseSolution
 
 
 @dataclass
@@ -171,6 +171,12 @@ def to_dataset(
         ds[name].attrs.update(units=unit, long_name=long_name)
     for name in scene.output.fields:
         ds[name].encoding.update(zlib=True, complevel=4)
+    ds["status"] = (("wt",), np.array([s.status for s in sols], dtype=object))
+    ds["status"].attrs.update(
+        units="1",
+        long_name="outcome of the phase solve: converged, or why not",
+        values="; ".join(f"{k}: {v}" for k, v in STATUSES.items()),
+    )
     ds["solver_message"] = (("wt",), np.array([s.message for s in sols], dtype=object))
     ds["solver_message"].attrs.update(long_name="contact solver's closing message")
     return ds

@@ -65,7 +65,7 @@ class Grid:
 
 @dataclass(frozen=True)
 class Solver:
-    """Contact solver options: linear-solve tolerance and active-set iteration cap."""
+    """Contact solver options: linear-solve tolerance, active-set iteration and time caps (s per phase)."""
 
     tolerance: float = 1e-10
     max_iterations: int = 100
@@ -76,8 +76,15 @@ class Solver:
     cycle_tolerance: float = 1e-4
     start: str = "periodic"
     error_estimate: bool = True
+    time_limit: float = 300.0
 
     def __post_init__(self) -> None:
+        if isinstance(self.time_limit, bool) or not (
+            isinstance(self.time_limit, (int, float)) and 0 < self.time_limit < math.inf
+        ):
+            raise ValueError(
+                f"solver: time_limit must be a positive number of seconds, got {self.time_limit!r}"
+            )
         if not isinstance(self.error_estimate, bool):
             raise ValueError(f"solver: error_estimate must be true or false, got {self.error_estimate!r}")
         if self.method not in ("timeparametric", "march"):
@@ -242,6 +249,7 @@ class Scene:
                 "cycle_tolerance": self.solver.cycle_tolerance,
                 "start": self.solver.start,
                 "error_estimate": self.solver.error_estimate,
+                "time_limit": self.solver.time_limit,
             },
             output={"fields": list(self.output.fields), "track": self.output.track},
             units={"length": self.units.length, "force": self.units.force, "time": self.units.time},

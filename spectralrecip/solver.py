@@ -49,6 +49,24 @@ DENSE_FIRST = 400
 #: contact diameter half the width: 19 ms -> 2.5 ms per product)
 LOCAL_FRACTION = 0.6
 
+#: active-set iterations without fewer violating cells than the best so far: stagnation
+STALL_ITERATIONS = 15
+#: outcomes of a phase solve (PhaseSolution.status, the Dataset's ``status``)
+STATUSES = {
+    "converged": "contact set stable and the checks passed",
+    "max_iterations": "no stable contact set within [solver] max_iterations",
+    "stagnation": f"no fewer violating cells in {STALL_ITERATIONS} active-set iterations",
+    "cycling": "the active set returned to an earlier set (no unique solution found)",
+    "linear_solve_failed": "the linear system on a contact set could not be solved (GMRES and LU)",
+    "time_limit": "the phase exceeded [solver] time_limit seconds",
+    "empty_contact": "the contact set became empty",
+    "checks_failed": "the iteration stopped but a check failed (gap, pressure, load, complementarity)",
+    "not_positive_definite": "CG met a direction of non-positive curvature",
+    "edge": "the contact reached the edge of the domain",
+    "periodic_not_reached": "march: the periodic state was not reached within [solver] max_cycles",
+    "step_failed": "march: a contact solve between the reported phases failed in the last cycle",
+}
+
 Restrict = Callable[[tuple[int, int]], Callable[[FloatArray], FloatArray]]
 
 
@@ -56,6 +74,7 @@ Restrict = Callable[[tuple[int, int]], Callable[[FloatArray], FloatArray]]
 class PhaseSolution:
     """Solution and diagnostics of the contact problem at one phase.
 
+    ``status`` names the outcome: "converged", or why not (see ``STATUSES``).
     ``load_error`` is |sum p dA - Fn| / Fn; ``min_pressure`` is in units of the
     mean Hertz pressure Fn/(pi a0^2); ``min_gap`` (over the cells out of
     contact) and ``complementarity`` (sum p |g| dA / (Fn a0^2/R)) in units of
@@ -76,6 +95,7 @@ class PhaseSolution:
     complementarity: float
     solve_time: float
     message: str
+    status: str = "converged"
 
 
 def _dense_bordered(
@@ -143,6 +163,7 @@ def _bordered_solve(
     max_linear: int,
     block: Callable[[NDArray[np.bool_]], FloatArray] | None = None,
     symmetric: bool = False,
+    dense_first: int = DENSE_FIRST,
 ) -> tuple[FloatArray, float, int, bool]:
     """Solve the bordered system on the active set (scaled units). Returns p_I, delta, iters, ok.
 
@@ -152,7 +173,7 @@ def _bordered_solve(
     and a dense block is available, LU.
     """
     n = int(active.sum())
-    if block is not None and n <= DENSE_FIRST:
+    if block is not None and n <= dense_first:
         p_act, delta, ok = _dense_bordered(block(active), h[active], load, tolerance)
         if ok:
             return p_act, delta, 0, ok
@@ -198,7 +219,7 @@ def _bordered_solve(
     )
     if info != 0 and block is not None and n <= DENSE_LIMIT:
         p_act, delta, ok = _dense_bordered(block(active), h[active], load, tolerance)
-        return p_act, delta, count[0], ok
+        return p_act, delta, -count[0] if ok else count[0], ok  # negative: GMRES stalled, LU solved
     return x[:n], float(x[n]), count[0], info == 0
 
 
@@ -327,6 +348,7 @@ def solve_phase(
     block: Callable[[NDArray[np.bool_]], FloatArray] | None = None,
     restrict: Restrict | None = None,
     symmetric: bool = False,
+    time_limit: float | None = None,
 ) -> PhaseSolution:
     """Solve the load-controlled contact problem for one compliance operator.
 
@@ -361,6 +383,15 @@ def solve_phase(
     symmetric : bool
         The operator is symmetric positive definite (elastic): the linear solves
         use projected CG instead of GMRES.
+    time_limit : float, optional
+        Seconds after which the active-set iteration stops (status "time_limit").
+
+    Besides ``max_iterations`` the iteration stops on a repeated active set
+    ("cycling") and when ``STALL_ITERATIONS`` iterations bring no fewer violating
+    cells than the best so far ("stagnation"): the time-parametric operator of a
+    stiff material has phases with no solution (PHYSICS.md 5.3), which an
+    iteration cap alone would turn into minutes of work for nothing. Once GMRES
+    stalls on a phase, its later sets are solved by LU.
     """
     t0 = time.perf_counter()
     hs, load, op = _scaled(apply, h, Fn, dA, pressure_scale, length_scale)
@@ -379,34 +410,57 @@ def solve_phase(
         active = p > 0
         delta = 1.0
     seen: set[bytes] = set()
-    converged, message, linear_total, it = False, "", 0, 0
+    converged, message, status, linear_total, it = False, "", "max_iterations", 0, 0
+    dense_first, best, best_it = DENSE_FIRST, np.inf, 0
     for it in range(1, max_iterations + 1):
         x0 = np.concatenate([p[active], [delta]])
         box, op_box = _local(op, restrict, active, pressure_scale, length_scale)
         p_act, delta, nlin, ok = _bordered_solve(
-            op_box, active[box], hs[box], load, x0, tolerance, max_linear, scaled_block, symmetric
+            op_box,
+            active[box],
+            hs[box],
+            load,
+            x0,
+            tolerance,
+            max_linear,
+            scaled_block,
+            symmetric,
+            dense_first,
         )
+        if nlin < 0:  # GMRES stalled on this operator: LU for the rest of the phase
+            nlin, dense_first = -nlin, DENSE_LIMIT
         linear_total += nlin
         p = np.zeros(hs.shape)
         p[active] = p_act
         gap = hs - delta + op(p)
         if not ok:
-            message = f"linear solve failed (GMRES and LU) on {active.sum()} contact cells"
+            status = "not_positive_definite" if symmetric else "linear_solve_failed"
+            message = f"linear solve failed ({'CG' if symmetric else 'GMRES and LU'}) on {active.sum()} contact cells"
             break
         tensile = active & (p < -tolerance * max(p.max(), 1e-300))
         penetrating = ~active & (gap < -tolerance)
-        if not tensile.any() and not penetrating.any():
-            converged, message = True, "contact set stable"
+        violations = int(tensile.sum() + penetrating.sum())
+        if violations == 0:
+            converged, status, message = True, "converged", "contact set stable"
             break
         active = (active & ~tensile) | penetrating
         if not active.any():
-            message = "contact set became empty"
+            status, message = "empty_contact", "contact set became empty"
             break
         key = np.packbits(active).tobytes()
         if key in seen:
-            message = f"active set cycles after {it} iterations (no unique solution found)"
+            status, message = "cycling", f"active set cycles after {it} iterations (no unique solution found)"
             break
         seen.add(key)
+        if violations < best:
+            best, best_it = violations, it
+        elif it - best_it >= STALL_ITERATIONS:
+            status = "stagnation"
+            message = f"stagnation: no fewer than {best} violating cells in {STALL_ITERATIONS} iterations"
+            break
+        if time_limit is not None and time.perf_counter() - t0 > time_limit:
+            status, message = "time_limit", f"time limit {time_limit:g} s reached after {it} iterations"
+            break
     else:
         message = f"no stable contact set after {max_iterations} iterations"
     thresholds = (
@@ -416,7 +470,9 @@ def solve_phase(
         max(1e3 * tolerance, 1e-9),
     )
     scales = (pressure_scale, length_scale, dA, Fn)
-    return _finish(p, delta, op, hs, scales, converged, message, (it, linear_total), thresholds, t0)
+    sol = _finish(p, delta, op, hs, scales, converged, message, (it, linear_total), thresholds, t0)
+    sol.status = "converged" if sol.converged else ("checks_failed" if converged else status)
+    return sol
 
 
 def solve_phase_spd(
@@ -477,9 +533,12 @@ def solve_phase_spd(
             break
     else:
         message = f"CG did not converge in {max_iterations} iterations"
+    status = "converged" if converged else "max_iterations"
     on = p > 0
     delta = float((op(p) + hs)[on].mean()) if on.any() else 0.0
     # the CG tolerance bounds the pressure change: the gaps are checked more loosely
     thresholds = (1e3 * tolerance, np.inf, 1e-12, 1e4 * tolerance + 1e-9)
     scales = (pressure_scale, length_scale, dA, Fn)
-    return _finish(p, delta, op, hs, scales, converged, message, (it, it), thresholds, t0)
+    sol = _finish(p, delta, op, hs, scales, converged, message, (it, it), thresholds, t0)
+    sol.status = "converged" if sol.converged else ("checks_failed" if converged else status)
+    return sol

@@ -24,6 +24,7 @@ PER_PHASE = [
     "solve_time",
     "min_pressure",
     "min_gap",
+    "status",
 ]
 ATTRS = [
     "E0",

@@ -105,3 +105,28 @@ def test_products_on_the_contact_box_change_nothing():
     p = np.zeros((n, n))
     p[10:31, 5:28] = rng.random((21, 23))
     assert np.allclose(boxes((21, 23))(p[10:31, 5:28]), conv(p)[10:31, 5:28], rtol=0, atol=1e-13)
+
+
+def _stiff_scene(**solver):
+    import tomllib
+
+    d = tomllib.loads(make_scene(Einf=1000.0, wt=[-0.375 * np.pi, 0.0], cells=16, fields=["contact"]).text)
+    d["solver"].update(error_estimate=False, **solver)
+    return sr.scene_from_dict(d)
+
+
+def test_phase_without_solution_stops_with_a_named_status():
+    """Einf/E0 = 1000 just after a reversal: no solution of the time-parametric problem
+    (PHYSICS.md 5.3); the solver says so quickly instead of exhausting its caps."""
+    ds = sr.solve(_stiff_scene())
+    assert not bool(ds.converged[0]) and bool(ds.converged[1])
+    assert ds.status.values[0] in ("stagnation", "cycling") and ds.status.values[1] == "converged"
+    assert int(ds.iterations[0]) < 100  # stopped before the iteration cap (measured: 16)
+    assert np.isfinite(ds.mu.values).all() and np.isfinite(ds.penetration.values).all()
+    assert float(ds.load_error[0]) > 0 or float(ds.min_gap[0]) < 0 or float(ds.min_pressure[0]) < 0
+
+
+def test_time_limit_stops_a_phase():
+    ds = sr.solve(_stiff_scene(time_limit=1e-6))
+    assert ds.status.values[0] == "time_limit" and not bool(ds.converged[0])
+    assert "time limit" in str(ds.solver_message.values[0])
