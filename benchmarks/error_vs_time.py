@@ -1,6 +1,8 @@
 """Error against run time: a ladder of discretizations for three cases (issue 5, part 2).
 
 Run: python benchmarks/error_vs_time.py [--quick]
+The stiff case (Einf/E0 = 1000) runs on a ladder twice as fine (its glassy contact is small);
+its errors are over the phases converged in both runs, the others have no solution (status).
 Writes benchmarks/error_vs_time.md and .csv, and docs/figures/error_vs_time.png.
 Outside the test suite (it takes several minutes on 2 cores).
 """
@@ -23,7 +25,8 @@ from spectralrecip.reference import hertz
 ROOT = Path(__file__).resolve().parents[1]
 CASES = {
     "paper (Einf/E0 = 11)": {"Einf": 11.0},
-    "stiff (Einf/E0 = 1000)": {"Einf": 1000.0},
+    # the glassy contact is ~5x smaller than the E0-Hertz one: a ladder twice as fine
+    "stiff (Einf/E0 = 1000)": {"Einf": 1000.0, "scale": 2},
     "elastic Hertz": {"Einf": 1.0},
 }
 
@@ -82,11 +85,14 @@ def errors(row: dict, ref, case: str) -> None:
         row["area err"] = float(np.abs(ds.contact_area / (np.pi * H.a**2) - 1).max())
         row["reference"] = "Hertz"
         return
+    # over the phases converged in both runs (the stiff case has phases without a solution)
+    ok = ds.converged.values & ref.converged.values
+    ds, ref = ds.isel(wt=ok), ref.isel(wt=ok)
     scale = float(np.abs(ref.mu).max())
     row["mu err"] = float(np.abs(ds.mu - ref.mu).max()) / scale
     row["penetration err"] = float(np.abs(ds.penetration / ref.penetration - 1).max())
     row["area err"] = float(np.abs(ds.contact_area / ref.contact_area - 1).max())
-    row["reference"] = f"{ref.attrs['cells']:.0f} cells"
+    row["reference"] = f"{ref.attrs['cells']:.0f} cells, {int(ok.sum())} phases converged in both"
 
 
 def pareto(points: list[tuple[float, float]]) -> list[int]:
@@ -99,23 +105,23 @@ def pareto(points: list[tuple[float, float]]) -> list[int]:
     return front
 
 
-def main(quick: bool = False, stiff: bool = False) -> None:
+def main(quick: bool = False) -> None:
     ladder = [8, 16, 32] if quick else [8, 16, 32, 64]
     finest = 64 if quick else 128
     n_phases = 16 if quick else 32
     rows = []
-    # the stiff case does not converge at every phase and then spends minutes per run on the
-    # iteration caps (issue 6): only with --stiff
-    for case in [c for c in CASES if stiff or "stiff" not in c]:
-        ref_row = run(case, finest, 1e-10, 2, n_phases)
+    for case in CASES:
+        k = CASES[case].get("scale", 1)
+        ladder_c = [k * c for c in ladder]
+        ref_row = run(case, k * finest, 1e-10, 2, n_phases)
         ref = ref_row["ds"]
-        for cells in ladder:
+        for cells in ladder_c:
             for tol in (1e-6, 1e-10):
                 row = run(case, cells, tol, 2, n_phases)
                 errors(row, ref, case)
                 rows.append(row)
                 print({k: v for k, v in row.items()}, flush=True)
-        row = run(case, ladder[1], 1e-10, 4, n_phases)  # kernel quadrature: sub-lattice dx/4
+        row = run(case, ladder_c[1], 1e-10, 4, n_phases)  # kernel quadrature: sub-lattice dx/4
         errors(row, ref, case)
         rows.append(row)
         ref_row.pop("ds")
@@ -125,7 +131,7 @@ def main(quick: bool = False, stiff: bool = False) -> None:
         )
         rows.append(errors_ref)
         if CASES[case]["Einf"] != 1.0:  # the modelling error: time-parametric against the exact march
-            for cells in ladder[1:]:
+            for cells in ladder_c[1:]:
                 tp = next(
                     r for r in rows if r["case"] == case and r["cells"] == cells and r["tolerance"] == 1e-10
                 )
@@ -133,11 +139,16 @@ def main(quick: bool = False, stiff: bool = False) -> None:
                 ds_ex = ex.pop("ds")
                 tp_ds = run(case, cells, 1e-10, 2, n_phases)["ds"]
                 scale = float(np.abs(ds_ex.mu).max())
+                ok = tp_ds.converged.values  # the march converged at every phase (checked in the table)
+                tp_ok, ex_ok = tp_ds.isel(wt=ok), ds_ex.isel(wt=ok)
                 ex.update(case=f"{case}: exact march", tolerance=1e-10)
-                ex["mu err"] = float(np.abs(tp_ds.mu - ds_ex.mu).max()) / scale
-                ex["penetration err"] = float(np.abs(tp_ds.penetration / ds_ex.penetration - 1).max())
-                ex["area err"] = float(np.abs(tp_ds.contact_area / ds_ex.contact_area - 1).max())
-                ex["reference"] = f"time-parametric at {cells:g} cells ({tp['wall s']:.2f} s) vs this march"
+                ex["mu err"] = float(np.abs(tp_ok.mu - ex_ok.mu).max()) / scale
+                ex["penetration err"] = float(np.abs(tp_ok.penetration / ex_ok.penetration - 1).max())
+                ex["area err"] = float(np.abs(tp_ok.contact_area / ex_ok.contact_area - 1).max())
+                ex["reference"] = (
+                    f"time-parametric at {cells:g} cells ({tp['wall s']:.2f} s, {int(ok.sum())} phases "
+                    "converged) vs this march"
+                )
                 rows.append(ex)
                 print(ex, flush=True)
     out = ROOT / "benchmarks" / "error_vs_time"
@@ -199,4 +210,4 @@ def main(quick: bool = False, stiff: bool = False) -> None:
 
 
 if __name__ == "__main__":
-    main("--quick" in sys.argv, "--stiff" in sys.argv)
+    main("--quick" in sys.argv)

@@ -16,6 +16,7 @@ import os
 import sys
 import tempfile
 import tomllib
+import warnings
 from collections import Counter
 from pathlib import Path
 
@@ -117,6 +118,7 @@ def _progress(total_label: str):  # noqa: ANN202
 
 def _run(args: argparse.Namespace) -> int:
     from .engine import ContactEdgeError, solve
+    from .validity import ValidityWarning, warning_text
 
     scene_paths = args.scene or [None]
     scenes = [_load(p, args.cells) for p in scene_paths]
@@ -124,7 +126,9 @@ def _run(args: argparse.Namespace) -> int:
     status = 0
     for scene, out in zip(scenes, outs, strict=True):
         try:
-            ds = solve(scene, threads=args.threads, progress=_progress(out.stem))
+            with warnings.catch_warnings():  # said below, as a CLI line
+                warnings.simplefilter("ignore", ValidityWarning)
+                ds = solve(scene, threads=args.threads, progress=_progress(out.stem))
         except ContactEdgeError as exc:
             print(f"spectralrecip: numerical failure: {out.stem}: {exc}", file=sys.stderr)
             status = 1
@@ -133,6 +137,10 @@ def _run(args: argparse.Namespace) -> int:
         print(f"== {out.stem}: {ds.sizes['wt']} phases, Pi/Xi/Gamma: {_groups(ds)}")
         print(_summary(ds))
         print(f"wrote {out}")
+        if ds.attrs.get("validity_doubtful"):
+            print(
+                f"spectralrecip: warning: {out.stem}: {warning_text(ds.validity_ratio.values, ds.attrs['Gamma'])}"
+            )
         if not ds.recip.all_converged():
             failed = ~ds.converged.values
             bad = ds.wt.values[failed]
@@ -158,24 +166,37 @@ def _groups(ds) -> str:  # noqa: ANN001
     return groups_label(ds)
 
 
+def _open_result(path: str):  # noqa: ANN202
+    """Open a NetCDF file written by ``run``, or raise BadInput saying why it is not one."""
+    import xarray as xr
+
+    if not Path(path).is_file():
+        raise BadInput(f"no such file {path!r}")
+    try:
+        ds = xr.open_dataset(path, engine="netcdf4")
+    except (OSError, ValueError) as exc:
+        raise BadInput(f"{path}: not a readable NetCDF file ({exc})") from exc
+    missing = [v for v in ("mu", "penetration", "converged") if v not in ds]
+    if missing or "scene" not in ds.attrs:
+        ds.close()
+        raise BadInput(
+            f"{path}: not written by spectralrecip run (no {', '.join(missing) or 'scene attribute'})"
+        )
+    return ds
+
+
 def _plot(args: argparse.Namespace) -> int:
     from .plot import plot_files
 
     for f in args.files:
-        if not Path(f).is_file():
-            raise BadInput(f"no such file {f!r}")
+        _open_result(f).close()
     for path in plot_files(args.files, args.output):
         print(f"wrote {path}")
     return 0
 
 
 def _show(args: argparse.Namespace) -> int:
-    import xarray as xr
-
-    try:
-        ds = xr.open_dataset(args.file)
-    except (OSError, ValueError) as exc:
-        raise BadInput(f"cannot open {args.file}: {exc}") from exc
+    ds = _open_result(args.file)
     with ds:
         print(ds)
         print()

@@ -5,6 +5,7 @@ from __future__ import annotations
 import logging
 import math
 import time
+import warnings
 from collections.abc import Callable
 from dataclasses import replace
 
@@ -12,7 +13,7 @@ import numpy as np
 import scipy.signal
 import xarray as xr
 
-from . import greens
+from . import greens, validity
 from .convolution import Convolver
 from .greens import KernelAssembler
 from .motion import Reciprocating
@@ -277,11 +278,36 @@ def solve(
     if isinstance(mot, Reciprocating):
         extra["track_margin"] = scene.grid.half_width * a0 if X_lab is not None else 0.0
     ds = to_dataset(scene, x, x.copy(), records, X=X_lab, extra_attrs=extra)
+    _add_validity(ds, scene, records, dx)
     if scene.solver.error_estimate:
         edges = np.array([_edge_cells(r.solution.contact[None])[0] for r in records])
         add_error_estimate(ds, scene, edges, backend=backend, threads=threads)
     ds.attrs["run_time"] = time.perf_counter() - t_start
     return ds
+
+
+def _add_validity(ds: xr.Dataset, scene: Scene, records: list, dx: float) -> None:
+    """validity_ratio (wt) and Gamma/(2 pi); a ValidityWarning when the assumption is doubtful."""
+    mot = scene.motion
+    if isinstance(mot, Reciprocating):
+        Gamma = float(ds.attrs["Gamma"])
+        pressure = np.stack([r.solution.pressure for r in records])
+        ratio, method = validity.validity_ratio(ds.wt.values, pressure, dx, mot.xi0, Gamma)
+    else:  # steady sliding: the pressure does not change in the indenter frame, exactly
+        Gamma, ratio, method = 0.0, np.zeros(ds.sizes["wt"]), "steady sliding (exact)"
+    ds["validity_ratio"] = (
+        ("wt",),
+        ratio,
+        {
+            "units": "1",
+            "long_name": "|d sigma/dt| / |v . grad sigma| in the indenter frame (constant-shape check)",
+        },
+    )
+    ds.attrs["Gamma_over_2pi"] = Gamma / (2.0 * math.pi)
+    ds.attrs["validity_method"] = method
+    ds.attrs["validity_doubtful"] = int(validity.doubtful(ratio))
+    if ds.attrs["validity_doubtful"]:
+        warnings.warn(validity.warning_text(ratio, Gamma), validity.ValidityWarning, stacklevel=3)
 
 
 def add_error_estimate(ds: xr.Dataset, scene: Scene, edges: np.ndarray, **kw) -> None:  # noqa: ANN003
@@ -306,7 +332,9 @@ def add_error_estimate(ds: xr.Dataset, scene: Scene, edges: np.ndarray, **kw) ->
             output=replace(scene.output, fields=(), track=False, field_wt=None),
             text="",
         )
-        coarse = solve(coarse_scene, **kw)
+        with warnings.catch_warnings():  # the fine run has warned already
+            warnings.simplefilter("ignore", validity.ValidityWarning)
+            coarse = solve(coarse_scene, **kw)
         if not bool(coarse["converged"].all()):
             coarse, note = None, "not available: the coarse-grid run did not converge at every phase"
     except (ContactEdgeError, ValueError) as exc:  # e.g. too few cells to halve

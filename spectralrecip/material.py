@@ -56,8 +56,8 @@ class Material:
         for t in self.tau:
             if not np.isfinite(t) or t <= 0:
                 raise ValueError(f"material: tau must be a positive finite time, got {t!r}")
-        if not (-1.0 < self.nu <= 0.5):
-            raise ValueError(f"material: nu must lie in (-1, 0.5], got {self.nu!r}")
+        if not (0.0 <= self.nu <= 0.5):
+            raise ValueError(f"material: nu = {self.nu!r}: the Poisson ratio must lie in [0, 0.5]")
 
     @classmethod
     def standard(cls, E0: float, Einf: float, tau: float, nu: float = 0.5) -> Material:

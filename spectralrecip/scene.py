@@ -21,9 +21,10 @@ from .groups import hertz_radius
 from .indenter import Sphere
 from .material import Material
 from .motion import Motion, Reciprocating, Sliding, Trajectory, motion_from_dict
+from .validate import SCHEMA, check_scene_dict
 
 FIELDS = ("pressure", "displacement", "contact")
-TABLES = ("material", "indenter", "motion", "load", "phases", "grid", "solver", "output", "units")
+TABLES = tuple(SCHEMA)
 DEFAULT_SCENE = "putignano2016.toml"
 
 
@@ -35,6 +36,8 @@ class Grid:
     half_width: float = 1.5
     n: int | None = None
     dx: float | None = None
+    #: fewest cells across 2 a0 accepted (MIN_CELLS; the error estimate's coarse grid goes lower)
+    minimum: float = field(default=8.0, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if self.n is not None or self.dx is not None:
@@ -44,16 +47,19 @@ class Grid:
                 raise ValueError(f"grid: n must be an odd integer >= 3 (centred grid), got {self.n!r}")
             if not np.isfinite(self.dx) or self.dx <= 0:
                 raise ValueError(f"grid: dx must be a positive length, got {self.dx!r}")
-        if not np.isfinite(self.cells) or self.cells < 4:
-            raise ValueError(f"grid: cells (across 2 a0) must be >= 4, got {self.cells!r}")
+        if not np.isfinite(self.cells) or self.cells < self.minimum:
+            raise ValueError(
+                f"grid: cells = {self.cells!r}: at least {self.minimum:g} cells across the contact "
+                "diameter 2 a0 are needed (16 for ~1% in mu, 32 for ~0.2%: README, error against run time)"
+            )
         if not np.isfinite(self.half_width) or self.half_width <= 0.5:
             raise ValueError(f"grid: half_width (in a0) must be > 0.5, got {self.half_width!r}")
 
     def coarsened(self) -> Grid:
         """The same domain with cells twice as large (for the error estimate)."""
         if self.n is not None and self.dx is not None:
-            return replace(self, n=2 * math.ceil((self.n // 2) / 2) + 1, dx=2.0 * self.dx)  # same domain
-        return replace(self, cells=self.cells / 2.0)
+            return replace(self, n=2 * math.ceil((self.n // 2) / 2) + 1, dx=2.0 * self.dx, minimum=2.0)
+        return replace(self, cells=self.cells / 2.0, minimum=2.0)
 
     def resolve(self, a0: float) -> tuple[int, float]:
         """Odd cell count n (per side) and cell size dx for Hertz radius a0."""
@@ -318,12 +324,7 @@ def _table(cls: type, d: dict[str, Any] | None, name: str) -> Any:
 
 def scene_from_dict(d: dict[str, Any], text: str | None = None) -> Scene:
     """Build a Scene from a dict with the TOML tables (``text``: the source, kept verbatim)."""
-    unknown = set(d) - set(TABLES)
-    if unknown:
-        raise ValueError(f"scene: unknown tables {sorted(unknown)}; allowed {list(TABLES)}")
-    for key in ("material", "indenter", "motion", "load"):
-        if key not in d:
-            raise ValueError(f"scene: the [{key}] table is required")
+    check_scene_dict(d)
     load = dict(d["load"])
     if set(load) not in ({"Fn"}, {"Fn", "t"}):
         raise ValueError(f"load: needs Fn (a force), or Fn and t (samples in time), got {sorted(load)}")
@@ -335,7 +336,7 @@ def scene_from_dict(d: dict[str, Any], text: str | None = None) -> Scene:
         Fn_t, Fn_values = tuple(load["t"]), tuple(load["Fn"])
         load["Fn"] = float(np.mean(Fn_values))  # the reference load (a0, scales)
     motion = motion_from_dict(d["motion"])
-    return Scene(
+    scene = Scene(
         material=Material.from_dict(d["material"]),
         indenter=Sphere.from_dict(d["indenter"]),
         motion=motion,
@@ -349,6 +350,26 @@ def scene_from_dict(d: dict[str, Any], text: str | None = None) -> Scene:
         units=_table(Units, d.get("units"), "units"),
         text=text if text is not None else to_toml(d),
     )
+    _check_explicit_grid(scene)
+    return scene
+
+
+def _check_explicit_grid(scene: Scene) -> None:
+    """An explicit grid (n, dx) must resolve and hold the E0-Hertz contact, as a cells grid must."""
+    g = scene.grid
+    if g.n is None:
+        return
+    cells, half = 2.0 * scene.a0 / g.dx, (g.n // 2) * g.dx / scene.a0
+    if cells < g.minimum:
+        raise ValueError(
+            f"grid: dx = {g.dx!r} gives {cells:.3g} cells across the contact diameter 2 a0 = {2 * scene.a0:.4g}; "
+            f"at least {g.minimum:g} are needed"
+        )
+    if half <= 0.5:
+        raise ValueError(
+            f"grid: n = {g.n!r}, dx = {g.dx!r} give a domain half-width of {half:.3g} a0; more than 0.5 a0 "
+            "is needed (the contact reaches ~a0 at the dead points)"
+        )
 
 
 def load_scene(source: str | Path | dict[str, Any] | None = None) -> Scene:

@@ -40,9 +40,14 @@ def test_estimate_can_be_switched_off_and_is_printed(tmp_path, capsys):
     assert "mu_error" not in sr.solve(off)
 
 
-def test_estimate_on_grids_too_coarse_to_halve_and_explicit_grids():
-    ds = sr.solve(make_scene(Einf=1.0, cells=6, wt=[0.0], half_width=1.6))
+def test_estimate_on_grids_too_coarse_to_halve_and_explicit_grids(monkeypatch):
+    def too_coarse(self):
+        raise ValueError("grid: too coarse to halve")
+
+    monkeypatch.setattr(sr.scene.Grid, "coarsened", too_coarse)
+    ds = sr.solve(make_scene(Einf=1.0, cells=8, wt=[0.0], half_width=1.6))
     assert np.isnan(ds.mu_error.values).all() and "not available" in ds.attrs["error_estimate"]
+    monkeypatch.undo()
     d = __import__("tomllib").loads(make_scene(Einf=1.0, wt=[0.0]).text)
     a0 = sr.load_scene(d).a0
     d["grid"] = {"n": 19, "dx": a0 / 8}

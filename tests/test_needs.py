@@ -70,7 +70,7 @@ def test_cli_plot_and_cells_override(tmp_path, capsys):
 
 def test_cli_bad_grid_override_is_bad_input(tmp_path, capsys):
     d = __import__("tomllib").loads(make_scene(wt=[0.0]).text)
-    d["grid"] = {"n": 11, "dx": 0.01}
+    d["grid"] = {"n": 61, "dx": 0.01}
     path = tmp_path / "g.toml"
     path.write_text(sr.scene.to_toml(d))
     assert main(["run", str(path), "--cells", "20", "-o", str(tmp_path / "g.nc")]) == 2

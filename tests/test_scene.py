@@ -81,7 +81,7 @@ def test_sliding_scene_has_one_phase():
         ("solver.max_iterations", 0, "max_iterations"),
         ("output.fields", ["stress"], "fields"),
         ("output.track", "yes", "track"),
-        ("colour.red", 1, "unknown tables"),
+        ("colour.red", 1, "unknown table"),
     ],
 )
 def test_bad_input(path, value, match):

@@ -1,0 +1,130 @@
+"""Keys and types of a scene, checked before anything is built (the ranges are checked by each class).
+
+Every message names the key, the value and what is allowed, and an unknown key
+gets a did-you-mean from the keys of its table.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import numbers
+from typing import Any
+
+import numpy as np
+
+#: kinds: "number" (int or float, finite), "int", "bool", "str", lists of those as
+#: "numbers" / "strs", "creep" (a list of {C, tau} tables), "number|numbers"
+SCHEMA: dict[str, dict[str, str]] = {
+    "material": {"E0": "number", "Einf": "number", "tau": "number", "nu": "number", "creep": "creep"},
+    "indenter": {"shape": "str", "R": "number"},
+    "motion": {
+        "kind": "str",
+        "xi0": "number",
+        "omega": "number",
+        "v": "number",
+        "period": "number",
+        "t": "numbers",
+        "xc": "numbers",
+        "yc": "numbers",
+    },
+    "load": {"Fn": "number|numbers", "t": "numbers"},
+    "phases": {"n": "int", "wt": "numbers"},
+    "grid": {"cells": "number", "half_width": "number", "n": "int", "dx": "number"},
+    "solver": {
+        "tolerance": "number",
+        "max_iterations": "int",
+        "mirror": "bool",
+        "method": "str",
+        "steps_per_cycle": "int",
+        "max_cycles": "int",
+        "cycle_tolerance": "number",
+        "start": "str",
+        "error_estimate": "bool",
+        "time_limit": "number",
+    },
+    "output": {"fields": "strs", "track": "bool", "field_wt": "numbers"},
+    "units": {"length": "str", "force": "str", "time": "str"},
+}
+REQUIRED = ("material", "indenter", "motion", "load")
+
+
+def did_you_mean(name: str, allowed: list[str]) -> str:
+    """' (did you mean 'x'?)' for a close match, else ''."""
+    close = difflib.get_close_matches(name, allowed, n=1, cutoff=0.6)
+    if not close:
+        close = [a for a in allowed if a.lower() == name.lower()]
+    return f" (did you mean {close[0]!r}?)" if close else ""
+
+
+def _is_number(v: Any) -> bool:
+    return isinstance(v, numbers.Real) and not isinstance(v, bool | np.bool_)
+
+
+def _is_list(v: Any) -> bool:
+    return isinstance(v, list | tuple) or (isinstance(v, np.ndarray) and v.ndim == 1)
+
+
+def _check_value(where: str, v: Any, kind: str) -> None:
+    if kind == "number|numbers":
+        if _is_list(v):
+            _check_value(where, v, "numbers")
+        else:
+            _check_value(where, v, "number")
+        return
+    if kind in ("numbers", "strs"):
+        if not _is_list(v):
+            raise ValueError(
+                f"{where} = {v!r}: must be a list of {'numbers' if kind == 'numbers' else 'strings'}"
+            )
+        for i, x in enumerate(v):
+            _check_value(f"{where}[{i}]", x, kind[:-1])
+        return
+    if kind == "creep":
+        if not _is_list(v) or not all(isinstance(t, dict) for t in v):
+            raise ValueError(f"{where} = {v!r}: must be a list of tables [[material.creep]] with C and tau")
+        for i, t in enumerate(v):
+            for key, x in t.items():
+                if key not in ("C", "tau"):
+                    raise ValueError(
+                        f"{where}[{i}]: unknown key {key!r}{did_you_mean(key, ['C', 'tau'])}; allowed C, tau"
+                    )
+                _check_value(f"{where}[{i}].{key}", x, "number")
+        return
+    if kind == "number":
+        if not _is_number(v):
+            raise ValueError(f"{where} = {v!r}: must be a number")
+        if not math.isfinite(v):
+            raise ValueError(f"{where} = {v!r}: must be finite")
+    elif kind == "int":
+        if not _is_number(v) or not math.isfinite(v) or int(v) != v:
+            raise ValueError(f"{where} = {v!r}: must be an integer")
+    elif kind == "bool":
+        if not isinstance(v, bool):
+            raise ValueError(f"{where} = {v!r}: must be true or false")
+    elif kind == "str" and not isinstance(v, str):
+        raise ValueError(f"{where} = {v!r}: must be a string")
+
+
+def check_scene_dict(d: Any) -> None:
+    """Raise ValueError for the first unknown table or key, missing table, or value of the wrong type."""
+    if not isinstance(d, dict):
+        raise ValueError(f"scene: must be a table of tables, got {type(d).__name__}")
+    tables = list(SCHEMA)
+    for name, body in d.items():
+        if name not in SCHEMA:
+            raise ValueError(
+                f"scene: unknown table [{name}]{did_you_mean(name, tables)}; allowed {', '.join(tables)}"
+            )
+        if not isinstance(body, dict):
+            raise ValueError(f"scene: [{name}] must be a table of keys, got {body!r}")
+        keys = list(SCHEMA[name])
+        for key, value in body.items():
+            if key not in SCHEMA[name]:
+                raise ValueError(
+                    f"{name}: unknown key {key!r}{did_you_mean(key, keys)}; allowed {', '.join(keys)}"
+                )
+            _check_value(f"{name}.{key}", value, SCHEMA[name][key])
+    for name in REQUIRED:
+        if name not in d:
+            raise ValueError(f"scene: the [{name}] table is required (tables: {', '.join(tables)})")
