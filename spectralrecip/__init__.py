@@ -17,6 +17,7 @@ from .motion import Reciprocating, Sliding
 from .reference import hertz
 from .results import RecipAccessor
 from .scene import Scene, load_scene, scene_from_dict
+from .validity import ValidityWarning
 
 __all__ = [
     "ContactEdgeError",
@@ -26,6 +27,7 @@ __all__ = [
     "Scene",
     "Sliding",
     "Sphere",
+    "ValidityWarning",
     "__version__",
     "hertz",
     "load_scene",

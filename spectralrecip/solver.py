@@ -62,6 +62,8 @@ STATUSES = {
     "empty_contact": "the contact set became empty",
     "checks_failed": "the iteration stopped but a check failed (gap, pressure, load, complementarity)",
     "not_positive_definite": "CG met a direction of non-positive curvature",
+    "indefinite": "no solution found, and the operator on the last contact set is not positive "
+    "definite, so a solution need not exist or be unique (PHYSICS.md 5.3): use the exact march",
     "edge": "the contact reached the edge of the domain",
     "periodic_not_reached": "march: the periodic state was not reached within [solver] max_cycles",
     "step_failed": "march: a contact solve between the reported phases failed in the last cycle",
@@ -469,10 +471,34 @@ def solve_phase(
         max(100.0 * tolerance, 1e-12),
         max(1e3 * tolerance, 1e-9),
     )
+    if not converged and status in ("stagnation", "cycling", "max_iterations") and scaled_block is not None:
+        lam = _symmetric_part_min(scaled_block, active)
+        if lam is not None and lam < 0:
+            status = "indefinite"
+            message += (
+                f"; the operator on the last contact set ({int(active.sum())} cells) is not positive definite "
+                f"(least eigenvalue of its symmetric part {lam:.2g} of the largest): a solution need not exist "
+                'or be unique (PHYSICS.md 5.3); the exact march ([solver] method = "march") has no such defect'
+            )
     scales = (pressure_scale, length_scale, dA, Fn)
     sol = _finish(p, delta, op, hs, scales, converged, message, (it, linear_total), thresholds, t0)
     sol.status = "converged" if sol.converged else ("checks_failed" if converged else status)
     return sol
+
+
+#: largest contact set whose symmetric part is diagnosed by a dense eigenvalue solve
+DIAGNOSE_LIMIT = 2500
+
+
+def _symmetric_part_min(
+    block: Callable[[NDArray[np.bool_]], FloatArray], active: NDArray[np.bool_]
+) -> float | None:
+    """Least eigenvalue of (K_II + K_II^T)/2 relative to the largest, or None if the set is too large."""
+    if not active.any() or active.sum() > DIAGNOSE_LIMIT:
+        return None
+    K = block(active)
+    lam = np.linalg.eigvalsh(0.5 * (K + K.T))
+    return float(lam[0] / np.abs(lam).max())
 
 
 def solve_phase_spd(

@@ -189,3 +189,14 @@ def test_patch_exact_equals_love_coefficients():
     X, Y = np.meshgrid(ix * dx, np.arange(6) * dx, indexing="ij")
     direct = sum(wg * greens.love_influence(X + ag, Y, dx, dx, 0.3) for ag, wg in zip(a, w, strict=True))
     assert np.abs(A._patch_exact(ix, 5, a, w) - direct).max() < 1e-12 * np.abs(direct).max()
+
+
+@pytest.mark.parametrize("Xi", [1e-3, 0.1, 5.0, 1e3])
+def test_bessel_series_stable_at_large_arguments(Xi):
+    """Issue 6: no overflow, underflow or cancellation at z up to 1e4 (thousands of harmonics)."""
+    z = np.concatenate([np.geomspace(500.0, 1e4, 8), -np.geomspace(500.0, 1e4, 3)])
+    for wt in (-np.pi / 2, -0.4 * np.pi, 0.0, 2.5):
+        M = greens.memory_symbol(z, [wt], [Xi])[0, 0]
+        ref = hereditary_memory(z, wt, Xi)
+        assert np.isfinite(M).all()
+        assert np.max(np.abs(M - ref) / np.abs(ref)) < 1e-9  # measured <= 4e-11

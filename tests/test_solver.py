@@ -120,10 +120,25 @@ def test_phase_without_solution_stops_with_a_named_status():
     (PHYSICS.md 5.3); the solver says so quickly instead of exhausting its caps."""
     ds = sr.solve(_stiff_scene())
     assert not bool(ds.converged[0]) and bool(ds.converged[1])
-    assert ds.status.values[0] in ("stagnation", "cycling") and ds.status.values[1] == "converged"
+    assert ds.status.values[0] == "indefinite" and ds.status.values[1] == "converged"
+    assert "not positive definite" in str(ds.solver_message.values[0]) and "march" in str(
+        ds.solver_message.values[0]
+    )
     assert int(ds.iterations[0]) < 100  # stopped before the iteration cap (measured: 16)
     assert np.isfinite(ds.mu.values).all() and np.isfinite(ds.penetration.values).all()
     assert float(ds.load_error[0]) > 0 or float(ds.min_gap[0]) < 0 or float(ds.min_pressure[0]) < 0
+
+
+def test_the_march_solves_the_stiff_cases_the_time_parametric_method_cannot():
+    """PHYSICS.md 5.3: each step of the exact march is an SPD elastic problem, Einf/E0 = 1e3 and 1e4."""
+    import tomllib
+
+    for Einf in (1e3, 1e4):
+        d = tomllib.loads(make_scene(Einf=Einf, n_phases=8, cells=12, fields=[]).text)
+        d["solver"].update(method="march", error_estimate=False)
+        ds = sr.solve(sr.scene_from_dict(d))
+        assert bool(ds.converged.all()) and set(ds.status.values) == {"converged"}
+        assert float(np.abs(ds.mu).max()) < 0.1  # a physical friction (the failed phases give ~10..100)
 
 
 def test_time_limit_stops_a_phase():
