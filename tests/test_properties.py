@@ -1,0 +1,85 @@
+"""Invariants on random valid scenes (issue 6, part 4), small grids, property-based (hypothesis)."""
+
+import warnings
+
+import numpy as np
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+
+import spectralrecip as sr
+
+from .conftest import FN_PAPER
+
+# derandomized: the same examples on every run (CI must not be flaky); raise max_examples locally to explore
+SETTINGS = settings(
+    max_examples=6, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
+)
+ratio = st.floats(1.0, 100.0)
+Xi = st.floats(-2.0, 2.0).map(lambda e: 10.0**e)
+Gamma = st.floats(0.05, 0.5)
+phase = st.floats(-np.pi, np.pi)
+
+
+def _solve(ratio, Xi, Gamma, wt, Fn=FN_PAPER, cells=8, motion=None):
+    a0 = sr.hertz(Fn, 1.0, 1.0 / 0.75).a
+    scene = sr.load_scene(
+        {
+            "material": {"E0": 1.0, "Einf": ratio, "tau": Xi, "nu": 0.5},
+            "indenter": {"shape": "sphere", "R": 1.0},
+            "motion": motion or {"kind": "reciprocating", "xi0": a0 / Gamma, "omega": 1.0},
+            "load": {"Fn": Fn},
+            **({} if motion else {"phases": {"wt": [float(w) for w in np.atleast_1d(wt)]}}),
+            "grid": {"cells": cells, "half_width": 1.5},
+            "solver": {"tolerance": 1e-10, "error_estimate": False, "mirror": False},
+            "output": {"fields": ["pressure"]},
+        }
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", sr.ValidityWarning)
+        return sr.solve(scene)
+
+
+@SETTINGS
+@given(ratio, Xi, Gamma, phase)
+def test_load_balance_and_positive_pressure(r, xi, g, wt):
+    ds = _solve(r, xi, g, wt)
+    assume(bool(ds.converged[0]))
+    dA = ds.attrs["dx"] ** 2
+    p = ds.pressure.values[0]
+    assert abs(p.sum() * dA / FN_PAPER - 1.0) < 1e-8
+    assert p.min() >= 0.0
+
+
+@SETTINGS
+@given(ratio, Xi, Gamma, phase)
+def test_mirror_symmetry_half_a_cycle_later(r, xi, g, wt):
+    ds = _solve(r, xi, g, [wt, wt + np.pi])
+    assume(bool(ds.converged.all()))
+    p, q = ds.pressure.values
+    assert np.abs(p - q[::-1]).max() < 1e-6 * p.max()
+    assert abs(float(ds.mu[0]) + float(ds.mu[1])) < 1e-6 * max(abs(float(ds.mu[0])), 1e-3)
+
+
+@SETTINGS
+@given(Xi, Gamma, phase)
+def test_einf_equal_e0_is_the_elastic_contact(xi, g, wt):
+    """No memory: the same answer at every phase, speed and relaxation time, as a static contact."""
+    moving = _solve(1.0, xi, g, wt)
+    static = _solve(1.0, 1.0, 0.1, 0.0, motion={"kind": "sliding", "v": 0.0})
+    np.testing.assert_allclose(moving.pressure.values[0], static.pressure.values[0], rtol=0, atol=1e-9)
+    assert abs(float(moving.mu[0])) < 1e-12
+
+
+@SETTINGS
+@given(ratio, Xi, Gamma, phase, st.floats(1.2, 3.0))
+def test_penetration_increases_with_load(r, xi, g, wt, factor):
+    lo = _solve(r, xi, g, wt)
+    # the same motion (xi0) under a larger load
+    a0 = sr.hertz(FN_PAPER, 1.0, 1.0 / 0.75).a
+    hi = _solve(r, xi, g * factor ** (1.0 / 3.0), wt, Fn=FN_PAPER * factor, cells=8 * factor ** (1.0 / 3.0))
+    assume(bool(lo.converged[0]) and bool(hi.converged[0]))
+    assert abs(hi.attrs["xi0"] - lo.attrs["xi0"]) < 1e-12 * a0 / g  # the same stroke
+    assert abs(hi.attrs["dx"] - lo.attrs["dx"]) < 1e-12 * hi.attrs["dx"]  # the same lattice
+    assert float(hi.penetration[0]) > float(lo.penetration[0])
+    # the area counts lattice cells: it cannot shrink (up to the rounding of dx)
+    assert float(hi.contact_area[0]) >= float(lo.contact_area[0]) * (1.0 - 1e-12)
