@@ -120,7 +120,8 @@ def main() -> None:
         lines.append(f"| {n} | {padded[0]}x{padded[1]} | {a * 1e3:.3f} | {b * 1e3:.3f} | {b / a:.2f} |")
     lines += [
         "",
-        "ContactMechanics and tamaas were not compared: neither is installed here (no `bench` extra yet).",
+        "ContactMechanics and tamaas: `benchmarks/compare_packages.py` (the `bench` extra), "
+        "results in `benchmarks/compare_packages.md`.",
     ]
     (ROOT / "benchmarks" / "performance.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
