@@ -289,7 +289,10 @@ def solve(
 def _add_validity(ds: xr.Dataset, scene: Scene, records: list, dx: float) -> None:
     """validity_ratio (wt) and Gamma/(2 pi); a ValidityWarning when the assumption is doubtful."""
     mot = scene.motion
-    if isinstance(mot, Reciprocating):
+    if scene.material.elastic:  # no memory: the time-parametric solution is exact
+        Gamma = float(ds.attrs.get("Gamma", 0.0))
+        ratio, method = np.zeros(ds.sizes["wt"]), "elastic (exact)"
+    elif isinstance(mot, Reciprocating):
         Gamma = float(ds.attrs["Gamma"])
         pressure = np.stack([r.solution.pressure for r in records])
         ratio, method = validity.validity_ratio(ds.wt.values, pressure, dx, mot.xi0, Gamma)

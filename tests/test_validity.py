@@ -48,6 +48,12 @@ def test_ratio_of_a_rigidly_translated_pressure_is_zero_and_of_a_growing_one_is_
     assert np.median(r1) > 0.01
 
 
+def test_elastic_scenes_are_exact_and_do_not_warn():
+    ds, caught = _solve(Einf=1.0, Gamma=0.5)
+    assert not caught and float(ds.validity_ratio.max()) == 0.0
+    assert ds.attrs["validity_method"].startswith("elastic")
+
+
 def test_sparse_phases_use_the_a_priori_estimate_and_sliding_is_exact():
     ds = sr.solve(make_scene(wt=[0.0], cells=12, Gamma=0.1))
     assert ds.attrs["validity_method"] == "a priori"
