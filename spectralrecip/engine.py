@@ -319,7 +319,8 @@ def add_error_estimate(ds: xr.Dataset, scene: Scene, edges: np.ndarray, **kw) ->
     The estimate is the difference against the same scene on a grid of cells
     twice as large (Richardson's estimate for a first-order method, so an upper
     bound when the convergence is faster: measured orders are 1 to 2; for the
-    march the coarse run also takes time steps twice as long), plus half
+    march the coarse run also takes time steps twice as long unless
+    ``steps_per_cycle`` is fixed), plus half
     its rms over the phases (where the two grids happen to cross), plus round-off
     (1e-14 of a0/R for mu, of the value otherwise), plus the
     solver's residual (the load error times the quantity) and, for the contact
@@ -366,12 +367,12 @@ def add_error_estimate(ds: xr.Dataset, scene: Scene, edges: np.ndarray, **kw) ->
 
 
 def _march_edges(ds: xr.Dataset) -> np.ndarray:
-    """Contact-edge cells per reported phase of a march: counted if the contact field is
+    """Contact-edge cells per reported phase of a march: counted where the contact field is
     kept, else those of a disc of the same area (2 sqrt(pi N) for N cells)."""
-    if "contact" in ds:
-        return _edge_cells(ds["contact"].values)
-    cells = ds["contact_area"].values / float(ds.attrs["dx"]) ** 2
-    return 2.0 * np.sqrt(np.pi * cells)
+    disc = 2.0 * np.sqrt(np.pi * ds["contact_area"].values / float(ds.attrs["dx"]) ** 2)
+    if "contact" not in ds:
+        return disc
+    return np.where(ds["field_kept"].values, _edge_cells(ds["contact"].values), disc)
 
 
 def _edge_cells(contact: np.ndarray) -> np.ndarray:

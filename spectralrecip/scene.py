@@ -9,6 +9,7 @@ user's own consistent set, recorded as given in ``[units]``.
 from __future__ import annotations
 
 import math
+import numbers
 import tomllib
 from dataclasses import dataclass, field, replace
 from importlib import resources
@@ -85,8 +86,8 @@ class Solver:
     time_limit: float = 300.0
 
     def __post_init__(self) -> None:
-        if isinstance(self.time_limit, bool) or not (
-            isinstance(self.time_limit, (int, float)) and 0 < self.time_limit < math.inf
+        if isinstance(self.time_limit, bool | np.bool_) or not (
+            isinstance(self.time_limit, numbers.Real) and 0 < self.time_limit < math.inf
         ):
             raise ValueError(
                 f"solver: time_limit must be a positive number of seconds, got {self.time_limit!r}"

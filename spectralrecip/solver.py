@@ -30,6 +30,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 import scipy.sparse.linalg as spla
@@ -63,8 +64,7 @@ STATUSES = {
     "checks_failed": "the iteration stopped but a check failed (gap, pressure, load, complementarity)",
     "not_positive_definite": "CG met a direction of non-positive curvature",
     "indefinite": "no solution found, and the operator on the last contact set is not positive "
-    "definite, so a solution need not exist or be unique (PHYSICS.md 5.3): use the exact march",
-    "edge": "the contact reached the edge of the domain",
+    "definite, so a solution need not exist or be unique: use the exact march",
     "periodic_not_reached": "march: the periodic state was not reached within [solver] max_cycles",
     "step_failed": "march: a contact solve between the reported phases failed in the last cycle",
 }
@@ -125,12 +125,13 @@ def _projected_cg(
     x0: FloatArray,
     tolerance: float,
     max_linear: int,
-) -> tuple[FloatArray, float, int, bool]:
+) -> tuple[FloatArray, float, int, str]:
     """The bordered system for a symmetric positive definite K_II: CG on sum(p) = load.
 
     Minimises p.K p / 2 + h.p on the affine plane sum(p) = load: the residual is
     projected on that plane (its mean removed), the Lagrange multiplier is the
     penetration, delta = mean(K p + h). One product per iteration, no basis kept.
+    Returns p, delta, iterations and "" or the failure ("max_linear", "curvature").
     """
     p = x0[:-1].copy()
     p = p * (load / p.sum()) if p.sum() > 0 else np.full(p.size, load / p.size)
@@ -141,18 +142,29 @@ def _projected_cg(
     d = r.copy()
     for it in range(1, max_linear + 1):
         if np.sqrt(rr) <= tolerance * bnorm:
-            return p, float(-np.mean(-h_act - matvec(p))), it - 1, True
+            return p, float(-np.mean(-h_act - matvec(p))), it - 1, ""
         Kd = matvec(d)
         curvature = float(np.dot(d, Kd))
         if curvature <= 0.0:  # not positive definite on this set
-            return p, 0.0, it, False
+            return p, 0.0, it, "curvature"
         alpha = rr / curvature
         p += alpha * d
         Kd -= Kd.mean()
         r -= alpha * Kd
         rr, rr_old = float(np.dot(r, r)), rr
         d = r + (rr / rr_old) * d
-    return p, 0.0, max_linear, False
+    return p, 0.0, max_linear, "max_linear"
+
+
+class _Linear(NamedTuple):
+    """Result of a bordered solve: p_I, delta, Krylov iterations, solved?, and what happened."""
+
+    p: FloatArray
+    delta: float
+    iterations: int
+    ok: bool
+    stalled: bool = False  # the Krylov method stalled (LU may still have solved the set)
+    failure: str = ""  # why the set is not solved: "curvature" (CG), "max_linear", "stalled"
 
 
 def _bordered_solve(
@@ -166,10 +178,10 @@ def _bordered_solve(
     block: Callable[[NDArray[np.bool_]], FloatArray] | None = None,
     symmetric: bool = False,
     dense_first: int = DENSE_FIRST,
-) -> tuple[FloatArray, float, int, bool]:
-    """Solve the bordered system on the active set (scaled units). Returns p_I, delta, iters, ok.
+) -> _Linear:
+    """Solve the bordered system on the active set (scaled units).
 
-    Small sets (``DENSE_FIRST``) by a direct LU solve of the dense block; otherwise
+    Small sets (``dense_first``) by a direct LU solve of the dense block; otherwise
     projected CG for a symmetric positive definite operator, GMRES for any other;
     if that stalls (an ill-conditioned contact set of the indefinite operator)
     and a dense block is available, LU.
@@ -178,51 +190,44 @@ def _bordered_solve(
     if block is not None and n <= dense_first:
         p_act, delta, ok = _dense_bordered(block(active), h[active], load, tolerance)
         if ok:
-            return p_act, delta, 0, ok
+            return _Linear(p_act, delta, 0, True)
     full = np.zeros(active.shape)
 
-    def matvec(x: FloatArray) -> FloatArray:
+    def product(x: FloatArray) -> FloatArray:
         full[...] = 0.0
-        full[active] = x[:n]
-        out = np.empty(n + 1)
-        out[:n] = apply(full)[active] - x[n]
-        out[n] = x[:n].sum() / load
-        return out
+        full[active] = x
+        return apply(full)[active]
 
     if symmetric:
+        p_act, delta, count, failure = _projected_cg(product, h[active], load, x0, tolerance, max_linear)
+    else:
 
-        def product(x: FloatArray) -> FloatArray:
-            full[...] = 0.0
-            full[active] = x
-            return apply(full)[active]
+        def matvec(x: FloatArray) -> FloatArray:
+            return np.concatenate([product(x[:n]) - x[n], [x[:n].sum() / load]])
 
-        p_act, delta, count_cg, ok = _projected_cg(product, h[active], load, x0, tolerance, max_linear)
-        if ok or block is None or n > DENSE_LIMIT:
-            return p_act, delta, count_cg, ok
-        p_act, delta, ok = _dense_bordered(block(active), h[active], load, tolerance)
-        return p_act, delta, count_cg, ok
-    A = spla.LinearOperator((n + 1, n + 1), matvec=matvec, dtype=float)
-    b = np.concatenate([-h[active], [1.0]])
-    count = [0]
+        calls = [0]
 
-    def callback(_: float) -> None:
-        count[0] += 1
+        def callback(_: float) -> None:
+            calls[0] += 1
 
-    x, info = spla.gmres(
-        A,
-        b,
-        x0=x0,
-        rtol=tolerance,
-        atol=0.0,
-        restart=min(n + 1, 200),
-        maxiter=max(1, max_linear // min(n + 1, 200)),
-        callback=callback,
-        callback_type="pr_norm",
-    )
-    if info != 0 and block is not None and n <= DENSE_LIMIT:
-        p_act, delta, ok = _dense_bordered(block(active), h[active], load, tolerance)
-        return p_act, delta, -count[0] if ok else count[0], ok  # negative: GMRES stalled, LU solved
-    return x[:n], float(x[n]), count[0], info == 0
+        x, info = spla.gmres(
+            spla.LinearOperator((n + 1, n + 1), matvec=matvec, dtype=float),
+            np.concatenate([-h[active], [1.0]]),
+            x0=x0,
+            rtol=tolerance,
+            atol=0.0,
+            restart=min(n + 1, 200),
+            maxiter=max(1, max_linear // min(n + 1, 200)),
+            callback=callback,
+            callback_type="pr_norm",
+        )
+        p_act, delta, count, failure = x[:n], float(x[n]), calls[0], "" if info == 0 else "stalled"
+    if not failure:
+        return _Linear(p_act, delta, count, True)
+    if block is not None and n <= DENSE_LIMIT:
+        p_lu, delta_lu, ok = _dense_bordered(block(active), h[active], load, tolerance)
+        return _Linear(p_lu, delta_lu, count, ok, stalled=True, failure="" if ok else failure)
+    return _Linear(p_act, delta, count, False, stalled=True, failure=failure)
 
 
 def _local(
@@ -412,12 +417,13 @@ def solve_phase(
         active = p > 0
         delta = 1.0
     seen: set[bytes] = set()
+    solved = active.copy()
     converged, message, status, linear_total, it = False, "", "max_iterations", 0, 0
     dense_first, best, best_it = DENSE_FIRST, np.inf, 0
     for it in range(1, max_iterations + 1):
         x0 = np.concatenate([p[active], [delta]])
         box, op_box = _local(op, restrict, active, pressure_scale, length_scale)
-        p_act, delta, nlin, ok = _bordered_solve(
+        lin = _bordered_solve(
             op_box,
             active[box],
             hs[box],
@@ -429,15 +435,20 @@ def solve_phase(
             symmetric,
             dense_first,
         )
-        if nlin < 0:  # GMRES stalled on this operator: LU for the rest of the phase
-            nlin, dense_first = -nlin, DENSE_LIMIT
-        linear_total += nlin
+        if lin.stalled:  # the Krylov method stalled on this operator: LU for the rest of the phase
+            dense_first = DENSE_LIMIT
+        linear_total += lin.iterations
+        delta = lin.delta
         p = np.zeros(hs.shape)
-        p[active] = p_act
+        p[active] = lin.p
         gap = hs - delta + op(p)
-        if not ok:
-            status = "not_positive_definite" if symmetric else "linear_solve_failed"
-            message = f"linear solve failed ({'CG' if symmetric else 'GMRES and LU'}) on {active.sum()} contact cells"
+        solved = active.copy()
+        if not lin.ok:
+            status = "not_positive_definite" if lin.failure == "curvature" else "linear_solve_failed"
+            method = "CG" if symmetric else "GMRES"
+            message = (
+                f"linear solve failed ({method}, then LU if small enough) on {active.sum()} contact cells"
+            )
             break
         tensile = active & (p < -tolerance * max(p.max(), 1e-300))
         penetrating = ~active & (gap < -tolerance)
@@ -472,13 +483,14 @@ def solve_phase(
         max(1e3 * tolerance, 1e-9),
     )
     if not converged and status in ("stagnation", "cycling", "max_iterations") and scaled_block is not None:
-        lam = _symmetric_part_min(scaled_block, active)
-        if lam is not None and lam < 0:
+        lam = _symmetric_part_min(scaled_block, solved)
+        if lam is not None and lam < -INDEFINITE_MARGIN:
             status = "indefinite"
             message += (
-                f"; the operator on the last contact set ({int(active.sum())} cells) is not positive definite "
-                f"(least eigenvalue of its symmetric part {lam:.2g} of the largest): a solution need not exist "
-                'or be unique (PHYSICS.md 5.3); the exact march ([solver] method = "march") has no such defect'
+                f"; the operator on the last contact set solved ({int(solved.sum())} cells) is not positive "
+                f"definite (least eigenvalue of its symmetric part {lam:.2g} of the largest): a solution need "
+                'not exist or be unique (README, "Stiff and extreme cases"); the exact march '
+                '([solver] method = "march") has no such defect'
             )
     scales = (pressure_scale, length_scale, dA, Fn)
     sol = _finish(p, delta, op, hs, scales, converged, message, (it, linear_total), thresholds, t0)
@@ -488,6 +500,8 @@ def solve_phase(
 
 #: largest contact set whose symmetric part is diagnosed by a dense eigenvalue solve
 DIAGNOSE_LIMIT = 2500
+#: a least relative eigenvalue below -INDEFINITE_MARGIN counts as indefinite (not round-off)
+INDEFINITE_MARGIN = 1e-10
 
 
 def _symmetric_part_min(

@@ -43,7 +43,7 @@ SCHEMA: dict[str, dict[str, str]] = {
         "error_estimate": "bool",
         "time_limit": "number",
     },
-    "output": {"fields": "strs", "track": "bool", "field_wt": "numbers"},
+    "output": {"fields": "strs", "track": "bool", "field_wt": "number|numbers"},
     "units": {"length": "str", "force": "str", "time": "str"},
 }
 REQUIRED = ("material", "indenter", "motion", "load")

@@ -62,12 +62,15 @@ def test_mirror_symmetry_half_a_cycle_later(r, xi, g, wt):
 
 @SETTINGS
 @given(Xi, Gamma, phase)
-def test_einf_equal_e0_is_the_elastic_contact(xi, g, wt):
-    """No memory: the same answer at every phase, speed and relaxation time, as a static contact."""
-    moving = _solve(1.0, xi, g, wt)
+def test_einf_near_e0_is_the_elastic_contact(xi, g, wt):
+    """Einf = E0 (1 + 1e-6): the viscoelastic kernel path (Bessel series, trail) gives the static
+    elastic contact to ~1e-6, at every phase, speed and relaxation time."""
+    moving = _solve(1.0 + 1e-6, xi, g, wt)
     static = _solve(1.0, 1.0, 0.1, 0.0, motion={"kind": "sliding", "v": 0.0})
-    np.testing.assert_allclose(moving.pressure.values[0], static.pressure.values[0], rtol=0, atol=1e-9)
-    assert abs(float(moving.mu[0])) < 1e-12
+    assert moving.attrs["harmonics_evaluated"] > 0  # not the elastic shortcut
+    p, q = moving.pressure.values[0], static.pressure.values[0]
+    assert np.abs(p - q).max() < 1e-5 * q.max()
+    assert abs(float(moving.mu[0])) < 1e-6
 
 
 @SETTINGS

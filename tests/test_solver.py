@@ -3,7 +3,7 @@
 import numpy as np
 
 import spectralrecip as sr
-from spectralrecip import engine, greens, solver
+from spectralrecip import engine, greens
 from spectralrecip.convolution import Convolver
 from spectralrecip.reference import hereditary_kernel
 from spectralrecip.solver import solve_phase
@@ -73,7 +73,7 @@ def test_projected_cg_equals_gmres_on_the_elastic_operator():
     a = _hertz_solve(61)
     b = _hertz_solve(61, symmetric=True)
     assert a.converged and b.converged
-    assert int(a.contact.sum()) > solver.DENSE_FIRST  # neither went the LU way
+    assert int(a.contact.sum()) > 900  # a large set (no dense block is given: no LU either way)
     scale = a.pressure.max()
     assert np.abs(a.pressure - b.pressure).max() < 1e-8 * scale
     assert abs(a.penetration - b.penetration) < 1e-9 * a.penetration
@@ -126,7 +126,8 @@ def test_phase_without_solution_stops_with_a_named_status():
     )
     assert int(ds.iterations[0]) < 100  # stopped before the iteration cap (measured: 16)
     assert np.isfinite(ds.mu.values).all() and np.isfinite(ds.penetration.values).all()
-    assert float(ds.load_error[0]) > 0 or float(ds.min_gap[0]) < 0 or float(ds.min_pressure[0]) < 0
+    # the returned field visibly violates the contact conditions (it is not a solution)
+    assert float(ds.min_gap[0]) < -1e-7 or float(ds.min_pressure[0]) < -1e-7 * float(ds.pressure[0].max())
 
 
 def test_the_march_solves_the_stiff_cases_the_time_parametric_method_cannot():
@@ -145,3 +146,9 @@ def test_time_limit_stops_a_phase():
     ds = sr.solve(_stiff_scene(time_limit=1e-6))
     assert ds.status.values[0] == "time_limit" and not bool(ds.converged[0])
     assert "time limit" in str(ds.solver_message.values[0])
+
+
+def test_cg_out_of_iterations_is_not_called_indefinite():
+    """Review finding: CG stopping at its iteration cap on an SPD operator is a failed linear solve."""
+    sol = _hertz_solve(61, symmetric=True, max_linear=3)
+    assert not sol.converged and sol.status == "linear_solve_failed"

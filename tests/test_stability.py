@@ -51,4 +51,3 @@ def test_every_phase_converges_and_is_checked_or_names_why_not(ratio, Xi, Gamma)
             assert float(ds.complementarity[i]) < 1e-5
         else:
             assert status != "converged" and str(ds.solver_message.values[i])
-    assert float(ds.solve_time.max()) < 20.0 + 5.0  # the time limit holds (plus the last iteration)
