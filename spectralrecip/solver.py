@@ -50,6 +50,10 @@ DENSE_FIRST = 400
 #: contact diameter half the width: 19 ms -> 2.5 ms per product)
 LOCAL_FRACTION = 0.6
 
+#: linear-solve tolerance while the contact set is still moving (inexact Newton; the last solve
+#: on the stable set is to the full tolerance). Measured, paper loop at 64 cells, 64 phases:
+#: GMRES steps 3127 -> 2039, solve time 2.1 s -> 1.6 s, mu and penetration equal to 10 digits
+INEXACT_TOLERANCE = 1e-4
 #: active-set iterations without fewer violating cells than the best so far: stagnation
 STALL_ITERATIONS = 15
 #: outcomes of a phase solve (PhaseSolution.status, the Dataset's ``status``)
@@ -420,6 +424,9 @@ def solve_phase(
     solved = active.copy()
     converged, message, status, linear_total, it = False, "", "max_iterations", 0, 0
     dense_first, best, best_it = DENSE_FIRST, np.inf, 0
+    # inexact Newton: the contact set is found with loose linear solves, then solved to the tolerance
+    # (GMRES only: CG from the Hertz-like start needs the same steps either way, measured at 511^2)
+    linear_tol = tolerance if symmetric else max(tolerance, INEXACT_TOLERANCE)
     for it in range(1, max_iterations + 1):
         x0 = np.concatenate([p[active], [delta]])
         box, op_box = _local(op, restrict, active, pressure_scale, length_scale)
@@ -429,7 +436,7 @@ def solve_phase(
             hs[box],
             load,
             x0,
-            tolerance,
+            linear_tol,
             max_linear,
             scaled_block,
             symmetric,
@@ -450,9 +457,13 @@ def solve_phase(
                 f"linear solve failed ({method}, then LU if small enough) on {active.sum()} contact cells"
             )
             break
-        tensile = active & (p < -tolerance * max(p.max(), 1e-300))
-        penetrating = ~active & (gap < -tolerance)
+        tensile = active & (p < -linear_tol * max(p.max(), 1e-300))
+        penetrating = ~active & (gap < -linear_tol)
         violations = int(tensile.sum() + penetrating.sum())
+        if violations == 0 and linear_tol > tolerance:  # stable when solved loosely: now to full accuracy
+            linear_tol, best, best_it = tolerance, np.inf, it
+            seen.clear()
+            continue
         if violations == 0:
             converged, status, message = True, "converged", "contact set stable"
             break

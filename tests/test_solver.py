@@ -152,3 +152,19 @@ def test_cg_out_of_iterations_is_not_called_indefinite():
     """Review finding: CG stopping at its iteration cap on an SPD operator is a failed linear solve."""
     sol = _hertz_solve(61, symmetric=True, max_linear=3)
     assert not sol.converged and sol.status == "linear_solve_failed"
+
+
+def test_inexact_active_set_search_gives_the_exact_answer(monkeypatch):
+    """Loose GMRES while the set moves, then the full tolerance: the same solution as exact solves."""
+    from spectralrecip import solver
+
+    monkeypatch.setattr(solver, "DENSE_FIRST", 0)  # GMRES on every set
+    scene = make_scene(wt=[-0.45 * np.pi, 0.0], cells=20, fields=["pressure"])
+    loose = sr.solve(scene)
+    monkeypatch.setattr(solver, "INEXACT_TOLERANCE", 0.0)
+    exact = sr.solve(scene)
+    assert bool(loose.converged.all()) and bool(exact.converged.all())
+    assert int(loose.linear_iterations.sum()) < int(exact.linear_iterations.sum())
+    scale = float(exact.pressure.max())
+    assert float(np.abs(loose.pressure - exact.pressure).max()) < 1e-7 * scale
+    np.testing.assert_allclose(loose.penetration, exact.penetration, rtol=1e-8)
