@@ -495,7 +495,16 @@ def solve_phase(
     )
     if not converged and status in ("stagnation", "cycling", "max_iterations") and scaled_block is not None:
         lam = _symmetric_part_min(scaled_block, solved)
-        if lam is not None and lam < -INDEFINITE_MARGIN:
+        region = _dilated_box(solved, FB_MARGIN)
+        fallback = status in ("stagnation", "cycling")  # not when the user's iteration cap was reached
+        if fallback and lam is not None and lam >= -INDEFINITE_MARGIN and region.sum() <= DIAGNOSE_LIMIT:
+            # positive definite: the solution exists and is unique; a globally convergent method finds it
+            fb = _fischer_burmeister(scaled_block, hs, load, region, p, delta, tolerance)
+            if fb is not None:
+                p, delta, n_fb = fb
+                converged, status = True, "converged"
+                message = f"{message}; then solved by Fischer-Burmeister Newton ({n_fb} iterations, operator positive definite)"
+        if not converged and lam is not None and lam < -INDEFINITE_MARGIN:
             status = "indefinite"
             message += (
                 f"; the operator on the last contact set solved ({int(solved.sum())} cells) is not positive "
@@ -513,6 +522,84 @@ def solve_phase(
 DIAGNOSE_LIMIT = 2500
 #: a least relative eigenvalue below -INDEFINITE_MARGIN counts as indefinite (not round-off)
 INDEFINITE_MARGIN = 1e-10
+
+
+#: cells added around the last contact set for the Fischer-Burmeister fallback
+FB_MARGIN = 4
+
+
+def _dilated_box(active: NDArray[np.bool_], margin: int) -> NDArray[np.bool_]:
+    """The bounding box of the set, grown by ``margin`` cells (clipped to the grid)."""
+    box = np.zeros(active.shape, dtype=bool)
+    if not active.any():
+        return box
+    rows, cols = np.flatnonzero(active.any(axis=1)), np.flatnonzero(active.any(axis=0))
+    r0, r1 = max(0, rows[0] - margin), min(active.shape[0], rows[-1] + margin + 1)
+    c0, c1 = max(0, cols[0] - margin), min(active.shape[1], cols[-1] + margin + 1)
+    box[r0:r1, c0:c1] = True
+    return box
+
+
+def _fischer_burmeister(
+    block: Callable[[NDArray[np.bool_]], FloatArray],
+    hs: FloatArray,
+    load: float,
+    region: NDArray[np.bool_],
+    p: FloatArray,
+    delta: float,
+    tolerance: float,
+    max_iterations: int = 100,
+) -> tuple[FloatArray, float, int] | None:
+    """The complementarity problem on a region as Phi = 0 with phi(a, b) = a + b - sqrt(a^2 + b^2).
+
+    Newton's method with an Armijo line search on |Phi|^2 / 2 (dense, scaled units):
+    globally convergent for a positive definite operator, unlike the active-set
+    iteration. Cells outside the region are held out of contact (checked after).
+    Returns (p, delta, iterations) or None if it does not converge.
+
+    Reference: A. Fischer, A special Newton-type optimization method,
+    Optimization 24 (1992) 269, doi:10.1080/02331939208843795.
+    """
+    K = block(region)
+    h = hs[region]
+    x = np.append(np.clip(p[region], 0.0, None), delta)
+    m = h.size
+
+    def residual(x: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        g = h - x[m] + K @ x[:m]
+        phi = x[:m] + g - np.hypot(x[:m], g)
+        return np.append(phi, (x[:m].sum() - load) / load), x[:m], g
+
+    F, a, g = residual(x)
+    for it in range(1, max_iterations + 1):
+        if np.abs(F).max() < tolerance:
+            out = np.zeros(hs.shape)
+            out[region] = np.clip(x[:m], 0.0, None)
+            return out, float(x[m]), it - 1
+        r = np.hypot(a, g)
+        safe = r > 1e-300
+        da = np.where(safe, 1.0 - a / np.where(safe, r, 1.0), 1.0 - 1.0 / np.sqrt(2.0))
+        db = np.where(safe, 1.0 - g / np.where(safe, r, 1.0), 1.0 - 1.0 / np.sqrt(2.0))
+        J = np.zeros((m + 1, m + 1))
+        J[:m, :m] = db[:, None] * K
+        J[np.arange(m), np.arange(m)] += da
+        J[:m, m] = -db
+        J[m, :m] = 1.0 / load
+        try:
+            step = np.linalg.solve(J, -F)
+        except np.linalg.LinAlgError:
+            return None
+        merit, t = 0.5 * float(F @ F), 1.0
+        while t > 1e-10:
+            F_new, a_new, g_new = residual(x + t * step)
+            if 0.5 * float(F_new @ F_new) <= (1.0 - 1e-4 * t) * merit:
+                break
+            t *= 0.5
+        else:
+            return None
+        x = x + t * step
+        F, a, g = F_new, a_new, g_new
+    return None
 
 
 def _symmetric_part_min(

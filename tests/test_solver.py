@@ -8,7 +8,7 @@ from spectralrecip.convolution import Convolver
 from spectralrecip.reference import hereditary_kernel
 from spectralrecip.solver import solve_phase
 
-from .conftest import make_scene
+from .conftest import FN_PAPER, make_scene
 
 
 def _elastic_problem(n=25, dx=0.05):
@@ -168,3 +168,28 @@ def test_inexact_active_set_search_gives_the_exact_answer(monkeypatch):
     scale = float(exact.pressure.max())
     assert float(np.abs(loose.pressure - exact.pressure).max()) < 1e-7 * scale
     np.testing.assert_allclose(loose.penetration, exact.penetration, rtol=1e-8)
+
+
+def test_stagnating_phase_with_a_positive_definite_operator_is_solved():
+    """Einf/E0 = 1000, Xi = 0.1, Gamma = 0.02, mid-stroke: the active-set iteration stagnates although
+    the operator on the set is positive definite (a unique solution); Fischer-Burmeister Newton finds it."""
+    a0 = sr.hertz(8 * FN_PAPER, 1.0, 1.0 / 0.75).a
+    a_ref = sr.hertz(FN_PAPER, 1.0, 1.0 / 0.75).a
+    scene = sr.load_scene(
+        {
+            "material": {"E0": 1.0, "Einf": 1000.0, "tau": 0.1, "nu": 0.5},
+            "indenter": {"shape": "sphere", "R": 1.0},
+            "motion": {"kind": "reciprocating", "xi0": a0 / 0.02, "omega": 1.0},
+            "load": {"Fn": 8 * FN_PAPER},
+            "phases": {"wt": [0.0]},
+            "grid": {"n": 33, "dx": a_ref / 4},
+            "solver": {"tolerance": 1e-8, "error_estimate": False},
+            "output": {"fields": ["pressure"]},
+        }
+    )
+    ds = sr.solve(scene)
+    assert bool(ds.converged[0]) and ds.status.values[0] == "converged"
+    assert "Fischer-Burmeister" in str(ds.solver_message.values[0])
+    p = ds.pressure.values[0]
+    assert p.min() >= 0 and abs(p.sum() * ds.attrs["dx"] ** 2 / (8 * FN_PAPER) - 1) < 1e-8
+    assert float(ds.min_gap[0]) > -1e-7 and float(ds.complementarity[0]) < 1e-5
