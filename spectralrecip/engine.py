@@ -10,7 +10,6 @@ from collections.abc import Callable
 from dataclasses import replace
 
 import numpy as np
-import scipy.signal
 import xarray as xr
 
 from . import greens, validity
@@ -72,10 +71,6 @@ class _Boxes:
             version[0] = self.version
         return _Cropped(conv, shape)
 
-    @property
-    def calls(self) -> int:
-        return sum(conv.calls for conv, _ in self._cache.values())
-
 
 class _Cropped:
     """A box convolver applied to a smaller array (zero-extended, then cut back)."""
@@ -93,6 +88,8 @@ class _Cropped:
 
 def _track(K_half: np.ndarray, reach: int, p: np.ndarray, kmax: int) -> np.ndarray:
     """u(x_k, y=0) in the indenter frame for x_k = k dx, |k| <= kmax (odd grid, y=0 is a row)."""
+    import scipy.signal  # only here: importing it costs ~1 s at start-up
+
     nx, ny = p.shape
     jc, ic = (ny - 1) // 2, (nx - 1) // 2
     rows = K_half[:, np.abs(np.arange(ny) - jc)]  # K(x offset, 0 - y_j)

@@ -426,6 +426,9 @@ class KernelAssembler:
         Q = qk[:, None] + 2.0 * np.pi * zones[None, :] / h  # (ns, nzones)
         hat = h * np.sinc(Q * h / (2.0 * np.pi)) ** 2  # FT of the hat function of width 2h
         self._Q, self._hat, self._qk = Q, hat, qk
+        # Q = 2 pi K / (ns h) with the consecutive integers K = k + m ns
+        k = np.rint(np.fft.fftfreq(self.ns, 1.0 / self.ns)).astype(np.int64)
+        self._K = k[:, None] + self.ns * zones[None, :]
         # sub-lattice elastic kernel rows covering every d + a needed
         m_lo = -self.reach * SUBCELLS + int(centre.min()) - self.ns // 2 - 1
         m_hi = self.reach * SUBCELLS + int(centre.max()) + self.ns // 2 + 1
@@ -498,9 +501,7 @@ class KernelAssembler:
         each factor a direct exponential: the sum is one complex matrix product
         of (b, g) by (g, r), with ~2 sqrt(5 ns) exponentials per node instead of 5 ns.
         """
-        ns, nz = self._Q.shape
-        k = np.rint(self._qk * ns * self.h / (2.0 * np.pi)).astype(np.int64)
-        K = k[:, None] + ns * (np.arange(nz) - ZONES)[None, :]
+        ns, K = self.ns, self._K
         K0, total = int(K.min()), int(K.max() - K.min() + 1)
         B = int(np.ceil(np.sqrt(total)))
         nb = -(-total // B)

@@ -22,10 +22,9 @@ from .groups import hertz_radius
 from .indenter import Sphere
 from .material import Material
 from .motion import Motion, Reciprocating, Sliding, Trajectory, motion_from_dict
-from .validate import SCHEMA, check_scene_dict
+from .validate import check_scene_dict
 
 FIELDS = ("pressure", "displacement", "contact")
-TABLES = tuple(SCHEMA)
 DEFAULT_SCENE = "putignano2016.toml"
 
 
@@ -314,13 +313,9 @@ def _phases(d: dict[str, Any] | None, motion: Motion) -> tuple[float, ...]:
     raise ValueError(f"phases: give either wt = [..] or n = .., got keys {sorted(d)}")
 
 
-def _table(cls: type, d: dict[str, Any] | None, name: str) -> Any:
-    d = dict(d or {})
-    allowed = set(cls.__dataclass_fields__)
-    unknown = set(d) - allowed
-    if unknown:
-        raise ValueError(f"{name}: unknown keys {sorted(unknown)}; allowed {sorted(allowed)}")
-    return cls(**d)
+def _table(cls: type, d: dict[str, Any] | None) -> Any:
+    """A table's dataclass (its keys were checked against validate.SCHEMA)."""
+    return cls(**dict(d or {}))
 
 
 def scene_from_dict(d: dict[str, Any], text: str | None = None) -> Scene:
@@ -345,10 +340,10 @@ def scene_from_dict(d: dict[str, Any], text: str | None = None) -> Scene:
         Fn_t=Fn_t,
         Fn_values=Fn_values,
         wt=_phases(d.get("phases"), motion),
-        grid=_table(Grid, d.get("grid"), "grid"),
-        solver=_table(Solver, d.get("solver"), "solver"),
-        output=_table(Output, d.get("output"), "output"),
-        units=_table(Units, d.get("units"), "units"),
+        grid=_table(Grid, d.get("grid")),
+        solver=_table(Solver, d.get("solver")),
+        output=_table(Output, d.get("output")),
+        units=_table(Units, d.get("units")),
         text=text if text is not None else to_toml(d),
     )
     _check_explicit_grid(scene)

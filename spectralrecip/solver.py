@@ -14,10 +14,14 @@ set I it solves the bordered non-symmetric system
     [K_II  -1] [p_I  ]   [-h_I]
     [dA^T   0] [delta] = [ Fn ]
 
-by GMRES, then moves into I the cells that penetrate and out of I the cells
-with tensile pressure, until I no longer changes. Every result carries its own
-checks (load error, min pressure, min gap, complementarity) and a converged
-flag; a cycling or stalled iteration is reported, never hidden.
+by GMRES (projected CG when the operator is symmetric positive definite, LU for
+small sets), then moves into I the cells that penetrate and out of I the cells
+with tensile pressure, until I no longer changes. When that iteration stagnates
+or cycles, the operator's symmetric part on the last set decides: positive
+definite, Fischer-Burmeister Newton solves the phase; not, the phase is reported
+"indefinite". Every result carries its own checks (load error, min pressure,
+min gap, complementarity), a converged flag and a status; a failed iteration is
+reported, never hidden.
 
 References
 ----------
@@ -56,6 +60,13 @@ LOCAL_FRACTION = 0.6
 INEXACT_TOLERANCE = 1e-4
 #: active-set iterations without fewer violating cells than the best so far: stagnation
 STALL_ITERATIONS = 15
+#: largest contact set whose symmetric part is diagnosed by a dense eigenvalue solve (and
+#: largest region of the Fischer-Burmeister fallback)
+DIAGNOSE_LIMIT = 2500
+#: a least relative eigenvalue below -INDEFINITE_MARGIN counts as indefinite (not round-off)
+INDEFINITE_MARGIN = 1e-10
+#: cells added around the last contact set for the Fischer-Burmeister fallback
+FB_MARGIN = 4
 #: outcomes of a phase solve (PhaseSolution.status, the Dataset's ``status``)
 STATUSES = {
     "converged": "contact set stable and the checks passed",
@@ -139,20 +150,22 @@ def _projected_cg(
     """
     p = x0[:-1].copy()
     p = p * (load / p.sum()) if p.sum() > 0 else np.full(p.size, load / p.size)
-    r = -h_act - matvec(p)
+    Kp = matvec(p)
+    r = -h_act - Kp
     r -= r.mean()
     bnorm = float(np.sqrt(np.dot(h_act, h_act) + 1.0))
     rr = float(np.dot(r, r))
     d = r.copy()
     for it in range(1, max_linear + 1):
         if np.sqrt(rr) <= tolerance * bnorm:
-            return p, float(-np.mean(-h_act - matvec(p))), it - 1, ""
+            return p, float(np.mean(Kp + h_act)), it - 1, ""
         Kd = matvec(d)
         curvature = float(np.dot(d, Kd))
         if curvature <= 0.0:  # not positive definite on this set
             return p, 0.0, it, "curvature"
         alpha = rr / curvature
         p += alpha * d
+        Kp += alpha * Kd
         Kd -= Kd.mean()
         r -= alpha * Kd
         rr, rr_old = float(np.dot(r, r)), rr
@@ -249,8 +262,8 @@ def _local(
     full = (slice(None), slice(None))
     if restrict is None:
         return full, op
-    rows, cols = np.flatnonzero(active.any(axis=1)), np.flatnonzero(active.any(axis=0))
-    shape = (int(rows[-1] - rows[0] + 1), int(cols[-1] - cols[0] + 1))
+    sub = _bounding_box(active)
+    shape = (sub[0].stop - sub[0].start, sub[1].stop - sub[1].start)
     if shape[0] * shape[1] > LOCAL_FRACTION * active.size:
         return full, op
     box = restrict(shape)
@@ -258,7 +271,16 @@ def _local(
     def local(ps: FloatArray) -> FloatArray:
         return box(ps * pressure_scale) / length_scale
 
-    return (slice(rows[0], rows[-1] + 1), slice(cols[0], cols[-1] + 1)), local
+    return sub, local
+
+
+def _bounding_box(active: NDArray[np.bool_], margin: int = 0) -> tuple[slice, slice]:
+    """Slices of the bounding box of a non-empty set, grown by ``margin`` cells (clipped to the grid)."""
+    rows, cols = np.flatnonzero(active.any(axis=1)), np.flatnonzero(active.any(axis=0))
+    return (
+        slice(max(0, int(rows[0]) - margin), min(active.shape[0], int(rows[-1]) + margin + 1)),
+        slice(max(0, int(cols[0]) - margin), min(active.shape[1], int(cols[-1]) + margin + 1)),
+    )
 
 
 def _scaled(
@@ -294,8 +316,13 @@ def _finish(
     iterations: tuple[int, int],
     thresholds: tuple[float, float, float, float],
     t0: float,
+    status: str,
 ) -> PhaseSolution:
     """The solution with its checks, from the returned field alone (a fresh operator application).
+
+    ``status`` is the iteration's reason for stopping when it did not converge; the
+    result's status is "converged" if the checks pass, "checks_failed" if the
+    iteration converged but a check failed, else ``status``.
 
     ``scales`` = (pressure_scale, length_scale, dA, Fn); ``thresholds`` are the
     largest accepted (negative gap, relative tensile pressure, load error,
@@ -312,6 +339,7 @@ def _finish(
     min_p = float(p.min())
     load_error = float(abs(pressure.sum() * dA - Fn) / Fn)
     comp = float(np.sum(np.abs(p) * np.abs(gap)) / load)
+    failed_checks = False
     if converged:
         gap_tol, p_tol, load_tol, comp_tol = thresholds
         failed = []
@@ -324,7 +352,8 @@ def _finish(
         if comp > comp_tol:
             failed.append(f"complementarity {comp:.2e}")
         if failed:
-            converged, message = False, "iteration stopped but checks failed: " + ", ".join(failed)
+            converged, failed_checks = False, True
+            message = "iteration stopped but checks failed: " + ", ".join(failed)
     return PhaseSolution(
         pressure=pressure,
         displacement=u * length_scale,
@@ -340,6 +369,7 @@ def _finish(
         complementarity=comp,
         solve_time=time.perf_counter() - t0,
         message=message,
+        status="converged" if converged else ("checks_failed" if failed_checks else status),
     )
 
 
@@ -494,50 +524,53 @@ def solve_phase(
         max(1e3 * tolerance, 1e-9),
     )
     if not converged and status in ("stagnation", "cycling", "max_iterations") and scaled_block is not None:
-        lam = _symmetric_part_min(scaled_block, solved)
-        region = _dilated_box(solved, FB_MARGIN)
-        fallback = status in ("stagnation", "cycling")  # not when the user's iteration cap was reached
-        if fallback and lam is not None and lam >= -INDEFINITE_MARGIN and region.sum() <= DIAGNOSE_LIMIT:
-            # positive definite: the solution exists and is unique; a globally convergent method finds it
-            fb = _fischer_burmeister(scaled_block, hs, load, region, p, delta, tolerance)
-            if fb is not None:
-                p, delta, n_fb = fb
-                converged, status = True, "converged"
-                message = f"{message}; then solved by Fischer-Burmeister Newton ({n_fb} iterations, operator positive definite)"
-        if not converged and lam is not None and lam < -INDEFINITE_MARGIN:
-            status = "indefinite"
-            message += (
-                f"; the operator on the last contact set solved ({int(solved.sum())} cells) is not positive "
-                f"definite (least eigenvalue of its symmetric part {lam:.2g} of the largest): a solution need "
-                'not exist or be unique (README, "Stiff and extreme cases"); the exact march '
-                '([solver] method = "march") has no such defect'
-            )
+        p, delta, converged, status, message = _after_failure(
+            scaled_block, hs, load, solved, p, delta, tolerance, status, message
+        )
     scales = (pressure_scale, length_scale, dA, Fn)
-    sol = _finish(p, delta, op, hs, scales, converged, message, (it, linear_total), thresholds, t0)
-    sol.status = "converged" if sol.converged else ("checks_failed" if converged else status)
-    return sol
+    return _finish(p, delta, op, hs, scales, converged, message, (it, linear_total), thresholds, t0, status)
 
 
-#: largest contact set whose symmetric part is diagnosed by a dense eigenvalue solve
-DIAGNOSE_LIMIT = 2500
-#: a least relative eigenvalue below -INDEFINITE_MARGIN counts as indefinite (not round-off)
-INDEFINITE_MARGIN = 1e-10
+def _after_failure(
+    block: Callable[[NDArray[np.bool_]], FloatArray],
+    hs: FloatArray,
+    load: float,
+    solved: NDArray[np.bool_],
+    p: FloatArray,
+    delta: float,
+    tolerance: float,
+    status: str,
+    message: str,
+) -> tuple[FloatArray, float, bool, str, str]:
+    """After a failed active-set iteration: solve again, or say why there may be no solution.
 
-
-#: cells added around the last contact set for the Fischer-Burmeister fallback
-FB_MARGIN = 4
-
-
-def _dilated_box(active: NDArray[np.bool_], margin: int) -> NDArray[np.bool_]:
-    """The bounding box of the set, grown by ``margin`` cells (clipped to the grid)."""
-    box = np.zeros(active.shape, dtype=bool)
-    if not active.any():
-        return box
-    rows, cols = np.flatnonzero(active.any(axis=1)), np.flatnonzero(active.any(axis=0))
-    r0, r1 = max(0, rows[0] - margin), min(active.shape[0], rows[-1] + margin + 1)
-    c0, c1 = max(0, cols[0] - margin), min(active.shape[1], cols[-1] + margin + 1)
-    box[r0:r1, c0:c1] = True
-    return box
+    On the last contact set solved, the least eigenvalue of the operator's
+    symmetric part decides. Positive definite: the solution exists and is unique,
+    and a stagnating or cycling iteration is followed by Fischer-Burmeister Newton
+    (globally convergent there; not after the user's iteration cap). Not positive
+    definite: status "indefinite". Returns p, delta, converged, status, message.
+    """
+    lam = _symmetric_part_min(block, solved)
+    if lam is None:
+        return p, delta, False, status, message
+    if lam < -INDEFINITE_MARGIN:
+        message += (
+            f"; the operator on the last contact set solved ({int(solved.sum())} cells) is not positive "
+            f"definite (least eigenvalue of its symmetric part {lam:.2g} of the largest): a solution need "
+            'not exist or be unique (README, "Stiff and extreme cases"); the exact march '
+            '([solver] method = "march") has no such defect'
+        )
+        return p, delta, False, "indefinite", message
+    region = np.zeros(solved.shape, dtype=bool)
+    region[_bounding_box(solved, FB_MARGIN)] = True
+    if status == "max_iterations" or region.sum() > DIAGNOSE_LIMIT:
+        return p, delta, False, status, message
+    fb = _fischer_burmeister(block, hs, load, region, p, delta, tolerance)
+    if fb is None:
+        return p, delta, False, status, message
+    p, delta, n_fb = fb
+    message += f"; then solved by Fischer-Burmeister Newton ({n_fb} iterations, operator positive definite)"
+    return p, delta, True, "converged", message
 
 
 def _fischer_burmeister(
@@ -677,6 +710,4 @@ def solve_phase_spd(
     # the CG tolerance bounds the pressure change: the gaps are checked more loosely
     thresholds = (1e3 * tolerance, np.inf, 1e-12, 1e4 * tolerance + 1e-9)
     scales = (pressure_scale, length_scale, dA, Fn)
-    sol = _finish(p, delta, op, hs, scales, converged, message, (it, it), thresholds, t0)
-    sol.status = "converged" if sol.converged else ("checks_failed" if converged else status)
-    return sol
+    return _finish(p, delta, op, hs, scales, converged, message, (it, it), thresholds, t0, status)

@@ -38,7 +38,7 @@ CASES = [
     ("motion.xi0", -0.5, ["xi0", "-0.5", "positive"]),
     ("load.Fn", 0.0, ["Fn", "0.0", "positive"]),
     ("indenter.R", -1.0, ["R", "-1.0", "positive"]),
-    ("phases.wt", [], ["phases", "wt"]),
+    ("phases.wt", [], ["phases", "wt", "non-empty"]),
     ("grid.cells", 6, ["cells = 6", "at least 8"]),
     ("material", "DELETE", ["[material]", "required"]),
     ("material.Einf", "DELETE", ["Einf", "required"]),

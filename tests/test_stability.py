@@ -40,6 +40,8 @@ def test_every_phase_converges_and_is_checked_or_names_why_not(ratio, Xi, Gamma)
     for name in ds.data_vars:
         if np.issubdtype(ds[name].dtype, np.number):
             assert np.isfinite(ds[name].values).all(), name
+    if ratio == 1.0:  # elastic: a symmetric positive definite problem, always solvable
+        assert bool(ds.converged.all())
     for i in range(ds.sizes["wt"]):
         status = str(ds.status.values[i])
         assert status in STATUSES
