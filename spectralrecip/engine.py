@@ -98,6 +98,17 @@ def _track(K_half: np.ndarray, reach: int, p: np.ndarray, kmax: int) -> np.ndarr
     return conv[k + ic + reach]
 
 
+def cell_height(indenter, X: np.ndarray, Y: np.ndarray, dx: float) -> np.ndarray:  # noqa: ANN001
+    """Indenter height averaged over each cell along x (3-point Gauss-Legendre), at the cell centre line in y.
+
+    The displacement of the time-parametric kernel is the target cell's average
+    along x (``greens.cell_influence``); the gap compares like with like
+    (docs/theory.md, section 5.2). Exact for heights up to degree 5 in x.
+    """
+    t, w = np.polynomial.legendre.leggauss(3)
+    return sum(0.5 * wi * indenter.height(X + 0.5 * dx * ti, Y) for ti, wi in zip(t, w, strict=True))
+
+
 def mirror_sources(wt: np.ndarray, enabled: bool) -> np.ndarray:
     """For each phase, the index of an earlier solved phase at wt - pi (mod 2 pi), or -1.
 
@@ -191,7 +202,7 @@ def solve(
     ic = (n - 1) // 2
     x = (np.arange(n) - ic) * dx
     X2, Y2 = np.meshgrid(x, x, indexing="ij")
-    h = ind.height(X2, Y2)
+    h = cell_height(ind, X2, Y2, dx)
     slope = ind.slope_x(X2, Y2)
     dA = dx * dx
     wt = np.asarray(scene.wt)

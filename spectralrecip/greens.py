@@ -90,17 +90,52 @@ def love_influence(x: FloatArray, y: FloatArray, dx: float, dy: float, nu: float
     return (1.0 - nu**2) / np.pi * s
 
 
+def _corner_x(X: FloatArray, Y: FloatArray) -> FloatArray:
+    """G = int F dX for the corner function F of ``_corner``:
+    X^2/2 asinh(Y/|X|) + X Y asinh(X/|Y|) - Y sqrt(X^2 + Y^2)/2 (continuous, even in X)."""
+    r = np.hypot(X, Y)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t1 = np.where(X != 0.0, 0.5 * X**2 * np.arcsinh(Y / np.abs(X)), 0.0)
+        t2 = np.where(Y != 0.0, X * Y * np.arcsinh(X / np.abs(Y)), 0.0)
+    return t1 + t2 - 0.5 * Y * r
+
+
+def cell_influence(x: FloatArray, y: FloatArray, dx: float, dy: float, nu: float) -> FloatArray:
+    """Love's influence averaged over the target cell along x, for unit modulus E = 1.
+
+    (1/dx) int_{-dx/2}^{dx/2} love_influence(x + s, y) ds: the displacement of
+    a target cell averaged along x (Galerkin in x), sampled at its centre line
+    in y (collocation in y), from unit uniform pressure on a source cell
+    (docs/theory.md, section 5.2). With this projection the discrete symbol of
+    any kernel 1/E(q_x) applied to cells is a sum over alias zones of the
+    continuous symbol with non-negative weights sinc^2(q_x dx/2) (q_y zones:
+    the elastic collocation sum, positive), so its real part keeps the sign of
+    the continuous one: no spurious odd-even mode where a short memory trail
+    shifts the source by a fraction of a cell. Closed form from the second
+    antiderivative of 1/r (``_corner_x``).
+    """
+    x = np.asarray(x, dtype=float)
+    y = np.asarray(y, dtype=float)
+    b = 0.5 * dy
+
+    def second_difference(Y: FloatArray) -> FloatArray:
+        return _corner_x(x + dx, Y) - 2.0 * _corner_x(x, Y) + _corner_x(x - dx, Y)
+
+    return (1.0 - nu**2) / (np.pi * dx) * (second_difference(y + b) - second_difference(y - b))
+
+
 def love_hat_average(
     x: FloatArray, y: FloatArray, dx: float, dy: float, nu: float, h: float, order: int = 8
 ) -> FloatArray:
-    """Love's influence averaged against the hat function of half-width h centred at x.
+    """The cell influence (``cell_influence``) averaged against the hat function of half-width h at x.
 
-    (1/h) int hat((x' - x)/h) K_el(x', y) dx'. With h = dx / (even number) the
-    cell edges x' = +-dx/2 are sub-lattice points, so K_el is analytic on each
-    half of every hat and Gauss-Legendre of the given order is accurate there.
-    Paired with hat-function trail weights this makes the trail quadrature exact
-    for a trail density that is linear on the sub-lattice, whatever the kinks
-    of K_el.
+    (1/h) int hat((x' - x)/h) K(x', y) dx'. The x-averaged coefficient K is
+    kinked only at x' = 0 and +-dx (on the source row); with
+    h = dx / (even number) these are sub-lattice points, so K is analytic on
+    each half of every hat and Gauss-Legendre of the given order is accurate
+    there. Paired with hat-function trail weights this makes the trail
+    quadrature exact for a trail density that is linear on the sub-lattice,
+    whatever the kinks of K.
     """
     t, w = np.polynomial.legendre.leggauss(order)
     s = 0.5 * (t + 1.0)  # nodes on (0, 1)
@@ -109,7 +144,7 @@ def love_hat_average(
     for si, wi in zip(s, ws, strict=True):
         weight = wi * (1.0 - si)  # hat value at distance si*h from the centre
         for side in (-1.0, 1.0):
-            out = out + weight * love_influence(x + side * si * h, y, dx, dy, nu)
+            out = out + weight * cell_influence(x + side * si * h, y, dx, dy, nu)
     return out
 
 
@@ -199,6 +234,25 @@ def sliding_symbol(q: FloatArray, v: float, tau: FloatArray) -> NDArray[np.compl
     q = np.asarray(q, dtype=float).ravel()
     tau = np.atleast_1d(np.asarray(tau, dtype=float))
     return 1.0 / (1.0 - 1j * v * np.outer(tau, q))
+
+
+def symbol_lower_bound(material: Material, motion: Motion, wt: float, dx: float) -> float:
+    """Least eigenvalue that the continuous symbol allows for the assembled kernel's symmetric part.
+
+    L = 2 (1 - nu^2) min_k min(0, Re g(k, wt)) / |k|, g = 1/Einf + sum_j C_j M_j(k xi0, wt)
+    (docs/theory.md, eq. (T12)), in length/pressure, over |k| <= 8 pi/dx: the
+    real part of the discrete symbol of the x-Galerkin, y-collocation kernel
+    (``cell_influence``) is an average of Re g(k) 2 (1 - nu^2)/|k| over the
+    alias zones of k with weights in [0, 1] (sinc^2(k dx/2), summing to 1), so
+    every block of the kernel on a set of cells has its symmetric part's
+    eigenvalues >= L. L = 0 where Re g >= 0 at every k. Reciprocating motion.
+    """
+    k = np.linspace(-8.0 * np.pi / dx, 8.0 * np.pi / dx, 8001)
+    k = k[k != 0.0]
+    Xi = motion.omega * np.asarray(material.tau)
+    M = memory_symbol(k * motion.xi0, np.array([float(wt)]), Xi)[:, 0, :]
+    g = 1.0 / material.Einf + np.tensordot(np.asarray(material.C), M.real, axes=1)
+    return float(2.0 * (1.0 - material.nu**2) * np.min(np.minimum(g, 0.0) / np.abs(k)))
 
 
 # --------------------------------------------------------------------------- trail support
@@ -396,7 +450,7 @@ class KernelAssembler:
         ix = np.arange(-self.reach, self.reach + 1) * self.dx
         iy = np.arange(self.ny) * self.dx
         X, Y = np.meshgrid(ix, iy, indexing="ij")
-        self._elastic = love_influence(X, Y, self.dx, self.dx, material.nu)
+        self._elastic = cell_influence(X, Y, self.dx, self.dx, material.nu)
         # steady sliding at v = 0 is the relaxed elastic contact: no trail
         self._at_rest = isinstance(motion, Sliding) and motion.v == 0.0
         #: the kernel is the elastic one (symmetric positive definite): no memory trail
@@ -540,23 +594,24 @@ class KernelAssembler:
         return K
 
     def _patch_exact(self, ix: NDArray[np.int64], py: int, a_g: FloatArray, W_g: FloatArray) -> FloatArray:
-        """sum_g W_g K_el(ix dx + a_g, iy dx) for iy = 0..py (unit modulus), shape (ix.size, py + 1).
+        """sum_g W_g K(ix dx + a_g, iy dx) for iy = 0..py (unit modulus), shape (ix.size, py + 1).
 
-        Love's cell coefficient is a double difference of the corner function F at
-        the cell edges (love_influence); the edges of neighbouring offsets are
-        shared, so F is evaluated once per edge and node, and the weighted sum
-        over the nodes is taken before the differences.
+        K is the x-averaged cell coefficient (``cell_influence``): a second
+        difference along x (points ix dx, spacing dx) and a first difference
+        along y (the cell edges) of the second corner function G. Neighbouring
+        offsets share their points, so G is evaluated once per point and node,
+        and the weighted sum over the nodes is taken before the differences.
         """
         dx = self.dx
-        xe = (np.arange(ix[0], ix[-1] + 2) - 0.5) * dx  # x edges of the offsets
+        xp = np.arange(ix[0] - 1, ix[-1] + 2) * dx  # x points of the second differences
         ye = (np.arange(py + 2) - 0.5) * dx
-        H = np.zeros((xe.size, ye.size))
+        H = np.zeros((xp.size, ye.size))
         chunk = max(1, 2_000_000 // H.size)
         for k in range(0, a_g.size, chunk):
             a, w = a_g[k : k + chunk], W_g[k : k + chunk]
-            H += np.tensordot(w, _corner((xe[None, :] + a[:, None])[..., None], ye[None, None, :]), 1)
-        s = H[1:, 1:] - H[1:, :-1] - H[:-1, 1:] + H[:-1, :-1]
-        return (1.0 - self.material.nu**2) / np.pi * s
+            H += np.tensordot(w, _corner_x((xp[None, :] + a[:, None])[..., None], ye[None, None, :]), 1)
+        D = H[2:] - 2.0 * H[1:-1] + H[:-2]
+        return (1.0 - self.material.nu**2) / (np.pi * dx) * (D[:, 1:] - D[:, :-1])
 
     def _correct_near(self, K: FloatArray, pieces: list) -> None:
         """On patches of offsets, replace the hat quadrature of the near trail by exact quadrature."""

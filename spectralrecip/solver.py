@@ -67,6 +67,11 @@ DIAGNOSE_LIMIT = 2500
 INDEFINITE_MARGIN = 1e-10
 #: cells added around the last contact set for the Fischer-Burmeister fallback
 FB_MARGIN = 4
+#: largest accepted cell-to-cell alternating amplitude of the pressure, relative to max p
+#: (``odd_even_amplitude``): above it the grid-scale mode is a tenth of the peak, which the
+#: discrete equations allow but the physics does not (smooth fields measure 0 to 0.02; the
+#: spurious checkerboard contact of the paper's material at Xi = 0.1, 32 cells, 0.5)
+ODD_EVEN_LIMIT = 0.1
 #: outcomes of a phase solve (PhaseSolution.status, the Dataset's ``status``)
 STATUSES = {
     "converged": "contact set stable and the checks passed",
@@ -77,6 +82,8 @@ STATUSES = {
     "time_limit": "the phase exceeded [solver] time_limit seconds",
     "empty_contact": "the contact set became empty",
     "checks_failed": "the iteration stopped but a check failed (gap, pressure, load, complementarity)",
+    "oscillatory": "the discrete equations are solved but the pressure alternates cell to cell "
+    f"(odd-even amplitude > {ODD_EVEN_LIMIT:g} of max p): not a solution of the physics; refine the grid",
     "not_positive_definite": "CG met a direction of non-positive curvature",
     "indefinite": "no solution found, and the operator on the last contact set is not positive "
     "definite, so a solution need not exist or be unique: use the exact march",
@@ -113,6 +120,32 @@ class PhaseSolution:
     solve_time: float
     message: str
     status: str = "converged"
+    odd_even: float = 0.0
+
+
+def odd_even_amplitude(p: FloatArray) -> float:
+    """Largest cell-to-cell alternating component of a pressure field, relative to max p.
+
+    Along every line in x and in y, where the field zigzags at two neighbouring
+    cells (p rises, falls, rises over four cells, or the reverse: the grid's
+    shortest wavelength), the local alternating amplitude is
+    |p[i-1] - 2 p[i] + p[i+1]| / 4; the result is the largest such value (the
+    smaller of the two neighbours', so that an isolated kink, e.g. the contact
+    edge, does not count). 0 for a field without a four-cell alternation; 0.5
+    for a contact that alternates cell by cell (1010...).
+    """
+    top = float(np.max(p)) if p.size else 0.0
+    if top <= 0.0:
+        return 0.0
+    amp = 0.0
+    for P in (p, p.T):
+        d = np.diff(P, axis=0)
+        zig = d[:-1] * d[1:] < 0.0  # a local extremum at cell i + 1
+        a = 0.25 * np.abs(d[1:] - d[:-1])
+        both = zig[:-1] & zig[1:]
+        if both.any():
+            amp = max(amp, float(np.minimum(a[:-1], a[1:])[both].max()))
+    return amp / top
 
 
 def _dense_bordered(
@@ -354,6 +387,15 @@ def _finish(
         if failed:
             converged, failed_checks = False, True
             message = "iteration stopped but checks failed: " + ", ".join(failed)
+    odd_even = odd_even_amplitude(p)
+    oscillatory = converged and odd_even > ODD_EVEN_LIMIT
+    if oscillatory:
+        converged = False
+        message = (
+            f"{message}; but the pressure alternates cell to cell (odd-even amplitude {odd_even:.2g} of "
+            f"max p > {ODD_EVEN_LIMIT:g}): the grid does not resolve this phase (a short memory trail, "
+            "or just after a reversal): refine the grid, or use the exact march"
+        )
     return PhaseSolution(
         pressure=pressure,
         displacement=u * length_scale,
@@ -369,8 +411,18 @@ def _finish(
         complementarity=comp,
         solve_time=time.perf_counter() - t0,
         message=message,
-        status="converged" if converged else ("checks_failed" if failed_checks else status),
+        status=_status(converged, failed_checks, oscillatory, status),
+        odd_even=odd_even,
     )
+
+
+def _status(converged: bool, failed_checks: bool, oscillatory: bool, status: str) -> str:
+    """The one status rule: converged, or the first reason it is not."""
+    if converged:
+        return "converged"
+    if failed_checks:
+        return "checks_failed"
+    return "oscillatory" if oscillatory else status
 
 
 def solve_phase(
@@ -528,7 +580,15 @@ def solve_phase(
             scaled_block, hs, load, solved, p, delta, tolerance, status, message
         )
     scales = (pressure_scale, length_scale, dA, Fn)
-    return _finish(p, delta, op, hs, scales, converged, message, (it, linear_total), thresholds, t0, status)
+    sol = _finish(p, delta, op, hs, scales, converged, message, (it, linear_total), thresholds, t0, status)
+    if sol.status == "oscillatory" and scaled_block is not None:
+        lam = _symmetric_part_min(scaled_block, sol.contact)
+        if lam is not None:
+            sol.message += (
+                f"; least eigenvalue of the operator's symmetric part on the contact set: {lam:.2g} "
+                "of the largest"
+            )
+    return sol
 
 
 def _after_failure(

@@ -1,0 +1,108 @@
+"""Does the assembled time-parametric kernel keep the sign of its continuous symbol?
+
+For each Xi = omega tau, grid and phase: the least eigenvalue of the symmetric
+part of the assembled block on the cells of a disc of radius 1.1 a0, against
+the lower bound that the continuous symbol implies for the x-Galerkin,
+y-collocation discretisation (docs/theory.md, section 5.2):
+
+    lambda_min >= L(theta) = 2 (1 - nu^2) min_k min(0, Re g(k, theta)) / |k|,
+    g(k, theta) = 1/Einf + sum_j C_j M_j(k xi0, theta),
+
+(the real part of the discrete symbol is a sum over alias zones of Re g with
+weights sinc^2(k dx / 2) * W, 0 <= W <= 2 (1 - nu^2)/|k|, summing to 1). L = 0
+where Re g >= 0 at every k: the block is then positive semi-definite. The
+material is the paper's (Einf/E0 = 11, nu = 0.5, Gamma = 0.22). Mirror
+symmetry, K(theta + pi) = K(theta) mirrored in x, makes the phases in
+[-pi/2, pi/2) enough for a uniform set over the cycle.
+
+    python benchmarks/kernel_sign.py                    # Xi 0.01..1, 16/32/64 cells, 64 phases
+    python benchmarks/kernel_sign.py --cells 16 32 --phases 16
+"""
+
+from __future__ import annotations
+
+import argparse
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from spectralrecip.engine import _block, _full_kernel
+from spectralrecip.greens import KernelAssembler, symbol_lower_bound
+from spectralrecip.material import Material
+from spectralrecip.motion import Reciprocating
+from spectralrecip.reference import hertz
+
+HERE = Path(__file__).resolve().parent
+NU, EINF, FN_OVER = 0.5, 11.0, 0.014  # the paper's material and load, R = E0 = omega = xi0 = 1
+
+
+def disc_eigenvalues(Xi: float, cells: int, wt: np.ndarray) -> tuple[list[tuple[float, float, float]], int]:
+    """(lambda_min, lambda_max, L) per phase on the disc of radius 1.1 a0, and the disc's cell count."""
+    material = Material.standard(1.0, EINF, Xi, NU)
+    motion = Reciprocating(xi0=1.0, omega=1.0)
+    a0 = hertz(FN_OVER / (1.0 - NU**2), 1.0, material.reduced(1.0)).a
+    dx = 2.0 * a0 / cells
+    n = 2 * int(np.ceil(1.5 * a0 / dx)) + 1
+    x = (np.arange(n) - (n - 1) // 2) * dx
+    X, Y = np.meshgrid(x, x, indexing="ij")
+    disc = X**2 + Y**2 <= (1.1 * a0) ** 2
+    assembler = KernelAssembler(material, motion, (n, n), dx, wt)
+    rows = []
+    for i, w in enumerate(wt):
+        B = _block(_full_kernel(assembler.kernel(i), n - 1, n), n)(disc)
+        lam = np.linalg.eigvalsh(0.5 * (B + B.T))
+        rows.append((float(lam[0]), float(lam[-1]), symbol_lower_bound(material, motion, float(w), dx)))
+    return rows, int(disc.sum())
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--Xi", type=float, nargs="+", default=[0.01, 0.03, 0.1, 0.3, 1.0])
+    ap.add_argument("--cells", type=int, nargs="+", default=[16, 32, 64])
+    ap.add_argument("--phases", type=int, default=64, help="uniform phases over the cycle from -pi/2")
+    ap.add_argument("-o", default=str(HERE / "kernel_sign"), help="output stem (.md and .csv)")
+    args = ap.parse_args(argv)
+    wt_all = -np.pi / 2 + 2 * np.pi * np.arange(args.phases) / args.phases
+    wt = wt_all[wt_all < np.pi / 2 - 1e-12]  # the other half are mirror images
+    csv = ["Xi,cells,wt_over_pi,lambda_min,lambda_max,bound,ok"]
+    summary = []
+    t0 = time.perf_counter()
+    for Xi in args.Xi:
+        for cells in args.cells:
+            rows, ndisc = disc_eigenvalues(Xi, cells, wt)
+            ok = [lo >= L - 1e-4 * hi for lo, hi, L in rows]
+            for w, (lo, hi, L), good in zip(wt, rows, ok, strict=True):
+                csv.append(f"{Xi:g},{cells},{w / np.pi:.6f},{lo:.6e},{hi:.6e},{L:.6e},{int(good)}")
+            worst = min(range(len(rows)), key=lambda i: rows[i][0] / rows[i][1])
+            lo, hi, L = rows[worst]
+            neg = sum(r[0] < 0 for r in rows)
+            summary.append(
+                f"| {Xi:g} | {cells} | {ndisc} | {neg} | {wt[worst] / np.pi:+.4f} | {lo / hi:+.2e} | "
+                f"{L / hi:+.2e} | {sum(ok)}/{len(ok)} |"
+            )
+            print(summary[-1], flush=True)
+    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout
+    md = [
+        "# Kernel sign: least eigenvalue of the assembled block against the continuous bound",
+        "",
+        f"Made by `python benchmarks/{Path(__file__).name} {' '.join(sys.argv[1:])}` at commit {commit.strip()}"
+        f" in {time.perf_counter() - t0:.0f} s. Einf/E0 = 11, nu = 0.5, Gamma = 0.22, disc of radius 1.1 a0;"
+        f" {len(wt)} phases in [-pi/2, pi/2) of a uniform set of {args.phases} (the rest are mirror images).",
+        "Eigenvalues relative to the largest; `bound` is L(theta) of the docstring (the worst phase's);",
+        "`ok` counts the phases with lambda_min >= L - 1e-4 lambda_max.",
+        "",
+        "| Xi | cells | disc cells | phases with lambda_min < 0 | worst phase wt/pi | lambda_min | bound L "
+        "| ok |",
+        "|---|---|---|---|---|---|---|---|",
+        *summary,
+        "",
+    ]
+    Path(args.o + ".md").write_text("\n".join(md))
+    Path(args.o + ".csv").write_text("\n".join(csv) + "\n")
+
+
+if __name__ == "__main__":
+    main()
