@@ -51,6 +51,50 @@ SLIDING_TAUS = 25.0
 MAX_SLIDING_STEPS = 200_000
 
 
+@dataclass(frozen=True)
+class StepFailure:
+    """A contact solve of the march that did not converge.
+
+    ``step`` counts the solves of the reported cycle (or of the steady-sliding
+    march) from 1 to ``steps``; ``when`` is the phase (rad) or time of its end.
+    """
+
+    step: int
+    steps: int
+    when: str
+    status: str
+    message: str
+
+    def describe(self) -> str:
+        """One line naming the step, its phase or time, its status and the solver's message."""
+        return f"step {self.step} of {self.steps} ({self.when}) failed: {self.status} ({self.message})"
+
+
+def _step_status(sol: PhaseSolution) -> str:
+    """The status a step reports: its own, or "step_failed" if it failed without naming why."""
+    if sol.converged or sol.status != "converged":
+        return sol.status
+    return "step_failed"
+
+
+def _failed_steps_message(failures: list[StepFailure], where: str) -> str:
+    """The message of the phases that converged themselves when other steps failed."""
+    more = f" (and {len(failures) - 1} more failed steps)" if len(failures) > 1 else ""
+    return f"a contact solve {where} did not converge: {failures[0].describe()}{more}"
+
+
+def _mark_converged_phases(ds: xr.Dataset, status: str, message: str) -> None:
+    """Phases whose own solve converged get ``status`` and ``message`` and converged = False.
+
+    A phase whose own solve failed keeps its own status and message.
+    """
+    ok = np.asarray(ds["converged"].values, dtype=bool)
+    for name, value in (("converged", False), ("status", status), ("solver_message", message)):
+        values = ds[name].values.copy()
+        values[ok] = value
+        ds[name].values = values
+
+
 @dataclass
 class _Lab:
     """The lab grid and the contact window."""
@@ -295,14 +339,14 @@ def march(
     mu_hist, pen_hist, area_hist, t_hist = [], [], [], []
     hist_x: list = []
     hist_g: list = []
-    sweeps, change, records, steps_ok = 0, np.inf, None, True
+    sweeps, change, records, failures = 0, np.inf, None, []
     rho = float(np.exp(-2.0 * np.pi / (omega * max(scene.material.tau)))) if scene.material.tau else 0.0
     prev_change = None
     x_state = marcher.state()
     for sweeps in range(1, max_cycles + 1):
         marcher.set_state(x_state)
         u_start = marcher.displacement()
-        records, steps_ok = _one_cycle(
+        records, failures = _one_cycle(
             marcher, mot, thetas, out_theta, theta0, omega, n, (mu_hist, pen_hist, area_hist, t_hist), sweeps
         )
         fx = marcher.state()
@@ -354,14 +398,12 @@ def march(
             marcher.Ft_y_out.copy(),
             {"units": scene.units.force, "long_name": "y-force on the indenter"},
         )
+    if failures:  # takes precedence over periodic_not_reached, as each phase has one status
+        _mark_converged_phases(ds, "step_failed", _failed_steps_message(failures, "in the last cycle"))
     if not (change < cycle_tolerance):
-        ds["converged"][:] = False
-        ds["solver_message"][:] = f"periodic state not reached in {sweeps} cycles (change {change:.2e})"
-        ds["status"][:] = "periodic_not_reached"
-    if not steps_ok:
-        ds["converged"][:] = False
-        ds["solver_message"][:] = "a contact solve between the reported phases failed in the last cycle"
-        ds["status"][:] = "step_failed"
+        _mark_converged_phases(
+            ds, "periodic_not_reached", f"periodic state not reached in {sweeps} cycles (change {change:.2e})"
+        )
     ds.attrs["run_time"] = time.perf_counter() - t0
     return ds
 
@@ -388,13 +430,13 @@ def _with_history(ds: xr.Dataset, scene: Scene, t, mu, penetration, area) -> xr.
 
 
 def _one_cycle(marcher, mot, thetas, out_theta, theta0, omega, n, hist, sweep):  # noqa: ANN001, ANN202
-    """March one period; returns the records at the output phases."""
+    """March one period; returns the records at the output phases and the steps that failed."""
     mu_hist, pen_hist, area_hist, t_hist = hist
     records: list[PhaseRecord | None] = [None] * out_theta.size
     marcher.Ft_y_out = np.zeros(out_theta.size)
     prev = theta0
-    all_ok = True
-    for th in thetas:
+    failures: list[StepFailure] = []
+    for step, th in enumerate(thetas, start=1):
         dt = (th - prev) / omega
         xc = float(mot.xc(th))
         yc = float(mot.yc(th)) if isinstance(mot, Trajectory) else 0.0
@@ -402,7 +444,10 @@ def _one_cycle(marcher, mot, thetas, out_theta, theta0, omega, n, hist, sweep): 
         t_now = th / omega
         Fn_now = float(marcher.scene.load(t_now))
         sol, (ix0, iy0), Ft = marcher.step(xc, dt, yc, Fn_now)
-        all_ok &= sol.converged
+        if not sol.converged:
+            failures.append(
+                StepFailure(step, thetas.size, f"wt = {th:.4g} rad", _step_status(sol), sol.message)
+            )
         prev = th
         t_hist.append((sweep - 1) * 2.0 * np.pi / omega + (th - theta0) / omega)
         mu_hist.append(Ft / Fn_now)
@@ -412,7 +457,7 @@ def _one_cycle(marcher, mot, thetas, out_theta, theta0, omega, n, hist, sweep): 
         for k in hits:
             records[k] = _record(marcher, sol, Ft, xc, yc, n, time.perf_counter() - t_start)
             marcher.Ft_y_out[k] = marcher.Ft_y
-    return records, all_ok
+    return records, failures
 
 
 def _record(
@@ -446,6 +491,7 @@ def _record(
         complementarity=sol.complementarity,
         solve_time=dt_wall,
         message=sol.message,
+        status=_step_status(sol),
     )
     track = None
     if marcher.scene.output.track:
@@ -482,12 +528,16 @@ def _march_sliding(scene: Scene, steps: int | None) -> xr.Dataset:
     ts = np.linspace(0.0, t_end, steps + 1)
     mu_hist, pen_hist, area_hist = [], [], []
     sol, Ft = None, 0.0
-    steps_ok = True
+    failures: list[StepFailure] = []
     for k, t in enumerate(ts):
         dt = t - ts[k - 1] if k else 0.0
         Fn_now = float(scene.load(t))
         sol, _, Ft = marcher.step(float(mot.v * t), dt, 0.0, Fn_now)
-        steps_ok &= sol.converged
+        if not sol.converged:
+            unit = scene.units.time
+            failures.append(
+                StepFailure(k + 1, ts.size, f"t = {t:.4g} {unit}", _step_status(sol), sol.message)
+            )
         mu_hist.append(Ft / Fn_now)
         pen_hist.append(sol.penetration)
         area_hist.append(sol.contact.sum() * dx**2)
@@ -505,5 +555,7 @@ def _march_sliding(scene: Scene, steps: int | None) -> xr.Dataset:
     ds = to_dataset(scene, x, x.copy(), [rec], extra_attrs=extra)
     ds.attrs["method"] = "exact lab-frame time marching (internal variables), from rest"
     ds = _with_history(ds, scene, ts, mu_hist, pen_hist, area_hist)
+    if failures:
+        _mark_converged_phases(ds, "step_failed", _failed_steps_message(failures, "of the march from rest"))
     ds.attrs["run_time"] = time.perf_counter() - t0
     return ds
