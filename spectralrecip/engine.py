@@ -17,7 +17,7 @@ from .convolution import Convolver
 from .greens import KernelAssembler
 from .motion import Reciprocating
 from .results import PhaseRecord, to_dataset
-from .scene import Scene
+from .scene import PHASE_TOLERANCE, Scene
 from .solver import PhaseSolution, solve_phase
 
 log = logging.getLogger(__name__)
@@ -99,7 +99,8 @@ def _track(K_half: np.ndarray, reach: int, p: np.ndarray, kmax: int) -> np.ndarr
 
 
 def mirror_sources(wt: np.ndarray, enabled: bool) -> np.ndarray:
-    """For each phase, the index of an earlier solved phase at wt - pi (mod 2 pi), or -1.
+    """For each phase, the index of an earlier solved phase at wt - pi (mod 2 pi, within
+    ``scene.PHASE_TOLERANCE`` rad), or -1.
 
     With a symmetric indenter, G(q_x, wt + pi) = G(-q_x, wt) (PHYSICS.md section 3),
     so p(x, y, wt + pi) = p(-x, y, wt): the phase need not be solved again.
@@ -111,7 +112,7 @@ def mirror_sources(wt: np.ndarray, enabled: bool) -> np.ndarray:
     for j, w in enumerate(wt):
         for i in solved:
             d = np.angle(np.exp(1j * (w - np.pi - wt[i])))
-            if abs(d) < 1e-9:
+            if abs(d) <= PHASE_TOLERANCE:
                 src[j] = i
                 break
         else:

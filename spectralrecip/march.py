@@ -36,7 +36,7 @@ from .convolution import Convolver
 from .greens import love_influence
 from .motion import Reciprocating, Sliding, Trajectory
 from .results import PhaseRecord, to_dataset
-from .scene import Scene
+from .scene import PHASE_TOLERANCE, Scene
 from .solver import PhaseSolution, solve_phase_spd
 
 log = logging.getLogger(__name__)
@@ -322,16 +322,18 @@ def march(
     if steps_per_cycle is None:
         speed = float(np.max(_speed(mot, np.linspace(0.0, 2.0 * np.pi, 2049)))) / mot.omega
         steps_per_cycle = max(16, int(math.ceil(2.0 * math.pi * speed / (STEP_CELLS * dx))))
-        uniform = wt.size > 1 and np.allclose(np.diff(wt), 2.0 * np.pi / wt.size)
+        on_grid = wt[0] + 2.0 * np.pi * np.arange(wt.size) / wt.size
+        uniform = wt.size > 1 and bool(np.all(np.abs(wt - on_grid) <= PHASE_TOLERANCE))
         if uniform:  # the reported phases fall on the steps
             steps_per_cycle = wt.size * int(math.ceil(steps_per_cycle / wt.size))
     # uniform steps in t; the reported phases are inserted as step ends
     theta0 = float(wt[0])
     grid = theta0 + 2.0 * np.pi * np.arange(1, steps_per_cycle + 1) / steps_per_cycle
     out_theta = theta0 + np.mod(wt - theta0, 2.0 * np.pi)
-    out_theta[out_theta <= theta0 + 1e-12] += 2.0 * np.pi  # the first phase is reported at the cycle's end
-    near = np.abs(out_theta[:, None] - grid[None, :]).argmin(axis=1)  # snap to the steps within 1e-9
-    snap = np.abs(out_theta - grid[near]) < 1e-9
+    # the first phase (and any phase the same as it) is reported at the cycle's end
+    out_theta[out_theta - theta0 <= PHASE_TOLERANCE] += 2.0 * np.pi
+    near = np.abs(out_theta[:, None] - grid[None, :]).argmin(axis=1)  # snap to the steps
+    snap = np.abs(out_theta - grid[near]) <= PHASE_TOLERANCE
     out_theta[snap] = grid[near[snap]]
     thetas = np.unique(np.concatenate([grid, out_theta]))
     marcher = Marcher(scene)
@@ -453,7 +455,7 @@ def _one_cycle(marcher, mot, thetas, out_theta, theta0, omega, n, hist, sweep): 
         mu_hist.append(Ft / Fn_now)
         pen_hist.append(sol.penetration)
         area_hist.append(sol.contact.sum() * marcher.lab.dx**2)
-        hits = np.flatnonzero(np.abs(out_theta - th) < 1e-12)
+        hits = np.flatnonzero(np.abs(out_theta - th) <= PHASE_TOLERANCE)
         for k in hits:
             records[k] = _record(marcher, sol, Ft, xc, yc, n, time.perf_counter() - t_start)
             marcher.Ft_y_out[k] = marcher.Ft_y

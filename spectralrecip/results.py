@@ -59,6 +59,12 @@ def _meta(units: dict[str, str]) -> dict[str, tuple[str, str]]:
 
 
 def _attrs(scene: Scene, extra: dict[str, float | int | str]) -> dict[str, object]:
+    """The Dataset's attrs: parameters, groups, ``extra`` (numerical settings) and the scene.
+
+    ``scene`` is the scene written from its own values (``Scene.to_toml``);
+    ``scene_file_text`` the text it was read from, verbatim, when that still
+    describes it (``Scene.source_text``; absent otherwise).
+    """
     mat, mot = scene.material, scene.motion
     a0 = scene.a0
     attrs: dict[str, object] = {
@@ -96,7 +102,10 @@ def _attrs(scene: Scene, extra: dict[str, float | int | str]) -> dict[str, objec
     elif not isinstance(mot, Reciprocating):
         attrs["v"] = mot.v
     attrs.update(extra)
-    attrs["scene"] = scene.text
+    attrs["scene"] = scene.to_toml()  # always from the values: also after dataclasses.replace
+    source = scene.source_text()
+    if source is not None:  # the file as read, comments and all, while it describes the scene
+        attrs["scene_file_text"] = source
     return attrs
 
 

@@ -22,10 +22,19 @@ from .groups import hertz_radius
 from .indenter import Sphere
 from .material import Material
 from .motion import Motion, Reciprocating, Sliding, Trajectory, motion_from_dict
-from .validate import check_scene_dict
+from .validate import check_scene_dict, check_table, check_value
 
 FIELDS = ("pressure", "displacement", "contact")
 DEFAULT_SCENE = "putignano2016.toml"
+#: two phases closer than this (rad) are the same phase, everywhere: ``[output] field_wt``
+#: against the scene's phases, a phase and the one half a cycle earlier (``engine.mirror_sources``),
+#: the march's reported phases against its time steps
+PHASE_TOLERANCE = 1e-9
+
+
+def _same_phase(a: np.ndarray | float, b: np.ndarray | float) -> np.ndarray:
+    """Elementwise: are the phases a and b (rad, not reduced mod 2 pi) the same, within PHASE_TOLERANCE?"""
+    return np.abs(np.asarray(a) - np.asarray(b)) <= PHASE_TOLERANCE
 
 
 @dataclass(frozen=True)
@@ -40,6 +49,7 @@ class Grid:
     minimum: float = field(default=8.0, repr=False, compare=False)
 
     def __post_init__(self) -> None:
+        check_table("grid", {"cells": self.cells, "half_width": self.half_width, "n": self.n, "dx": self.dx})
         if self.n is not None or self.dx is not None:
             if self.n is None or self.dx is None:
                 raise ValueError("grid: give both n and dx, or neither")
@@ -85,6 +95,7 @@ class Solver:
     time_limit: float = 300.0
 
     def __post_init__(self) -> None:
+        check_table("solver", {key: getattr(self, key) for key in self.__dataclass_fields__})
         if isinstance(self.time_limit, bool | np.bool_) or not (
             isinstance(self.time_limit, numbers.Real) and 0 < self.time_limit < math.inf
         ):
@@ -128,6 +139,7 @@ class Output:
     field_wt: tuple[float, ...] | None = None
 
     def __post_init__(self) -> None:
+        check_table("output", {"fields": self.fields, "track": self.track, "field_wt": self.field_wt})
         object.__setattr__(self, "fields", tuple(self.fields))
         if self.field_wt is not None:
             fw = tuple(float(w) for w in np.atleast_1d(self.field_wt))
@@ -149,6 +161,9 @@ class Units:
     force: str = "N"
     time: str = "s"
 
+    def __post_init__(self) -> None:
+        check_table("units", {"length": self.length, "force": self.force, "time": self.time})
+
     @property
     def pressure(self) -> str:
         """Pressure unit, force / length^2."""
@@ -157,7 +172,21 @@ class Units:
 
 @dataclass(frozen=True)
 class Scene:
-    """A validated scene: physics, phases, numerics and outputs of one run."""
+    """A validated scene: physics, phases, numerics and outputs of one run.
+
+    Every check runs whenever a Scene is built, from a file, from Python or by
+    ``dataclasses.replace`` (the way to derive scenes for a parameter study), with
+    the same one-line ``ValueError`` messages as for a scene file.
+
+    ``Fn`` is the normal load (force units; with a load varying in time, ``Fn_t``
+    and ``Fn_values``, it is the mean of the values, the reference load that sets
+    a0); ``wt`` are the phases omega t (rad). ``text`` is the TOML the scene was
+    read from, verbatim, or, for a scene built in Python, its values written as
+    TOML at construction. ``dataclasses.replace`` carries ``text`` over unchanged,
+    so it need not describe a derived scene: ``to_toml()`` always does (it is what
+    a Dataset records under ``attrs["scene"]``) and ``source_text()`` gives ``text``
+    only while it still describes the scene.
+    """
 
     material: Material
     indenter: Sphere
@@ -173,43 +202,117 @@ class Scene:
     text: str = ""
 
     def __post_init__(self) -> None:
+        self._check_types()
+        self._check_load()
+        self._check_phases()
+        self._check_combinations()
+        self._check_explicit_grid()
+        if not self.text:
+            object.__setattr__(self, "text", self.to_toml())
+
+    def _check_types(self) -> None:
+        """Each part of the right class, and numbers where numbers belong."""
+        parts = {
+            "material": (self.material, Material),
+            "indenter": (self.indenter, Sphere),
+            "motion": (self.motion, Reciprocating | Sliding | Trajectory),
+            "grid": (self.grid, Grid),
+            "solver": (self.solver, Solver),
+            "output": (self.output, Output),
+            "units": (self.units, Units),
+            "text": (self.text, str),
+        }
+        for name, (value, cls) in parts.items():
+            if not isinstance(value, cls):
+                allowed = getattr(cls, "__name__", None) or " or ".join(c.__name__ for c in cls.__args__)
+                raise ValueError(f"scene: {name} must be a {allowed}, got {type(value).__name__} {value!r}")
+        check_value("load.Fn", self.Fn, "number")
+        check_value("phases.wt", self.wt, "number|numbers")
+        if self.Fn_values or self.Fn_t:
+            check_value("load.Fn", self.Fn_values, "numbers")
+            check_value("load.t", self.Fn_t, "numbers")
+
+    def _check_load(self) -> None:
+        """A positive load; a varying one by the march, within the period, with Fn its mean."""
         if not np.isfinite(self.Fn) or self.Fn <= 0:
             raise ValueError(f"load: Fn must be a positive force, got {self.Fn!r}")
-        if self.Fn_values:
-            object.__setattr__(self, "Fn_t", tuple(float(v) for v in self.Fn_t))
-            object.__setattr__(self, "Fn_values", tuple(float(v) for v in self.Fn_values))
-            tv, fv = np.asarray(self.Fn_t), np.asarray(self.Fn_values)
-            if tv.size != fv.size or tv.size < 2 or np.any(np.diff(tv) <= 0) or tv[0] < 0:
-                raise ValueError("load: a varying load needs increasing times t >= 0 and as many Fn values")
-            if np.any(~np.isfinite(fv)) or np.any(fv <= 0):
-                raise ValueError("load: every Fn value must be a positive force")
-            if self.solver.method != "march":
-                raise ValueError(
-                    'load: a load varying in time is solved by the exact march: [solver] method = "march"'
-                )
-            period = self._period()
-            if period is not None and tv[-1] >= period * (1.0 - 1e-12):
-                raise ValueError(
-                    f"load: the load times t must lie in [0, period = {period:.6g}) of the motion"
-                )
+        if not (self.Fn_values or self.Fn_t):
+            return
+        object.__setattr__(self, "Fn_t", tuple(float(v) for v in self.Fn_t))
+        object.__setattr__(self, "Fn_values", tuple(float(v) for v in self.Fn_values))
+        tv, fv = np.asarray(self.Fn_t), np.asarray(self.Fn_values)
+        if tv.size != fv.size or tv.size < 2 or np.any(np.diff(tv) <= 0) or tv[0] < 0:
+            raise ValueError("load: a varying load needs increasing times t >= 0 and as many Fn values")
+        if np.any(~np.isfinite(fv)) or np.any(fv <= 0):
+            raise ValueError("load: every Fn value must be a positive force")
+        if self.solver.method != "march":
+            raise ValueError(
+                'load: a load varying in time is solved by the exact march: [solver] method = "march"'
+            )
+        period = self._period()
+        if period is not None and tv[-1] >= period * (1.0 - 1e-12):
+            raise ValueError(f"load: the load times t must lie in [0, period = {period:.6g}) of the motion")
+        mean = float(np.mean(fv))
+        if not math.isclose(self.Fn, mean, rel_tol=1e-12):
+            raise ValueError(
+                f"load: with a load varying in time Fn is the mean of the Fn values, {mean!r}, got {self.Fn!r}"
+            )
+
+    def _check_phases(self) -> None:
+        """Finite phases (a single state for steady sliding); field_wt among them."""
         wt = tuple(float(w) for w in np.atleast_1d(self.wt))
         if not wt or not all(np.isfinite(wt)):
             raise ValueError(f"phases: wt must be a non-empty list of finite phases, got {self.wt!r}")
         object.__setattr__(self, "wt", wt)
         if isinstance(self.motion, Sliding) and len(wt) != 1:
             raise ValueError("phases: steady sliding has a single state; give no [phases]")
+        if self.output.field_wt is not None:
+            missing = [w for w in self.output.field_wt if not _same_phase(np.asarray(wt), w).any()]
+            if missing:
+                raise ValueError(f"output: field_wt {missing} are not among the scene's phases")
+
+    def _check_combinations(self) -> None:
+        """Options that need a given motion or method."""
         if self.output.track and isinstance(self.motion, Sliding):
             raise ValueError("output: track needs a reciprocating motion or a path")
         if isinstance(self.motion, Trajectory) and self.solver.method != "march":
             raise ValueError(
                 'motion: a path is solved by the exact march only: set [solver] method = "march"'
             )
-        if self.output.field_wt is not None:
-            missing = [w for w in self.output.field_wt if np.min(np.abs(np.asarray(wt) - w)) > 1e-9]
-            if missing:
-                raise ValueError(f"output: field_wt {missing} are not among the scene's phases")
-        if not self.text:
-            object.__setattr__(self, "text", to_toml(self.to_dict()))
+
+    def _check_explicit_grid(self) -> None:
+        """An explicit grid (n, dx) must resolve and hold the E0-Hertz contact, as a cells grid must."""
+        g = self.grid
+        if g.n is None:
+            return
+        a0 = self.a0
+        cells, half = 2.0 * a0 / g.dx, (g.n // 2) * g.dx / a0
+        if cells < g.minimum:
+            raise ValueError(
+                f"grid: dx = {g.dx!r} gives {cells:.3g} cells across the contact diameter 2 a0 = {2 * a0:.4g}; "
+                f"at least {g.minimum:g} are needed"
+            )
+        if half <= 0.5:
+            raise ValueError(
+                f"grid: n = {g.n!r}, dx = {g.dx!r} give a domain half-width of {half:.3g} a0; more than 0.5 a0 "
+                "is needed (the contact reaches ~a0 at the dead points)"
+            )
+
+    def to_toml(self) -> str:
+        """The scene written from its own values as TOML text (what ``scene_from_dict`` reads back)."""
+        return to_toml(self.to_dict())
+
+    def source_text(self) -> str | None:
+        """``text`` verbatim (comments and all) if it was read from a source and still describes
+        this scene's values; None for a scene built in Python (its ``text`` is ``to_toml()``) and
+        for one derived by ``dataclasses.replace`` with values its text does not have."""
+        if self.text == self.to_toml():
+            return None
+        try:
+            read = scene_from_dict(tomllib.loads(self.text))
+        except ValueError:  # also tomllib.TOMLDecodeError
+            return None
+        return self.text if read.to_dict() == self.to_dict() else None
 
     def to_dict(self) -> dict[str, Any]:
         """The scene as a dict of TOML tables (what ``scene_from_dict`` reads back)."""
@@ -271,7 +374,7 @@ class Scene:
         wt = np.asarray(self.wt)
         if self.output.field_wt is None:
             return np.ones(wt.size, dtype=bool)
-        return np.array([np.min(np.abs(np.asarray(self.output.field_wt) - w)) <= 1e-9 for w in wt])
+        return np.array([_same_phase(np.asarray(self.output.field_wt), w).any() for w in wt])
 
     def _period(self) -> float | None:
         if isinstance(self.motion, Trajectory):
@@ -332,7 +435,7 @@ def scene_from_dict(d: dict[str, Any], text: str | None = None) -> Scene:
         Fn_t, Fn_values = tuple(load["t"]), tuple(load["Fn"])
         load["Fn"] = float(np.mean(Fn_values))  # the reference load (a0, scales)
     motion = motion_from_dict(d["motion"])
-    scene = Scene(
+    return Scene(
         material=Material.from_dict(d["material"]),
         indenter=Sphere.from_dict(d["indenter"]),
         motion=motion,
@@ -346,26 +449,6 @@ def scene_from_dict(d: dict[str, Any], text: str | None = None) -> Scene:
         units=_table(Units, d.get("units")),
         text=text if text is not None else to_toml(d),
     )
-    _check_explicit_grid(scene)
-    return scene
-
-
-def _check_explicit_grid(scene: Scene) -> None:
-    """An explicit grid (n, dx) must resolve and hold the E0-Hertz contact, as a cells grid must."""
-    g = scene.grid
-    if g.n is None:
-        return
-    cells, half = 2.0 * scene.a0 / g.dx, (g.n // 2) * g.dx / scene.a0
-    if cells < g.minimum:
-        raise ValueError(
-            f"grid: dx = {g.dx!r} gives {cells:.3g} cells across the contact diameter 2 a0 = {2 * scene.a0:.4g}; "
-            f"at least {g.minimum:g} are needed"
-        )
-    if half <= 0.5:
-        raise ValueError(
-            f"grid: n = {g.n!r}, dx = {g.dx!r} give a domain half-width of {half:.3g} a0; more than 0.5 a0 "
-            "is needed (the contact reaches ~a0 at the dead points)"
-        )
 
 
 def load_scene(source: str | Path | dict[str, Any] | None = None) -> Scene:

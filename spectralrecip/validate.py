@@ -65,12 +65,17 @@ def _is_list(v: Any) -> bool:
     return isinstance(v, list | tuple) or (isinstance(v, np.ndarray) and v.ndim == 1)
 
 
-def _check_value(where: str, v: Any, kind: str) -> None:
+def check_value(where: str, v: Any, kind: str) -> None:
+    """Raise ValueError naming ``where``, the value and what is allowed, unless ``v`` is of ``kind``.
+
+    ``kind`` is one of the kinds of ``SCHEMA`` ("number", "int", "bool", "str", "numbers",
+    "strs", "creep", "number|numbers").
+    """
     if kind == "number|numbers":
         if _is_list(v):
-            _check_value(where, v, "numbers")
+            check_value(where, v, "numbers")
         else:
-            _check_value(where, v, "number")
+            check_value(where, v, "number")
         return
     if kind in ("numbers", "strs"):
         if not _is_list(v):
@@ -78,7 +83,7 @@ def _check_value(where: str, v: Any, kind: str) -> None:
                 f"{where} = {v!r}: must be a list of {'numbers' if kind == 'numbers' else 'strings'}"
             )
         for i, x in enumerate(v):
-            _check_value(f"{where}[{i}]", x, kind[:-1])
+            check_value(f"{where}[{i}]", x, kind[:-1])
         return
     if kind == "creep":
         if not _is_list(v) or not all(isinstance(t, dict) for t in v):
@@ -89,7 +94,7 @@ def _check_value(where: str, v: Any, kind: str) -> None:
                     raise ValueError(
                         f"{where}[{i}]: unknown key {key!r}{did_you_mean(key, ['C', 'tau'])}; allowed C, tau"
                     )
-                _check_value(f"{where}[{i}].{key}", x, "number")
+                check_value(f"{where}[{i}].{key}", x, "number")
         return
     if kind == "number":
         if not _is_number(v):
@@ -104,6 +109,19 @@ def _check_value(where: str, v: Any, kind: str) -> None:
             raise ValueError(f"{where} = {v!r}: must be true or false")
     elif kind == "str" and not isinstance(v, str):
         raise ValueError(f"{where} = {v!r}: must be a string")
+
+
+def check_table(name: str, values: dict[str, Any]) -> None:
+    """Raise ValueError for the first value of the wrong type in the table ``name`` (``None``: unset).
+
+    The dataclasses of a scene call it from their ``__post_init__``, so that a scene built in
+    Python or derived with ``dataclasses.replace`` gets the same messages as a scene file.
+    Keys not in ``SCHEMA[name]`` are not checked here.
+    """
+    kinds = SCHEMA[name]
+    for key, value in values.items():
+        if value is not None and key in kinds:
+            check_value(f"{name}.{key}", value, kinds[key])
 
 
 def check_scene_dict(d: Any) -> None:
@@ -124,7 +142,7 @@ def check_scene_dict(d: Any) -> None:
                 raise ValueError(
                     f"{name}: unknown key {key!r}{did_you_mean(key, keys)}; allowed {', '.join(keys)}"
                 )
-            _check_value(f"{name}.{key}", value, SCHEMA[name][key])
+            check_value(f"{name}.{key}", value, SCHEMA[name][key])
     for name in REQUIRED:
         if name not in d:
             raise ValueError(f"scene: the [{name}] table is required (tables: {', '.join(tables)})")
