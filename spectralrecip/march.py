@@ -494,6 +494,7 @@ def _record(
         solve_time=dt_wall,
         message=sol.message,
         status=_step_status(sol),
+        odd_even=sol.odd_even,
     )
     track = None
     if marcher.scene.output.track:

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from .greens import love_influence
+from .greens import cell_influence
 
 
 @dataclass(frozen=True)
@@ -75,7 +75,8 @@ def hereditary_kernel(
     K(d) = K_el(d)/Einf + C int w(psi) K_el(d_x + xi0 [sin theta - sin(theta - psi)], d_y) dpsi
 
     with w(psi) = exp(-psi/Xi) / (Xi (1 - exp(-2 pi/Xi))) the folded creep memory
-    and K_el Love's cell influence evaluated at the shifted (off-lattice) points:
+    and K_el the cell coefficient of the time-parametric kernel (Love's, averaged
+    over the target cell along x: ``greens.cell_influence``) at the shifted points:
     an independent evaluation of what ``greens.KernelAssembler`` assembles in
     wavenumber space. One creep term.
     """
@@ -83,7 +84,7 @@ def hereditary_kernel(
     psi, w = _gauss_panels(2.0 * np.pi, panels)
     weight = w * np.exp(-psi / Xi) / Xi / (-np.expm1(-2.0 * np.pi / Xi))
     shift = xi0 * (np.sin(wt) - np.sin(wt - psi))
-    K = love_influence(X, Y, dx, dx, nu) / Einf
+    K = cell_influence(X, Y, dx, dx, nu) / Einf
     for s, wgt in zip(shift, weight, strict=True):
-        K = K + C * wgt * love_influence(X + s, Y, dx, dx, nu)
+        K = K + C * wgt * cell_influence(X + s, Y, dx, dx, nu)
     return K

@@ -39,6 +39,7 @@ from typing import NamedTuple
 import numpy as np
 import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
+from scipy import ndimage
 
 FloatArray = NDArray[np.float64]
 
@@ -67,11 +68,16 @@ DIAGNOSE_LIMIT = 2500
 INDEFINITE_MARGIN = 1e-10
 #: cells added around the last contact set for the Fischer-Burmeister fallback
 FB_MARGIN = 4
-#: largest accepted cell-to-cell alternating amplitude of the pressure, relative to max p
-#: (``odd_even_amplitude``): above it the grid-scale mode is a tenth of the peak, which the
-#: discrete equations allow but the physics does not (smooth fields measure 0 to 0.02; the
-#: spurious checkerboard contact of the paper's material at Xi = 0.1, 32 cells, 0.5)
-ODD_EVEN_LIMIT = 0.1
+#: largest accepted cell-to-cell alternating amplitude of the pressure inside the contact,
+#: relative to max p (``odd_even_amplitude``): the discrete equations allow the grid-scale mode,
+#: the physics does not (measured values: benchmarks/convergence_range.md)
+ODD_EVEN_LIMIT = 0.05
+#: cells next to the contact edge left out of the odd-even measure: a steep edge rings there in
+#: every discretisation (the exact march at Einf/E0 = 1000 on 12 cells: 0.27 at the edge)
+EDGE_CELLS = 2
+#: alternating-hole runs (``contact_holes``) from which a contact counts as alternating (the
+#: spurious contact of the paper's material at Xi = 0.1, 32 cells, wt = -0.4375 pi, has dozens)
+ODD_EVEN_HOLES = 2
 #: outcomes of a phase solve (PhaseSolution.status, the Dataset's ``status``)
 STATUSES = {
     "converged": "contact set stable and the checks passed",
@@ -82,8 +88,9 @@ STATUSES = {
     "time_limit": "the phase exceeded [solver] time_limit seconds",
     "empty_contact": "the contact set became empty",
     "checks_failed": "the iteration stopped but a check failed (gap, pressure, load, complementarity)",
-    "oscillatory": "the discrete equations are solved but the pressure alternates cell to cell "
-    f"(odd-even amplitude > {ODD_EVEN_LIMIT:g} of max p): not a solution of the physics; refine the grid",
+    "oscillatory": "the discrete equations are solved but the solution alternates cell to cell "
+    f"(odd-even amplitude > {ODD_EVEN_LIMIT:g} of max p inside the contact, or a 1010 contact): "
+    "not a solution of the physics; refine the grid or use the march",
     "not_positive_definite": "CG met a direction of non-positive curvature",
     "indefinite": "no solution found, and the operator on the last contact set is not positive "
     "definite, so a solution need not exist or be unique: use the exact march",
@@ -123,29 +130,52 @@ class PhaseSolution:
     odd_even: float = 0.0
 
 
-def odd_even_amplitude(p: FloatArray) -> float:
-    """Largest cell-to-cell alternating component of a pressure field, relative to max p.
+def _alternation(P: FloatArray) -> FloatArray:
+    """Cell-to-cell alternating amplitude along axis 0 where P zigzags at three cells in a row.
 
-    Along every line in x and in y, where the field zigzags at two neighbouring
-    cells (p rises, falls, rises over four cells, or the reverse: the grid's
-    shortest wavelength), the local alternating amplitude is
-    |p[i-1] - 2 p[i] + p[i+1]| / 4; the result is the largest such value (the
-    smaller of the two neighbours', so that an isolated kink, e.g. the contact
-    edge, does not count). 0 for a field without a four-cell alternation; 0.5
-    for a contact that alternates cell by cell (1010...).
+    |P[i-1] - 2 P[i] + P[i+1]| / 4 where P rises, falls, rises and falls over five
+    cells (or the reverse: the grid's shortest wavelength), the least of the three
+    extrema's values, so that a kink or a resolved double peak (one dip between two
+    maxima) does not count; 0 elsewhere.
+    """
+    out = np.zeros(P.shape)
+    d = np.diff(P, axis=0)
+    zig = d[:-1] * d[1:] < 0.0  # a local extremum at cell i + 1
+    a = np.where(zig, 0.25 * np.abs(d[1:] - d[:-1]), 0.0)
+    run = np.minimum(np.minimum(a[:-2], a[1:-1]), a[2:])  # extrema at i + 1, i + 2, i + 3
+    out[2:-2] = run
+    return out
+
+
+def odd_even_amplitude(p: FloatArray) -> float:
+    """Largest cell-to-cell alternating component of the pressure inside the contact, relative to max p.
+
+    Measured along x and y (``_alternation``) at the cells at least ``EDGE_CELLS``
+    from the edge of the contact: a steep contact edge (a glassy leading edge, or a
+    sub-cell boundary layer) rings over a cell or two in every discretisation, the
+    exact march included; a pattern that runs through the contact is the grid's
+    shortest mode, not the physics.
     """
     top = float(np.max(p)) if p.size else 0.0
     if top <= 0.0:
         return 0.0
-    amp = 0.0
-    for P in (p, p.T):
-        d = np.diff(P, axis=0)
-        zig = d[:-1] * d[1:] < 0.0  # a local extremum at cell i + 1
-        a = 0.25 * np.abs(d[1:] - d[:-1])
-        both = zig[:-1] & zig[1:]
-        if both.any():
-            amp = max(amp, float(np.minimum(a[:-1], a[1:])[both].max()))
-    return amp / top
+    interior = ndimage.binary_erosion(p > 0, iterations=EDGE_CELLS)
+    amp = np.maximum(_alternation(p), _alternation(p.T).T)
+    return float(amp[interior].max()) / top if interior.any() else 0.0
+
+
+def contact_holes(contact: NDArray[np.bool_]) -> int:
+    """Alternating holes: cells out of contact in a 10101 run along x or y (two holes two cells apart).
+
+    A smooth indenter's contact can have a notch (a single hole where two lobes
+    meet); a contact that alternates cell by cell has such runs all along a line.
+    """
+    c = np.asarray(contact, dtype=bool)
+    runs = 0
+    for C in (c, c.T):
+        hole = ~C[1:-1] & C[:-2] & C[2:]  # hole at cell i + 1
+        runs += int(np.sum(hole[:-2] & hole[2:]))
+    return runs
 
 
 def _dense_bordered(
@@ -387,14 +417,14 @@ def _finish(
         if failed:
             converged, failed_checks = False, True
             message = "iteration stopped but checks failed: " + ", ".join(failed)
-    odd_even = odd_even_amplitude(p)
-    oscillatory = converged and odd_even > ODD_EVEN_LIMIT
+    odd_even, holes = odd_even_amplitude(p), contact_holes(contact)
+    oscillatory = converged and (odd_even > ODD_EVEN_LIMIT or holes >= ODD_EVEN_HOLES)
     if oscillatory:
         converged = False
         message = (
-            f"{message}; but the pressure alternates cell to cell (odd-even amplitude {odd_even:.2g} of "
-            f"max p > {ODD_EVEN_LIMIT:g}): the grid does not resolve this phase (a short memory trail, "
-            "or just after a reversal): refine the grid, or use the exact march"
+            f"{message}; but the solution alternates cell to cell (odd-even amplitude {odd_even:.2g} of "
+            f"max p inside the contact, limit {ODD_EVEN_LIMIT:g}; {holes} alternating holes in the contact): "
+            "it solves the discrete equations, not the physics. Refine the grid, or use the exact march"
         )
     return PhaseSolution(
         pressure=pressure,

@@ -101,12 +101,12 @@ def test_kernel_converges_second_order_in_subcells(monkeypatch):
     assert errs[0] / errs[1] > 3.0  # ~4 for second order
 
 
-def test_elastic_kernel_is_love_and_evaluates_no_harmonic():
+def test_elastic_kernel_is_the_cell_average_of_love_and_evaluates_no_harmonic():
     mat = Material.standard(2.0, 2.0, 1.0, 0.3)
     A = greens.KernelAssembler(mat, Reciprocating(1.0, 1.0), (5, 5), 0.1, [0.0, 1.0])
     assert A.harmonics_evaluated == 0
     X, Y = np.meshgrid(np.arange(-4, 5) * 0.1, np.arange(5) * 0.1, indexing="ij")
-    np.testing.assert_allclose(A.kernel(1), greens.love_influence(X, Y, 0.1, 0.1, 0.3) / 2.0, rtol=1e-14)
+    np.testing.assert_allclose(A.kernel(1), greens.cell_influence(X, Y, 0.1, 0.1, 0.3) / 2.0, rtol=1e-14)
 
 
 def test_sliding_kernel_matches_real_space():
@@ -118,11 +118,11 @@ def test_sliding_kernel_matches_real_space():
     L = v * 2.0
     s, w = np.polynomial.legendre.leggauss(24)
     edges = np.concatenate([np.arange(0, 60.5, 0.5), [60 * L]])
-    ref = greens.love_influence(X, Y, 1.0, 1.0, 0.5) / 11.0
+    ref = greens.cell_influence(X, Y, 1.0, 1.0, 0.5) / 11.0
     for lo, hi in itertools.pairwise(edges):
         nodes = 0.5 * (hi + lo) + 0.5 * (hi - lo) * s
         for a, wi in zip(nodes, 0.5 * (hi - lo) * w, strict=True):
-            ref = ref + mat.C[0] * wi * np.exp(-a / L) / L * greens.love_influence(X + a, Y, 1.0, 1.0, 0.5)
+            ref = ref + mat.C[0] * wi * np.exp(-a / L) / L * greens.cell_influence(X + a, Y, 1.0, 1.0, 0.5)
     err = A.kernel(0) - ref
     assert np.max(np.abs(err)) < 3e-3 * np.max(np.abs(ref))
 
@@ -137,11 +137,11 @@ def test_short_memory_kernel(Xi):
     # reference: the hereditary integral over the last 40 memory times, graded Gauss panels
     edges = np.concatenate([[0.0], Xi * np.geomspace(1e-4, 40.0, 200)])
     t, w = np.polynomial.legendre.leggauss(8)
-    ref = greens.love_influence(X, Y, 1.0, 1.0, 0.5) / 11.0
+    ref = greens.cell_influence(X, Y, 1.0, 1.0, 0.5) / 11.0
     for lo, hi in zip(edges[:-1], edges[1:], strict=True):
         for psi, wi in zip(0.5 * (hi + lo) + 0.5 * (hi - lo) * t, 0.5 * (hi - lo) * w, strict=True):
             a = xi0 * (np.sin(wt) - np.sin(wt - psi))
-            ref = ref + mat.C[0] * wi * np.exp(-psi / Xi) / Xi * greens.love_influence(
+            ref = ref + mat.C[0] * wi * np.exp(-psi / Xi) / Xi * greens.cell_influence(
                 X + a, Y, 1.0, 1.0, 0.5
             )
     assert np.max(np.abs(A.kernel(1) - ref)) < 1e-3 * ref.max()
@@ -152,7 +152,7 @@ def test_short_memory_sliding_kernel(tau):
     mat = Material.standard(1.0, 11.0, tau, 0.5)
     A = greens.KernelAssembler(mat, Sliding(v=1.0), (9, 9), 1.0, [0.0])
     X, Y = np.meshgrid(np.arange(-8, 9) * 1.0, np.arange(9) * 1.0, indexing="ij")
-    relaxed = greens.love_influence(X, Y, 1.0, 1.0, 0.5) / mat.E0
+    relaxed = greens.cell_influence(X, Y, 1.0, 1.0, 0.5) / mat.E0
     assert np.max(np.abs(A.kernel(0) - relaxed)) < 0.1 * tau / 0.05 * relaxed.max() + 1e-3 * relaxed.max()
 
 
@@ -178,8 +178,8 @@ def test_factorised_measure_spectrum_equals_direct_sum():
     assert np.abs(A._measure_spectrum(a, w) - direct).max() < 1e-12 * np.abs(w).sum()
 
 
-def test_patch_exact_equals_love_coefficients():
-    """The shared-edge evaluation of the near-trail patch equals the sum of Love coefficients."""
+def test_patch_exact_equals_cell_coefficients():
+    """The shared-point evaluation of the near-trail patch equals the sum of x-averaged cell coefficients."""
     mat = Material(Einf=11.0, C=(10.0,), tau=(5.0,), nu=0.3)
     dx = 0.02
     A = greens.KernelAssembler(mat, Reciprocating(xi0=1.0, omega=1.0), (25, 25), dx, np.array([0.3]))
@@ -187,7 +187,7 @@ def test_patch_exact_equals_love_coefficients():
     a, w = rng.uniform(-0.1, 0.1, 50), rng.standard_normal(50)
     ix = np.arange(-7, 9)
     X, Y = np.meshgrid(ix * dx, np.arange(6) * dx, indexing="ij")
-    direct = sum(wg * greens.love_influence(X + ag, Y, dx, dx, 0.3) for ag, wg in zip(a, w, strict=True))
+    direct = sum(wg * greens.cell_influence(X + ag, Y, dx, dx, 0.3) for ag, wg in zip(a, w, strict=True))
     assert np.abs(A._patch_exact(ix, 5, a, w) - direct).max() < 1e-12 * np.abs(direct).max()
 
 
