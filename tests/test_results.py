@@ -59,8 +59,9 @@ def test_dataset_contract(paper_cycle):
     assert ds.attrs["Pi"] == pytest.approx(ds.attrs["Xi"] / ds.attrs["Gamma"])
     np.testing.assert_allclose(ds.xc, ds.attrs["xi0"] * np.sin(ds.wt))
     assert ds.contact.dtype == bool
-    # contact is where p > 0, and the gap closes there: u = delta - h
-    x2 = ds.x**2 + ds.y**2
+    # contact is where p > 0, and the gap closes there: u = delta - h, both averaged over the cell
+    # along x (docs/theory.md 6.6): for h = r^2/2 (R = 1) the average adds dx^2/24
+    x2 = ds.x**2 + ds.y**2 + ds.attrs["dx"] ** 2 / 12
     gap = x2 / 2 - ds.penetration + ds.displacement
     assert float(np.abs(gap.where(ds.contact)).max()) < 1e-8 * float(ds.penetration.max())
 

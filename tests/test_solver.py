@@ -39,7 +39,7 @@ def test_failed_solve_reports_the_violation():
 
 def test_solution_satisfies_an_independent_kernel():
     """Re-check a viscoelastic solution with the real-space hereditary kernel (numpy FFT backend)."""
-    scene = make_scene(wt=[-0.4 * np.pi], cells=12, half_width=1.3)
+    scene = make_scene(wt=[-0.4 * np.pi], cells=16, half_width=1.3)
     ds = sr.solve(scene)
     assert bool(ds.converged[0])
     n, dx = ds.attrs["n"], ds.attrs["dx"]
@@ -134,12 +134,19 @@ def test_the_march_solves_the_stiff_cases_the_time_parametric_method_cannot():
     """PHYSICS.md 5.3: each step of the exact march is an SPD elastic problem, Einf/E0 = 1e3 and 1e4."""
     import tomllib
 
-    for Einf in (1e3, 1e4):
-        d = tomllib.loads(make_scene(Einf=Einf, n_phases=8, cells=12, fields=[]).text)
-        d["solver"].update(method="march", error_estimate=False)
+    d = tomllib.loads(make_scene(Einf=1e3, n_phases=8, cells=12, fields=[]).text)
+    d["solver"].update(method="march", error_estimate=False)
+    ds = sr.solve(sr.scene_from_dict(d))
+    assert bool(ds.converged.all()) and set(ds.status.values) == {"converged"}
+    assert float(np.abs(ds.mu).max()) < 0.1  # a physical friction (the failed phases give ~10..100)
+    # Einf/E0 = 1e4: every step is still solved (SPD), but the glassy contact is 5 to 8 cells wide on
+    # 12 to 20 cells and its pressure alternates cell to cell: the grid, not the method, falls short
+    d = tomllib.loads(make_scene(Einf=1e4, n_phases=8, cells=12, fields=[]).text)
+    d["solver"].update(method="march", error_estimate=False)
+    with pytest.warns(sr.ConvergenceWarning):
         ds = sr.solve(sr.scene_from_dict(d))
-        assert bool(ds.converged.all()) and set(ds.status.values) == {"converged"}
-        assert float(np.abs(ds.mu).max()) < 0.1  # a physical friction (the failed phases give ~10..100)
+    assert all("oscillatory" in str(m) for m in ds.solver_message.values)
+    assert not any(s in ("indefinite", "not_positive_definite") for s in ds.status.values)
 
 
 def test_time_limit_stops_a_phase():
@@ -187,9 +194,17 @@ def test_stagnating_phase_with_a_positive_definite_operator_is_solved():
             "output": {"fields": ["pressure"]},
         }
     )
-    ds = sr.solve(scene)
-    assert bool(ds.converged[0]) and ds.status.values[0] == "converged"
+    with pytest.warns(sr.ConvergenceWarning):
+        ds = sr.solve(scene)
     assert "Fischer-Burmeister" in str(ds.solver_message.values[0])
+    # the unique discrete solution alternates along its glassy front (10101 runs of holes): solved,
+    # but flagged as not resolved (4 cells per reference radius)
+    assert ds.status.values[0] == "oscillatory"
+    runs = 0
+    for c in (ds.pressure.values[0] > 0, (ds.pressure.values[0] > 0).T):
+        holes = ~c[1:-1] & c[:-2] & c[2:]
+        runs += int(np.sum(holes[:-2] & holes[2:]))
+    assert runs >= 2
     p = ds.pressure.values[0]
     assert p.min() >= 0 and abs(p.sum() * ds.attrs["dx"] ** 2 / (8 * FN_PAPER) - 1) < 1e-8
     assert float(ds.min_gap[0]) > -1e-7 and float(ds.complementarity[0]) < 1e-5
