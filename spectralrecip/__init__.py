@@ -11,6 +11,7 @@ contact solve at each phase omega t.
 
 from ._version import __version__
 from .engine import ContactEdgeError, solve
+from .failures import ConvergenceWarning
 from .indenter import Sphere
 from .material import Material
 from .motion import Reciprocating, Sliding
@@ -21,6 +22,7 @@ from .validity import ValidityWarning
 
 __all__ = [
     "ContactEdgeError",
+    "ConvergenceWarning",
     "Material",
     "RecipAccessor",
     "Reciprocating",

@@ -14,11 +14,13 @@ import xarray as xr
 
 from . import greens, validity
 from .convolution import Convolver
+from .failures import ConvergenceWarning, failed_mask, warn_if_failed
 from .greens import KernelAssembler
 from .motion import Reciprocating
 from .results import PhaseRecord, to_dataset
 from .scene import Scene
 from .solver import PhaseSolution, solve_phase
+from .units import combine
 
 log = logging.getLogger(__name__)
 
@@ -161,12 +163,19 @@ def solve(
     threads : int, optional
         FFTW threads.
     progress : callable, optional
-        Called as progress(i, n, solution) after each solved phase (n = phases to solve).
+        Called as progress(i, n, solution) after each solved phase (n = phases to solve);
+        for the march, progress(k, max_cycles, change) after each cycle k, ``change`` the
+        relative change of the history state over that cycle (``march.march``).
 
     Raises
     ------
     ContactEdgeError
         If the contact reaches the edge of the domain at some phase.
+
+    Warns
+    -----
+    ConvergenceWarning
+        If some phases failed (``status`` other than "converged"), naming them (wt/pi and status).
     """
     if scene.solver.method == "march":
         from .march import march
@@ -179,10 +188,12 @@ def solve(
             max_cycles=opts.max_cycles,
             cycle_tolerance=opts.cycle_tolerance,
             start=opts.start,
+            progress=progress,
         )
         if opts.error_estimate:
             add_error_estimate(ds, scene, _march_edges(ds), backend=backend, threads=threads)
             ds.attrs["run_time"] = time.perf_counter() - t_start
+        warn_if_failed(ds, "solve (march)", stacklevel=2)
         return ds
     t_start = time.perf_counter()
     mat, mot, ind = scene.material, scene.motion, scene.indenter
@@ -208,6 +219,18 @@ def solve(
     t0 = time.perf_counter()
     assembler = KernelAssembler(mat, mot, (n, n), dx, wt[to_solve], reach=reach)
     t_setup = time.perf_counter() - t0
+    log.info(
+        "time-parametric solve: %d phases (%d solved, %d mirrored), grid %d x %d, dx = %.4g (%.3g cells "
+        "across 2 a0); kernel set-up %.2f s",
+        wt.size,
+        to_solve.size,
+        wt.size - to_solve.size,
+        n,
+        n,
+        dx,
+        2.0 * a0 / dx,
+        t_setup,
+    )
     conv = Convolver((n, n), backend=backend, threads=threads)
     boxes = _Boxes(n, backend, threads)
     pressure_scale = scene.Fn / (math.pi * a0**2)
@@ -250,6 +273,16 @@ def solve(
             xs = np.arange(-kmax, kmax + 1) * dx
             track = np.interp(X_lab - mot.xc(wt[i]), xs, u_sphere)
         records[i] = PhaseRecord(solution=sol, Ft=Ft, track=track)
+        (log.info if sol.status != "converged" else log.debug)(
+            "phase %d/%d, wt/pi = %.4f: %s, %d active-set iterations, %d linear, %.3f s",
+            k + 1,
+            to_solve.size,
+            wt[i] / np.pi,
+            sol.status,
+            sol.iterations,
+            sol.linear_iterations,
+            sol.solve_time,
+        )
         if sol.converged:
             p_prev, d_prev = sol.pressure, sol.penetration
         if progress is not None:
@@ -280,6 +313,8 @@ def solve(
         edges = np.array([_edge_cells(r.solution.contact[None])[0] for r in records])
         add_error_estimate(ds, scene, edges, backend=backend, threads=threads)
     ds.attrs["run_time"] = time.perf_counter() - t_start
+    log.info("solved %d phases in %.2f s", wt.size, ds.attrs["run_time"])
+    warn_if_failed(ds, "solve", stacklevel=2)
     return ds
 
 
@@ -323,31 +358,25 @@ def add_error_estimate(ds: xr.Dataset, scene: Scene, edges: np.ndarray, **kw) ->
     solver's residual (the load error times the quantity) and, for the contact
     area, half a cell for each cell on the contact edge (the lattice count). The
     harmonic truncation (|J_k| < 1e-16) adds nothing visible.
+
+    Estimated per phase wherever both runs converged (the rms over those phases);
+    NaN at a phase that failed in either run, and everywhere when the coarse run
+    is impossible (attr ``error_estimate`` says how many phases have no estimate, or why).
+    Units: those of the quantity (1 for mu, length, length^2).
     """
-    note = "difference against cells twice as large + residual (+ edge cells for the area)"
-    try:
-        coarse_scene = replace(
-            scene,
-            grid=scene.grid.coarsened(),
-            solver=replace(scene.solver, error_estimate=False),
-            output=replace(scene.output, fields=(), track=False, field_wt=None),
-            text="",
-        )
-        with warnings.catch_warnings():  # the fine run has warned already
-            warnings.simplefilter("ignore", validity.ValidityWarning)
-            coarse = solve(coarse_scene, **kw)
-        if not bool(coarse["converged"].all()):
-            coarse, note = None, "not available: the coarse-grid run did not converge at every phase"
-    except (ContactEdgeError, ValueError) as exc:  # e.g. too few cells to halve
-        coarse, note = None, f"not available: {exc}"
+    coarse, note = _coarse_run(scene, **kw)
+    ok = ~failed_mask(ds) & ~failed_mask(coarse) if coarse is not None else np.zeros(ds.sizes["wt"], bool)
     resid = ds["load_error"].values
     dA = float(ds.attrs["dx"]) ** 2
-    units = {"mu": "1", "penetration": scene.units.length, "contact_area": f"{scene.units.length}^2"}
+    units = {"mu": "1", "penetration": scene.units.length, "contact_area": combine((scene.units.length, 2))}
     for name in ("mu", "penetration", "contact_area"):
         fine = ds[name].values
-        diff = np.abs(fine - coarse[name].values) if coarse is not None else np.full(fine.shape, np.nan)
+        diff = np.full(fine.shape, np.nan)
+        if coarse is not None:
+            diff[ok] = np.abs(fine - coarse[name].values)[ok]
         # a phase where the two grids happen to agree still has an error: add half the rms over the phases
-        est = diff + 0.5 * np.sqrt(np.mean(diff**2)) + np.abs(fine) * resid
+        rms = np.sqrt(np.mean(diff[ok] ** 2)) if ok.any() else np.nan
+        est = diff + 0.5 * rms + np.abs(fine) * resid
         # round-off: 1e-14 of the quantity's natural scale (a0/R for mu: the contact-edge slope)
         est = est + 1e-14 * (float(ds.attrs["a0"]) / float(ds.attrs["R"]) if name == "mu" else np.abs(fine))
         if name == "contact_area":
@@ -360,7 +389,33 @@ def add_error_estimate(ds: xr.Dataset, scene: Scene, edges: np.ndarray, **kw) ->
                 "long_name": f"a posteriori error estimate of {name} (grid halving + residual)",
             },
         )
+    missing = int((~ok).sum())
+    if coarse is not None and missing:
+        note += (
+            f"; {missing} of {ok.size} phases have no estimate (NaN: the phase failed in the fine "
+            "or the coarse-grid run)"
+        )
     ds.attrs["error_estimate"] = note
+    log.info("error estimate: %s", note)
+
+
+def _coarse_run(scene: Scene, **kw) -> tuple[xr.Dataset | None, str]:  # noqa: ANN003
+    """The same scene on cells twice as large (no fields, no estimate), or None and why not."""
+    note = "difference against cells twice as large + residual (+ edge cells for the area)"
+    try:
+        coarse_scene = replace(
+            scene,
+            grid=scene.grid.coarsened(),
+            solver=replace(scene.solver, error_estimate=False),
+            output=replace(scene.output, fields=(), track=False, field_wt=None),
+            text="",
+        )
+        with warnings.catch_warnings():  # the fine run has warned already; failed phases: the note
+            warnings.simplefilter("ignore", validity.ValidityWarning)
+            warnings.simplefilter("ignore", ConvergenceWarning)
+            return solve(coarse_scene, **kw), note
+    except (ContactEdgeError, ValueError) as exc:  # e.g. too few cells to halve
+        return None, f"not available: {exc}"
 
 
 def _march_edges(ds: xr.Dataset) -> np.ndarray:

@@ -26,6 +26,7 @@ from __future__ import annotations
 import logging
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -247,6 +248,7 @@ def march(
     max_cycles: int = 30,
     cycle_tolerance: float = 1e-4,
     start: str = "periodic",
+    progress: Callable[[int, int, float], None] | None = None,
 ) -> xr.Dataset:
     """Exact time-marching solution of a reciprocating (or steady sliding) scene.
 
@@ -266,11 +268,14 @@ def march(
         "periodic": Anderson-accelerated fixed point of the cycle map;
         "rest": plain marching cycle after cycle from the undeformed state
         (the start-up transient), until the same tolerance is met.
+    progress : callable, optional
+        Called as progress(k, max_cycles, change) after each cycle k (change: relative,
+        as ``cycle_tolerance``); for steady sliding, progress(k, steps + 1, nan) after each step.
     """
     t0 = time.perf_counter()
     mot = scene.motion
     if isinstance(mot, Sliding):
-        return _march_sliding(scene, steps_per_cycle)
+        return _march_sliding(scene, steps_per_cycle, progress)
     if start not in ("periodic", "rest"):
         raise ValueError(f"march: start must be 'periodic' or 'rest', got {start!r}")
     wt = np.asarray(scene.wt)
@@ -316,6 +321,8 @@ def march(
         prev_change = step
         change = step / (1.0 - rho)
         log.info("sweep %d: change %.3e (contraction %.2f)", sweeps, change, rho)
+        if progress is not None:
+            progress(sweeps, max_cycles, change)
         if change < cycle_tolerance:
             break
         if start == "rest":
@@ -460,7 +467,9 @@ def _record(
     )
 
 
-def _march_sliding(scene: Scene, steps: int | None) -> xr.Dataset:
+def _march_sliding(
+    scene: Scene, steps: int | None, progress: Callable[[int, int, float], None] | None = None
+) -> xr.Dataset:
     """Steady sliding: march from rest at constant speed until the memory has faded.
 
     The march lasts ``SLIDING_TAUS`` times the longest creep time (the transient
@@ -491,6 +500,8 @@ def _march_sliding(scene: Scene, steps: int | None) -> xr.Dataset:
         mu_hist.append(Ft / Fn_now)
         pen_hist.append(sol.penetration)
         area_hist.append(sol.contact.sum() * dx**2)
+        if progress is not None:
+            progress(k + 1, ts.size, math.nan)
     rec = _record(marcher, sol, Ft, float(mot.v * ts[-1]), 0.0, n, 0.0)
     x = (np.arange(n) - n // 2) * dx
     extra = {

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -9,10 +10,12 @@ import xarray as xr
 from numpy.typing import NDArray
 
 from ._version import __version__
+from .failures import ConvergenceWarning, failed_mask, failure_text
 from .groups import Gamma, Pi, Xi
 from .motion import Reciprocating, Trajectory
 from .scene import Scene
 from .solver import STATUSES, PhaseSolution
+from .units import combine
 
 
 @dataclass
@@ -42,9 +45,9 @@ def _meta(units: dict[str, str]) -> dict[str, tuple[str, str]]:
         "Ft": (F, "tangential force on the indenter, int p du/dx dA (< 0 opposes motion along +x)"),
         "mu": ("1", "friction coefficient Ft / Fn"),
         "penetration": (L, "penetration delta of the indenter"),
-        "contact_area": (f"{L}^2", "contact area"),
+        "contact_area": (combine((L, 2)), "contact area"),
         "xc": (L, "indenter centre x_c = xi0 sin(wt)"),
-        "velocity": (f"{L}/{T}", "indenter velocity xi0 omega cos(wt)"),
+        "velocity": (combine((L, 1), (T, -1)), "indenter velocity xi0 omega cos(wt)"),
         "converged": ("1", "active set stable and the checks passed (gap, pressure, load, complementarity)"),
         "load_error": ("1", "|sum p dA - Fn| / Fn"),
         "min_pressure": ("1", "min p over the grid / (Fn / (pi a0^2))"),
@@ -113,7 +116,7 @@ def to_dataset(
         "length": scene.units.length,
         "force": scene.units.force,
         "time": scene.units.time,
-        "pressure": scene.units.pressure,
+        "pressure": combine((scene.units.force, 1), (scene.units.length, -2)),
     }
     meta = _meta(units)
     wt = np.asarray(scene.wt)
@@ -197,14 +200,25 @@ class RecipAccessor:
         step = np.diff(wt)
         return bool(np.allclose(step, step[0]) and np.isclose(step[0] * wt.size, 2.0 * np.pi))
 
-    def dissipated_energy(self) -> float:
+    def dissipated_energy(self, *, allow_failed: bool = False) -> float:
         """W = -closed integral of Ft dx_c over one cycle (>= 0), force x length.
 
         Trapezoidal rule over the periodic phases: W = -sum Ft(wt) v(wt) / omega dwt.
+        NaN, with a ``ConvergenceWarning`` naming the failed phases, unless every
+        phase converged: a failed phase's Ft is not a solution. ``allow_failed=True``
+        computes W from all phases regardless (for diagnosis only).
         """
         if not self.covers_cycle():
             raise ValueError("dissipated_energy: the phases must be uniform over one full cycle")
         ds = self._ds
+        if not allow_failed and failed_mask(ds).any():
+            warnings.warn(
+                f"dissipated_energy: not available, {failure_text(ds)}; "
+                "allow_failed=True computes it from all phases",
+                ConvergenceWarning,
+                stacklevel=2,
+            )
+            return float("nan")
         dwt = 2.0 * np.pi / ds.sizes["wt"]
         return float(-(ds["Ft"] * ds["velocity"]).sum() / ds.attrs["omega"] * dwt)
 
@@ -245,6 +259,10 @@ class RecipAccessor:
         """Mean of the four axis edges of ``contact_edges``: the radius of a near-circular contact."""
         return self.contact_edges().mean("side")
 
+    def failed_phases(self) -> xr.DataArray:
+        """Per phase (bool, dim wt): True where the phase failed (``status`` other than "converged")."""
+        return xr.DataArray(failed_mask(self._ds), dims=("wt",), coords={"wt": self._ds["wt"]})
+
     def all_converged(self) -> bool:
-        """True when every phase converged."""
-        return bool(self._ds["converged"].all())
+        """True when every phase converged (``status`` "converged" at every phase)."""
+        return not bool(failed_mask(self._ds).any())

@@ -1,0 +1,61 @@
+"""Failed phases: which phases of a result have no solution, and the warning that names them.
+
+A phase has failed when its ``status`` is anything but ``"converged"`` (or, in
+files without a status, when ``converged`` is false). Its fields and scalars
+are the solver's last iterate, kept for diagnosis: they are not answers, and
+nothing derived (the dissipated energy, error estimates, colour scales) uses them.
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections import Counter
+
+import numpy as np
+import xarray as xr
+from numpy.typing import NDArray
+
+#: at most this many failed phases are listed by name in a message
+LISTED = 8
+
+
+class ConvergenceWarning(UserWarning):
+    """Some phases did not converge: their values are not a solution (see ``status``)."""
+
+
+def failed_mask(ds: xr.Dataset) -> NDArray[np.bool_]:
+    """Per phase (along ``wt``): True where the phase failed (status other than "converged")."""
+    ok = np.asarray(ds["converged"].values, dtype=bool).copy()
+    if "status" in ds:
+        ok &= np.asarray(ds["status"].values).astype(str) == "converged"
+    return ~ok
+
+
+def failure_text(ds: xr.Dataset) -> str:
+    """'N of M phases failed (status: count; wt/pi = a: status, ...)', or '' when none failed."""
+    bad = np.flatnonzero(failed_mask(ds))
+    if bad.size == 0:
+        return ""
+    status = (
+        np.asarray(ds["status"].values).astype(str)[bad]
+        if "status" in ds
+        else np.full(bad.size, "not converged")
+    )
+    wt = np.asarray(ds["wt"].values)[bad] / np.pi
+    listed = ", ".join(
+        f"{round(float(w), 4) + 0.0:g}: {s}" for w, s in zip(wt[:LISTED], status, strict=False)
+    )
+    more = f", and {bad.size - LISTED} more" if bad.size > LISTED else ""
+    counts = ", ".join(f"{k}: {v}" for k, v in Counter(status.tolist()).items())
+    return f"{bad.size} of {ds.sizes['wt']} phases failed ({counts}; wt/pi = {listed}{more})"
+
+
+def warn_if_failed(ds: xr.Dataset, what: str = "solve", stacklevel: int = 2) -> None:
+    """Emit a ``ConvergenceWarning`` naming the failed phases of ``ds`` (nothing if none failed)."""
+    text = failure_text(ds)
+    if text:
+        warnings.warn(
+            f"{what}: {text}; their values are not a solution (see status and solver_message)",
+            ConvergenceWarning,
+            stacklevel=stacklevel + 1,
+        )
