@@ -1,56 +1,151 @@
 """Command line: ``spectralrecip run``, ``plot`` and ``show`` (alias ``info``).
 
-    spectralrecip run [SCENE ...] [-o OUT] [--plot DIR] [--cells N]
+    spectralrecip run [SCENE ...] [-o OUT] [--plot DIR] [--cells N] [-v]
     spectralrecip plot OUT.nc [...] [-o DIR]
     spectralrecip show OUT.nc
 
-Exit codes: 0 success, 2 bad input (one line, no traceback), 1 numerical
-failure (a phase did not converge, or the contact reached the domain edge).
+The table goes to stdout; progress, log lines (``-v`` INFO, ``-vv`` DEBUG),
+warnings and failures to stderr. Exit codes: 0 success, 2 bad input (one line,
+no traceback), 1 numerical failure (a phase did not converge, or the contact
+reached the domain edge), 130 interrupted (Ctrl-C).
 """
 
 from __future__ import annotations
 
 import argparse
 import logging
+import math
 import os
 import sys
 import tempfile
 import tomllib
 import warnings
-from collections import Counter
 from pathlib import Path
 
 import numpy as np
+
+from ._version import __version__
+
+log = logging.getLogger(__name__)
+
+#: (header, width) of the per-phase table
+COLUMNS = (
+    ("wt/pi", 8),
+    ("xc/xi0", 8),
+    ("mu", 10),
+    ("penetration", 12),
+    ("contact_area", 13),
+    ("iter", 5),
+)
 
 
 class BadInput(Exception):
     """A user error: reported on one line, exit code 2."""
 
 
-def _summary(ds) -> str:  # noqa: ANN001 - an xarray.Dataset
-    xi0 = ds.attrs.get("xi0", np.nan)
-    lines = [
-        f"{'wt/pi':>8} {'xc/xi0':>8} {'mu':>10} {'penetration':>12} {'contact_area':>13} {'iter':>5} converged"
-    ]
+def _tidy(x: float, decimals: int) -> float:
+    """x rounded to ``decimals`` places, -0.0 made 0.0 (no '-0.0000', no '6e-17')."""
+    return round(float(x), decimals) + 0.0
+
+
+def _header(length: str) -> list[str]:
+    """The table's two header lines: names, then units ([-]: dimensionless)."""
+    units = ("[-]", "[-]", "[-]", f"[{length}]", f"[{_area(length)}]", "[-]")
+    names = " ".join(f"{h:>{w}}" for h, w in COLUMNS) + "  status"
+    return [names, " ".join(f"{u:>{w}}" for u, (_, w) in zip(units, COLUMNS, strict=True))]
+
+
+def _area(length: str) -> str:
+    from .units import combine
+
+    return combine((length, 2))
+
+
+def _cell(value: float, fmt: str, width: int) -> str:
+    return f"{value:{width}{fmt}}" if np.isfinite(value) else f"{'-':>{width}}"
+
+
+def _row(wt: float, xc: float, mu: float, pen: float, area: float, it: int, status: str) -> str:
+    """One table line; the physics columns of a failed phase are '-' (they are not a solution)."""
+    if not status.startswith("converged"):
+        mu = pen = area = math.nan
+    cells = (
+        _cell(_tidy(wt / np.pi, 4), ".4f", 8),
+        _cell(_tidy(xc, 4), ".4f", 8),
+        _cell(_tidy(mu, 6), ".6f", 10),
+        _cell(pen, ".5e", 12),
+        _cell(area, ".5e", 13),
+        f"{it:5d}",
+    )
+    return " ".join(cells) + f"  {status}"
+
+
+def _table(ds) -> list[str]:  # noqa: ANN001 - an xarray.Dataset
+    from .failures import failed_mask
+
+    xi0 = float(ds.attrs.get("xi0", np.nan))
+    failed = failed_mask(ds)
+    status = ds["status"].values.astype(str) if "status" in ds else np.where(failed, "NO", "converged")
+    mirrored = ds["mirrored"].values if "mirrored" in ds else np.zeros(ds.sizes["wt"], dtype=bool)
+    lines = _header(ds["penetration"].attrs.get("units", ds.attrs.get("units_length", "")))
     for i in range(ds.sizes["wt"]):
-        r = ds.isel(wt=i)
+        s = "converged" if not failed[i] else status[i].replace("converged", "not converged")
+        s += " (mirrored)" if mirrored[i] else ""
         lines.append(
-            f"{float(r.wt) / np.pi:8.4f} {float(r.xc) / xi0:8.4f} {float(r.mu):10.6f} "
-            f"{float(r.penetration):12.5e} {float(r.contact_area):13.5e} {int(r.iterations):5d} "
-            f"{'yes' if bool(r.converged) else 'NO'}{' (mirrored)' if bool(r.get('mirrored', False)) else ''}"
+            _row(
+                float(ds.wt[i]),
+                float(ds.xc[i]) / xi0,
+                float(ds.mu[i]),
+                float(ds.penetration[i]),
+                float(ds.contact_area[i]),
+                int(ds.iterations[i]),
+                s,
+            )
         )
+    return lines
+
+
+def _error_line(ds) -> str | None:  # noqa: ANN001
+    if "mu_error" not in ds:
+        return None
+    mu_err = ds["mu_error"].values
+    have = np.isfinite(mu_err)
+    if not have.any():
+        return f"mu error not available ({ds.attrs.get('error_estimate', 'no estimate')})"
+    line = (
+        f"mu error ~ {np.nanmax(mu_err):.1e} (penetration ~ {np.nanmax(ds.penetration_error.values):.1e}, "
+        f"contact area ~ {np.nanmax(ds.contact_area_error.values):.1e})"
+    )
+    if not have.all():
+        line += f", no estimate at {int((~have).sum())} of {have.size} phases (failed)"
+    return line
+
+
+def _energy_line(ds) -> str | None:  # noqa: ANN001
+    from .failures import failed_mask
+
+    if not ds.recip.covers_cycle():
+        return None
+    bad = int(failed_mask(ds).sum())
+    if bad:
+        return f"W not available: {bad} phases failed"
+    W = ds.recip.dissipated_energy()
+    return (
+        f"dissipated energy per cycle W = {W:.6e} (W/(Fn xi0) = {W / (ds.attrs['Fn'] * ds.attrs['xi0']):.6e})"
+    )
+
+
+def _summary(ds) -> str:  # noqa: ANN001 - an xarray.Dataset
+    """The per-phase table with units and status, the error estimate, run time and W."""
+    lines = _table(ds)
+    err = _error_line(ds)
+    if err:
+        lines.append(err)
     solved = ds.attrs.get("phases_solved", ds.sizes["wt"])
-    if "mu_error" in ds:
-        lines.append(
-            f"mu error ~ {float(ds.mu_error.max()):.1e} (penetration ~ {float(ds.penetration_error.max()):.1e}, "
-            f"contact area ~ {float(ds.contact_area_error.max()):.1e}), run time {ds.attrs['run_time']:.2f} s"
-        )
     lines.append(f"run time {ds.attrs['run_time']:.2f} s, {ds.sizes['wt']} phases ({solved} solved)")
-    if ds.recip.covers_cycle():
-        W = ds.recip.dissipated_energy()
-        lines.append(
-            f"dissipated energy per cycle W = {W:.6e} (W/(Fn xi0) = {W / (ds.attrs['Fn'] * xi0):.6e})"
-        )
+    energy = _energy_line(ds)
+    if energy:
+        lines.append(energy)
     return "\n".join(lines)
 
 
@@ -70,9 +165,34 @@ def _write_atomic(ds, out: Path) -> None:  # noqa: ANN001
         raise
 
 
+def _check_text(path: str) -> None:
+    """BadInput unless the scene file is readable UTF-8 text (a binary file gets one line)."""
+    p = Path(path)
+    if not p.is_file():
+        return  # load_scene says so
+    try:
+        data = p.read_bytes()
+    except OSError as exc:
+        raise BadInput(f"{path}: cannot read the scene file ({exc.strerror or exc})") from exc
+    hint = (
+        " (a NetCDF result: use spectralrecip show or plot)" if data[:4] in (b"\x89HDF", b"CDF\x01") else ""
+    )
+    if b"\x00" in data:
+        raise BadInput(f"{path}: a binary file, not a TOML scene{hint}")
+    try:
+        data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise BadInput(
+            f"{path}: not a UTF-8 text file (byte {data[exc.start : exc.start + 1]!r} at offset "
+            f"{exc.start}){hint or '; save the scene as UTF-8 TOML'}"
+        ) from exc
+
+
 def _load(path: str | None, cells: float | None):  # noqa: ANN202
     from .scene import load_scene, scene_from_dict, to_toml
 
+    if path is not None:
+        _check_text(path)
     try:
         scene = load_scene(path)
         if cells is not None:
@@ -83,7 +203,8 @@ def _load(path: str | None, cells: float | None):  # noqa: ANN202
             grid["cells"] = cells
             scene = scene_from_dict(d, text=to_toml(d))
     except ValueError as exc:
-        raise BadInput(f"{path or 'default scene'}: {exc}") from exc
+        msg = str(exc).removeprefix(f"scene: {path}: ")
+        raise BadInput(f"{path or 'default scene'}: {msg}") from exc
     return scene
 
 
@@ -99,63 +220,155 @@ def _outputs(scenes: list[str | None], output: str | None) -> list[Path]:
     return [folder / f"{n}.nc" for n in names]
 
 
-def _progress(total_label: str):  # noqa: ANN202
-    from tqdm import tqdm
+class _Progress:
+    """Progress of one scene: a tqdm bar on a terminal (off the terminal, the march prints a
+    line per cycle on stderr), and the phase solutions so far (kept for an interrupted run)."""
 
-    bar: dict[str, object] = {}
+    def __init__(self, label: str, march: bool) -> None:
+        self.label, self.march = label, march
+        self.solved: list = []  # PhaseSolution, in the order solved
+        self.done, self.total = 0, 0
+        self._bar = None
 
-    def update(i: int, n: int, sol) -> None:  # noqa: ANN001
-        if "bar" not in bar:
-            bar["bar"] = tqdm(total=n, desc=total_label, unit="phase", leave=False, disable=None)
-        b = bar["bar"]
-        b.update(1)
-        b.set_postfix(it=sol.iterations, ok=sol.converged)
-        if i == n - 1:
-            b.close()
+    def __call__(self, i: int, n: int, info) -> None:  # noqa: ANN001 - PhaseSolution or the march's change
+        if self.march:
+            self.done, self.total = i, n
+        else:
+            self.solved.append(info)
+            self.done, self.total = i + 1, n
+        bar = self._open(n, ("cycle" if np.isfinite(info) else "step") if self.march else "phase")
+        bar.update(1)
+        if self.march:
+            if np.isfinite(info):
+                bar.set_postfix(change=f"{info:.1e}")
+                if bar.disable:
+                    print(
+                        f"{self.label}: march cycle {i} (of at most {n}): change {info:.2e}", file=sys.stderr
+                    )
+        else:
+            bar.set_postfix(it=info.iterations, status=info.status)
+        if self.done == n:
+            self.close()
 
-    return update
+    def _open(self, n: int, unit: str):  # noqa: ANN202
+        if self._bar is None:
+            from tqdm import tqdm
+
+            self._bar = tqdm(total=n, desc=self.label, unit=unit, leave=False, disable=None, file=sys.stderr)
+        return self._bar
+
+    def close(self) -> None:
+        if self._bar is not None:
+            self._bar.close()
+
+
+def _solve(scene, args: argparse.Namespace, progress: _Progress):  # noqa: ANN001, ANN202
+    """solve() with the package's warnings held back: the CLI says them as lines on stderr."""
+    from .engine import solve
+    from .failures import ConvergenceWarning
+    from .validity import ValidityWarning
+
+    log.info("%s: %s, %d phases", progress.label, scene.solver.method, len(scene.wt))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ValidityWarning)
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        return solve(scene, threads=args.threads, progress=progress)
+
+
+def _interrupted(scene, progress: _Progress) -> None:  # noqa: ANN001
+    """Ctrl-C: the table of the phases solved so far (stdout), one line on stderr."""
+    progress.close()
+    if progress.march:
+        print(
+            f"spectralrecip: {progress.label}: interrupted after {progress.done} cycles of the march "
+            "(no phase is reported before the last cycle); nothing written",
+            file=sys.stderr,
+        )
+        return
+    rows = _partial_rows(scene, progress.solved)
+    if rows:
+        print(f"== {progress.label}: interrupted, the phases solved so far")
+        print("\n".join(_header(scene.units.length) + rows))
+    n = _phases_to_solve(scene).size
+    during = " (during the error estimate)" if len(rows) == n else ""
+    print(
+        f"spectralrecip: interrupted after {len(rows)} of {n} phases{during}; {progress.label}: nothing written",
+        file=sys.stderr,
+    )
+
+
+def _phases_to_solve(scene) -> np.ndarray:  # noqa: ANN001
+    from .engine import mirror_sources
+    from .motion import Reciprocating
+
+    wt = np.asarray(scene.wt)
+    return wt[mirror_sources(wt, scene.solver.mirror and isinstance(scene.motion, Reciprocating)) < 0]
+
+
+def _partial_rows(scene, sols: list) -> list[str]:  # noqa: ANN001
+    """Table lines of solved phases (in the order solved), from the solutions themselves."""
+    n, dx = scene.grid.resolve(scene.a0)
+    x = (np.arange(n) - (n - 1) // 2) * dx
+    X, Y = np.meshgrid(x, x, indexing="ij")
+    slope = scene.indenter.slope_x(X, Y)
+    xi0 = float(getattr(scene.motion, "xi0", np.nan))
+    rows = []
+    for w, s in zip(_phases_to_solve(scene), sols, strict=False):
+        load = float(s.pressure.sum())  # mu = Ft / Fn = -sum(p dh/dx) / sum(p), as the engine
+        mu = -float(np.sum(s.pressure * slope)) / load if load > 0 else math.nan
+        xc = float(scene.motion.xc(w)) / xi0
+        rows.append(_row(w, xc, mu, s.penetration, s.contact.sum() * dx * dx, s.iterations, s.status))
+    return rows
+
+
+def _report(ds, out: Path) -> int:  # noqa: ANN001
+    """Print a solved scene's table (stdout) and its warnings and failures (stderr); 1 if failed."""
+    from .failures import failure_text
+    from .validity import warning_text
+
+    print(f"== {out.stem}: {ds.sizes['wt']} phases, Pi/Xi/Gamma: {_groups(ds)}")
+    print(_summary(ds))
+    print(f"wrote {out}")
+    if ds.attrs.get("validity_doubtful"):
+        text = warning_text(ds.validity_ratio.values, ds.attrs["Gamma"])
+        print(f"spectralrecip: warning: {out.stem}: {text}", file=sys.stderr)
+    text = failure_text(ds, verb="did not converge")
+    if text:
+        print(
+            f"spectralrecip: numerical failure: {out.stem}: {text}; see status and solver_message in {out}",
+            file=sys.stderr,
+        )
+        return 1
+    return 0
 
 
 def _run(args: argparse.Namespace) -> int:
-    from .engine import ContactEdgeError, solve
-    from .validity import ValidityWarning, warning_text
+    from .engine import ContactEdgeError
 
     scene_paths = args.scene or [None]
     scenes = [_load(p, args.cells) for p in scene_paths]
     outs = _outputs(scene_paths, args.output)
-    status = 0
+    status, written = 0, []
     for scene, out in zip(scenes, outs, strict=True):
+        progress = _Progress(out.stem, scene.solver.method == "march")
         try:
-            with warnings.catch_warnings():  # said below, as a CLI line
-                warnings.simplefilter("ignore", ValidityWarning)
-                ds = solve(scene, threads=args.threads, progress=_progress(out.stem))
+            ds = _solve(scene, args, progress)
         except ContactEdgeError as exc:
             print(f"spectralrecip: numerical failure: {out.stem}: {exc}", file=sys.stderr)
             status = 1
             continue
+        except KeyboardInterrupt:
+            _interrupted(scene, progress)
+            return 130
+        finally:
+            progress.close()
         _write_atomic(ds, out)
-        print(f"== {out.stem}: {ds.sizes['wt']} phases, Pi/Xi/Gamma: {_groups(ds)}")
-        print(_summary(ds))
-        print(f"wrote {out}")
-        if ds.attrs.get("validity_doubtful"):
-            print(
-                f"spectralrecip: warning: {out.stem}: {warning_text(ds.validity_ratio.values, ds.attrs['Gamma'])}"
-            )
-        if not ds.recip.all_converged():
-            failed = ~ds.converged.values
-            bad = ds.wt.values[failed]
-            reasons = ", ".join(f"{k}: {v}" for k, v in Counter(ds.status.values[failed]).items())
-            print(
-                f"spectralrecip: numerical failure: {out.stem}: {bad.size} phase(s) did not converge "
-                f"({reasons}; wt/pi = {np.round(bad / np.pi, 4).tolist()}); see status and solver_message "
-                f"in {out}",
-                file=sys.stderr,
-            )
-            status = 1
-    if args.plot and status == 0:
+        written.append(out)
+        status = max(status, _report(ds, out))
+    if args.plot and written:  # failed phases are marked in the figures
         from .plot import plot_files
 
-        for path in plot_files(outs, args.plot):
+        for path in plot_files(written, args.plot):
             print(f"wrote {path}")
     return status
 
@@ -205,33 +418,60 @@ def _show(args: argparse.Namespace) -> int:
     return 0
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Entry point of the ``spectralrecip`` command."""
+def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="spectralrecip", description=__doc__.splitlines()[0])
-    parser.add_argument("-v", "--verbose", action="store_true", help="log progress")
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    parser.add_argument("-v", "--verbose", action="count", default=0, help="log progress (-vv: debug)")
+    common = argparse.ArgumentParser(add_help=False)  # -v also after the command
+    common.add_argument("-v", "--verbose", action="count", default=argparse.SUPPRESS, help=argparse.SUPPRESS)
     sub = parser.add_subparsers(dest="command", required=True)
-    run = sub.add_parser("run", help="solve scenes and write NetCDF files")
+    run = sub.add_parser("run", parents=[common], help="solve scenes and write NetCDF files")
     run.add_argument("scene", nargs="*", help="scene TOML files (default: the paper's case)")
     run.add_argument("-o", "--output", help="output .nc (one scene) or folder (default: SCENE_NAME.nc here)")
     run.add_argument("--plot", metavar="DIR", help="also write the figures into DIR")
     run.add_argument("--cells", type=float, help="override [grid] cells (cells across 2 a0)")
     run.add_argument("--threads", type=int, default=None, help="FFTW threads")
     run.set_defaults(func=_run)
-    plot = sub.add_parser("plot", help="figures from NetCDF files written by run")
+    plot = sub.add_parser("plot", parents=[common], help="figures from NetCDF files written by run")
     plot.add_argument("files", nargs="+")
     plot.add_argument("-o", "--output", default="figures", help="folder for the PNG files (default: figures)")
     plot.set_defaults(func=_plot)
     for name in ("show", "info"):
-        show = sub.add_parser(name, help="describe a NetCDF file written by run")
+        show = sub.add_parser(name, parents=[common], help="describe a NetCDF file written by run")
         show.add_argument("file")
         show.set_defaults(func=_show)
-    args = parser.parse_args(argv)
-    logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING)
+    return parser
+
+
+def _log_to_stderr(verbosity: int) -> logging.Handler | None:
+    """-v: the package's INFO lines on stderr; -vv: DEBUG. Returns the handler (removed on exit)."""
+    if verbosity <= 0:
+        return None
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(logging.Formatter("spectralrecip: %(levelname)s: %(name)s: %(message)s"))
+    pkg = logging.getLogger("spectralrecip")
+    pkg.addHandler(handler)
+    pkg.setLevel(logging.INFO if verbosity == 1 else logging.DEBUG)
+    return handler
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``spectralrecip`` command."""
+    args = _parser().parse_args(argv)
+    handler = _log_to_stderr(args.verbose)
     try:
         return int(args.func(args))
     except BadInput as exc:
         print(f"spectralrecip: bad input: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("spectralrecip: interrupted", file=sys.stderr)
+        return 130
+    finally:
+        if handler is not None:
+            pkg = logging.getLogger("spectralrecip")
+            pkg.removeHandler(handler)
+            pkg.setLevel(logging.NOTSET)
 
 
 if __name__ == "__main__":

@@ -31,7 +31,7 @@ def failed_mask(ds: xr.Dataset) -> NDArray[np.bool_]:
     return ~ok
 
 
-def failure_text(ds: xr.Dataset) -> str:
+def failure_text(ds: xr.Dataset, verb: str = "failed") -> str:
     """'N of M phases failed (status: count; wt/pi = a: status, ...)', or '' when none failed."""
     bad = np.flatnonzero(failed_mask(ds))
     if bad.size == 0:
@@ -41,13 +41,14 @@ def failure_text(ds: xr.Dataset) -> str:
         if "status" in ds
         else np.full(bad.size, "not converged")
     )
+    status = np.where(status == "converged", "not converged", status)  # converged False, status not set
     wt = np.asarray(ds["wt"].values)[bad] / np.pi
     listed = ", ".join(
         f"{round(float(w), 4) + 0.0:g}: {s}" for w, s in zip(wt[:LISTED], status, strict=False)
     )
     more = f", and {bad.size - LISTED} more" if bad.size > LISTED else ""
     counts = ", ".join(f"{k}: {v}" for k, v in Counter(status.tolist()).items())
-    return f"{bad.size} of {ds.sizes['wt']} phases failed ({counts}; wt/pi = {listed}{more})"
+    return f"{bad.size} of {ds.sizes['wt']} phases {verb} ({counts}; wt/pi = {listed}{more})"
 
 
 def warn_if_failed(ds: xr.Dataset, what: str = "solve", stacklevel: int = 2) -> None:

@@ -3,16 +3,29 @@
 Every function takes Datasets from ``spectralrecip.solve`` (or files opened
 with xarray) and returns a ``matplotlib.figure.Figure``; ``plot_files`` writes
 the figures that a set of results supports. matplotlib is imported here only.
+
+Failed phases (``status`` other than "converged") are not solutions: they are
+marked (grey, hollow markers) and never set a colour scale or an axis range.
 """
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 import xarray as xr
+
+from .failures import failed_mask
+
+#: at most this many pressure panels in a row
+MAX_COLUMNS = 5
+#: above this many phases the track figure has a colour bar for wt instead of a legend
+MAX_LEGEND = 10
+#: colour of failed phases
+FAILED = "0.55"
 
 
 def _plt():
@@ -22,15 +35,42 @@ def _plt():
     return plt
 
 
+def _tidy(x: float, scale: float = 1.0, digits: int = 3) -> str:
+    """x with ``digits`` significant digits; 0 when |x| < 1e-9 scale (no '6.12e-17', no '-0')."""
+    x = float(x)
+    if not np.isfinite(x):
+        return str(x)
+    if abs(x) < 1e-9 * abs(scale):
+        return "0"
+    return f"{x:.{digits}g}"
+
+
+def phase_label(wt: float) -> str:
+    """'ωt = -0.36π' from a phase in rad (rounded to 1e-3 π; 0 and ±π written plainly)."""
+    v = round(float(wt) / np.pi, 3) + 0.0
+    if v == 0.0:
+        return "\u03c9t = 0"
+    text = {1.0: "\u03c0", -1.0: "\u2212\u03c0"}.get(v, f"{v:g}\u03c0".replace("-", "\u2212"))
+    return f"\u03c9t = {text}"
+
+
+def _speed_scale(ds: xr.Dataset) -> float:
+    """A speed to compare velocities with: xi0 omega, or a0/tau (Pi = 1) for steady sliding."""
+    if "xi0" in ds.attrs and "omega" in ds.attrs:
+        return float(ds.attrs["xi0"]) * float(ds.attrs["omega"])
+    tau = np.atleast_1d(ds.attrs.get("tau", 1.0))
+    return float(ds.attrs.get("a0", 1.0)) / float(np.max(tau))
+
+
 def groups_label(ds: xr.Dataset) -> str:
     """'Pi = .., Xi = .., Gamma = ..' from the Dataset's attrs (what it has)."""
     parts = []
     for key, sym in (("Pi", "\u03a0"), ("Xi", "\u039e"), ("Gamma", "\u0393")):
         if key in ds.attrs:
             v = np.atleast_1d(ds.attrs[key])
-            parts.append(f"{sym} = " + ", ".join(f"{x:.3g}" for x in v))
+            parts.append(f"{sym} = " + ", ".join(_tidy(x) for x in v))
     if ds.attrs.get("kind") == "sliding":
-        parts.append(f"steady sliding, v = {ds.attrs['v']:.3g}")
+        parts.append(f"steady sliding, v = {_tidy(ds.attrs['v'], _speed_scale(ds))}")
     return ", ".join(parts)
 
 
@@ -55,30 +95,66 @@ def method_label(ds: xr.Dataset) -> str:
 
 def _phase_title(ds: xr.Dataset, i: int) -> str:
     if ds.attrs.get("kind") == "sliding":
-        return f"v = {float(ds.velocity[i]):.3g}"
-    return f"\u03c9t = {float(ds.wt[i]) / np.pi:.3f}\u03c0"
+        return f"v = {_tidy(ds.velocity[i], _speed_scale(ds))}"
+    return phase_label(float(ds.wt[i]))
 
 
-def _panel(ax, ds: xr.Dataset, i: int, lv: np.ndarray):
+def _status(ds: xr.Dataset, i: int) -> str:
+    return str(ds["status"].values[i]) if "status" in ds else "not converged"
+
+
+def _pressure_levels(panels: Sequence[tuple[xr.Dataset, int]], levels: int) -> np.ndarray:
+    """Round contour levels of p/E0* (> 0) up to the largest pressure over the converged panels
+    (over all, if none converged)."""
+    from matplotlib.ticker import MaxNLocator
+
+    good = [(d, i) for d, i in panels if not failed_mask(d)[i]] or list(panels)
+    vmax = max(float(np.nanmax(d.pressure.values[i])) / _estar0(d) for d, i in good)
+    vmax = vmax if vmax > 0 else 1.0
+    lv = MaxNLocator(levels).tick_values(0.0, vmax)
+    return lv[lv > 0]
+
+
+def _panel(ax, ds: xr.Dataset, i: int, lv: np.ndarray):  # noqa: ANN001, ANN202
+    """One pressure map (contours of p/E0*, white contact outline); a failed phase is greyed out."""
     a0 = float(ds.attrs["a0"])
     x, y = ds.x.values / a0, ds.y.values / a0
-    p = ds.pressure.values[i] / _estar0(ds)
-    cs = ax.contourf(x, y, p.T, levels=lv, cmap="viridis", extend="neither")
-    ax.contour(x, y, ds.contact.values[i].T.astype(float), levels=[0.5], colors="w", linewidths=1.0)
+    lim = min(1.1, float(np.abs(x).max()))
+    ax.set(xlim=(-lim, lim), ylim=(-lim, lim), aspect="equal")
+    if failed_mask(ds)[i]:
+        ax.set_facecolor("0.93")
+        ax.text(0, 0, f"failed:\n{_status(ds, i)}", ha="center", va="center", color="0.3", fontsize=9)
+        ax.set_title(_phase_title(ds, i), color=FAILED)
+        cs = None
+    else:
+        p = ds.pressure.values[i] / _estar0(ds)
+        cs = ax.contourf(x, y, p.T, levels=lv, cmap="viridis", extend="neither")
+        ax.contour(x, y, ds.contact.values[i].T.astype(float), levels=[0.5], colors="w", linewidths=1.0)
+        ax.set_title(_phase_title(ds, i))
     v = float(ds.velocity[i])
-    if abs(v) > 1e-12:
+    if abs(v) > 1e-9 * _speed_scale(ds):
         ax.annotate(
             "",
             xy=(0.85 * np.sign(v), -0.9),
             xytext=(0.0, -0.9),
             arrowprops={"arrowstyle": "->", "color": "0.3"},
         )
-    lim = min(1.1, float(np.abs(x).max()))
-    ax.set(xlim=(-lim, lim), ylim=(-lim, lim), aspect="equal", title=_phase_title(ds, i))
     return cs
 
 
-def plot_sliding_comparison(recip: xr.Dataset, sliding: Sequence[xr.Dataset]):
+def _first(a, b):  # noqa: ANN001, ANN202
+    return a if a is not None else b
+
+
+def _colorbar(fig, cs, axes, lv: np.ndarray) -> None:  # noqa: ANN001
+    """The p/E0* colour bar, ticks at round levels (every other one when there are many)."""
+    if cs is None:
+        return
+    cb = fig.colorbar(cs, ax=axes, shrink=0.8, label="p / E0*")
+    cb.set_ticks(lv[1::2] if lv.size > 8 else lv)
+
+
+def plot_sliding_comparison(recip: xr.Dataset, sliding: Sequence[xr.Dataset]):  # noqa: ANN201
     """Reciprocating (top) against steady sliding at the same instantaneous speed (bottom), paper App. B."""
     plt = _plt()
     pairs = []
@@ -88,141 +164,245 @@ def plot_sliding_comparison(recip: xr.Dataset, sliding: Sequence[xr.Dataset]):
     fig, axes = plt.subplots(
         2, len(pairs), figsize=(3.0 * len(pairs) + 1.2, 6.0), squeeze=False, constrained_layout=True
     )
-    vmax = max(
-        float(recip.pressure.max()) / _estar0(recip),
-        *(float(sl.pressure.max()) / _estar0(sl) for _, sl in pairs),
-    )
-    lv = np.linspace(0.0, vmax, 13)[1:]
+    lv = _pressure_levels([(recip, i) for i, _ in pairs] + [(sl, 0) for _, sl in pairs], 12)
     cs = None
     for col, (i, sl) in enumerate(pairs):
-        cs = _panel(axes[0, col], recip, i, lv)
-        _panel(axes[1, col], sl, 0, lv)
-        axes[1, col].set_title(f"sliding, v = {float(sl.attrs['v']):.3g}")
+        cs = _first(_panel(axes[0, col], recip, i, lv), cs)
+        cs = _first(_panel(axes[1, col], sl, 0, lv), cs)
+        axes[1, col].set_title(f"sliding, v = {_tidy(sl.attrs['v'], _speed_scale(recip))}")
         axes[1, col].set_xlabel("x / a0")
     axes[0, 0].set_ylabel("reciprocating\ny / a0")
     axes[1, 0].set_ylabel("steady sliding\ny / a0")
-    fig.colorbar(cs, ax=axes, shrink=0.8, label="p / E0*")
+    _colorbar(fig, cs, axes, lv)
     fig.suptitle("Reciprocating vs steady sliding at the same speed; " + groups_label(recip))
     return fig
 
 
-def plot_pressure(
+def _layout(picks: Sequence[Sequence[int]]) -> tuple[int, list[int]]:
+    """Columns (at most MAX_COLUMNS, rows balanced) and the number of rows of each Dataset."""
+    most = max(len(p) for p in picks)
+    ncol = math.ceil(most / math.ceil(most / MAX_COLUMNS))
+    return ncol, [max(1, math.ceil(len(p) / ncol)) for p in picks]
+
+
+def plot_pressure(  # noqa: ANN201
     datasets: xr.Dataset | Sequence[xr.Dataset], wt: Sequence[float] | None = None, levels: int = 12
 ):
-    """Contour maps of p/E0* with the contact outline, one row per Dataset, one column per phase.
+    """Contour maps of p/E0* with the contact outline: per Dataset, its phases in rows of at most
+    ``MAX_COLUMNS`` panels.
 
     Axes are x/a0 and y/a0 in the indenter frame; the indenter moves along +x
-    when its velocity is positive (arrow).
+    when its velocity is positive (arrow). The colour scale (round levels) is set
+    by the converged phases; failed phases are greyed out and labelled.
     """
     plt = _plt()
     dsl = [datasets] if isinstance(datasets, xr.Dataset) else list(datasets)
     picks = [_pick_phases(ds, wt) for ds in dsl]
-    ncol = max(len(p) for p in picks)
+    ncol, rows = _layout(picks)
     fig, axes = plt.subplots(
-        len(dsl),
+        sum(rows),
         ncol,
-        figsize=(2.6 * ncol + 0.8, 2.7 * len(dsl) + 0.6),
+        figsize=(2.6 * ncol + 0.8, 2.7 * sum(rows) + 0.6),
         squeeze=False,
         constrained_layout=True,
     )
-    vmax = max(float(ds.pressure.isel(wt=p).max()) / _estar0(ds) for ds, p in zip(dsl, picks, strict=True))
-    lv = np.linspace(0.0, vmax, levels + 1)[1:]
-    cs = None
-    for row, (ds, pick) in enumerate(zip(dsl, picks, strict=True)):
-        for col in range(ncol):
-            ax = axes[row, col]
-            if col >= len(pick):
+    lv = _pressure_levels([(ds, i) for ds, p in zip(dsl, picks, strict=True) for i in p], levels)
+    cs, top = None, 0
+    for ds, pick, nrow in zip(dsl, picks, rows, strict=True):
+        for k in range(nrow * ncol):
+            ax = axes[top + k // ncol, k % ncol]
+            if k >= len(pick):
                 ax.axis("off")
                 continue
-            cs = _panel(ax, ds, pick[col], lv)
-            if row == len(dsl) - 1:
+            cs = _first(_panel(ax, ds, pick[k], lv), cs)
+            if k >= len(pick) - ncol and ds is dsl[-1]:
                 ax.set_xlabel("x / a0")
-            if col == 0:
+            if k % ncol == 0:
                 kind = "sliding" if ds.attrs.get("kind") == "sliding" else method_label(ds)
                 ax.set_ylabel(f"{kind}\ny / a0" if len(dsl) > 1 else "y / a0")
-    if cs is not None:
-        fig.colorbar(cs, ax=axes, shrink=0.8, label="p / E0*")
+        top += nrow
+    _colorbar(fig, cs, axes, lv)
     fig.suptitle("Contact pressure and contact outline; " + groups_label(dsl[0]))
     return fig
 
 
-def plot_track(datasets: xr.Dataset | Sequence[xr.Dataset], wt: Sequence[float] | None = None):
+def _track_phases(ds: xr.Dataset, wt: Sequence[float] | None) -> list[int]:
+    return (
+        list(range(ds.sizes["wt"])) if wt is None else [int(np.argmin(np.abs(ds.wt.values - w))) for w in wt]
+    )
+
+
+def _mark_failed_track(ax, ds: xr.Dataset, idx: Sequence[int]) -> None:  # noqa: ANN001
+    """Hollow grey markers at the bottom edge, at the indenter position of each failed phase."""
+    bad = [i for i in idx if failed_mask(ds)[i]]
+    if not bad:
+        return
+    xi0 = float(ds.attrs["xi0"])
+    ax.plot(
+        [float(ds.xc[i]) / xi0 for i in bad],
+        [0.02] * len(bad),
+        "o",
+        mfc="none",
+        mec=FAILED,
+        transform=ax.get_xaxis_transform(),
+        clip_on=False,
+        label=f"failed phase, not drawn ({len(bad)})",
+    )
+
+
+def plot_track(datasets: xr.Dataset | Sequence[xr.Dataset], wt: Sequence[float] | None = None):  # noqa: ANN201
     """Lab-frame track displacement u(x, y=0)/R against x/xi0, arrows at the indenter (paper, Fig. 1).
 
     Several Datasets (e.g. time-parametric and exact march) are drawn with
-    different line styles at the same phases.
+    different line styles at the same phases. With more than ``MAX_LEGEND``
+    phases the colours are explained by a colour bar of wt/pi, else by a legend.
+    Failed phases are not drawn: a hollow grey marker at the bottom shows where the indenter was.
     """
     plt = _plt()
+    from matplotlib.colors import Normalize
+
     dsl = [datasets] if isinstance(datasets, xr.Dataset) else list(datasets)
     for d in dsl:
         if "track_displacement" not in d:
             raise ValueError("plot_track: a Dataset has no track_displacement ([output] track = true)")
     ds = dsl[0]
     fig, ax = plt.subplots(figsize=(7.5, 4.2), constrained_layout=True)
-    R, xi0 = float(ds.attrs["R"]), float(ds.attrs["xi0"])
-    idx = range(ds.sizes["wt"]) if wt is None else [int(np.argmin(np.abs(ds.wt.values - w))) for w in wt]
-    colors = plt.cm.plasma(np.linspace(0.0, 0.85, len(list(idx))))
+    R = float(ds.attrs["R"])
+    idx = _track_phases(ds, wt)
+    w = ds.wt.values[idx] / np.pi
+    norm = Normalize(float(w.min()), float(w.max()) if w.max() > w.min() else float(w.min()) + 1.0)
+    cmap = plt.get_cmap("plasma")
+    color = lambda i: cmap(0.85 * norm(float(ds.wt[i]) / np.pi))  # noqa: E731
+    legend = len(idx) <= MAX_LEGEND
+    good = [i for i in idx if not failed_mask(ds)[i]]
+    span = _track_span(dsl, ds, good) / R
     for k, d in enumerate(dsl):
-        X = d.X.values / xi0
-        style = ("-", "--", ":")[k % 3]
-        for c, i in zip(colors, idx, strict=True):
-            j = int(np.argmin(np.abs(d.wt.values - float(ds.wt[i]))))
-            u = d.track_displacement.values[j] / R
-            label = _phase_title(ds, i) + (f" ({method_label(d)})" if len(dsl) > 1 else "")
-            ax.plot(X, u, style, color=c, label=label if k == 0 or len(dsl) > 1 and i == idx[0] else None)
-            if k == 0:
-                xc = float(ds.xc[i]) / xi0
-                uc = float(np.interp(xc, X, u))
-                ax.annotate(
-                    "",
-                    xy=(xc, uc),
-                    xytext=(xc, uc + 0.25 * (np.nanmax(u) - np.nanmin(u) + 1e-30)),
-                    arrowprops={"arrowstyle": "->", "color": c},
-                )
+        _draw_tracks(ax, d, ds, good, color, ("-", "--", ":")[k % 3], k, legend, len(dsl) > 1, span)
+    _mark_failed_track(ax, ds, idx)
     ax.invert_yaxis()  # displacement into the solid, drawn downwards
     ax.set(
         xlabel="x / \u03be0 (lab frame)",
         ylabel="u(x, y = 0) / R (into the solid)",
         title="Surface displacement along the track; " + groups_label(ds),
     )
-    ax.legend(fontsize=8, ncol=2)
+    if not legend:
+        from matplotlib.cm import ScalarMappable
+        from matplotlib.colors import LinearSegmentedColormap
+
+        shown = LinearSegmentedColormap.from_list("plasma85", cmap(np.linspace(0.0, 0.85, 256)))
+        fig.colorbar(ScalarMappable(norm=norm, cmap=shown), ax=ax, label="\u03c9t / \u03c0")
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=8, ncol=2)
     return fig
 
 
-def plot_hysteresis(datasets: xr.Dataset | Sequence[xr.Dataset], arrows: int = 4):
-    """Ft/Fn against x_c/xi0 over the cycle, with arrows for the direction (paper, Fig. 3)."""
-    plt = _plt()
-    dsl = [datasets] if isinstance(datasets, xr.Dataset) else list(datasets)
-    fig, ax = plt.subplots(figsize=(6.5, 4.5), constrained_layout=True)
-    for ds in dsl:
-        xc = ds.xc.values / float(ds.attrs["xi0"])
-        mu = ds.mu.values
-        closed_x, closed_mu = np.append(xc, xc[0]), np.append(mu, mu[0])
-        label = ", ".join(
-            f"{sym} = {float(np.atleast_1d(ds.attrs[k])[0]):.3g}"
-            for k, sym in (("Xi", "\u039e"), ("Pi", "\u03a0"))
-            if k in ds.attrs
-        )
-        if len({d.attrs.get("solver_method") for d in dsl}) > 1:
-            label = f"{label}, {method_label(ds)}"
-        style = "--" if ds.attrs.get("solver_method") == "march" else "-"
-        (line,) = ax.plot(closed_x, closed_mu, style, label=label)
-        n = mu.size
-        for k in range(arrows):
-            i = int((k + 0.5) * n / arrows) % n
-            j = (i + 1) % n
+def _track_span(dsl: Sequence[xr.Dataset], ds: xr.Dataset, good: Sequence[int]) -> float:
+    """Range of the drawn (converged) track displacements, length units (1 if none)."""
+    vals = [
+        d.track_displacement.values[int(np.argmin(np.abs(d.wt.values - float(ds.wt[i]))))]
+        for d in dsl
+        for i in good
+    ]
+    if not vals:
+        return 1.0
+    span = float(np.nanmax(vals) - np.nanmin(vals))
+    return span if span > 0 else 1.0
+
+
+def _draw_tracks(ax, d, ds, good, color, style, k, legend, several, span) -> None:  # noqa: ANN001
+    """The track profiles of one Dataset at the converged phases of the first, arrows at the indenter."""
+    R, xi0 = float(ds.attrs["R"]), float(ds.attrs["xi0"])
+    X = d.X.values / xi0
+    for n, i in enumerate(good):
+        j = int(np.argmin(np.abs(d.wt.values - float(ds.wt[i]))))
+        if failed_mask(d)[j]:
+            continue
+        u = d.track_displacement.values[j] / R
+        if legend:
+            label = _phase_title(ds, i) + (f" ({method_label(d)})" if several else "")
+            label = label if k == 0 or several else None
+        else:
+            label = method_label(d) if several and n == 0 else None
+        ax.plot(X, u, style, color=color(i), label=label)
+        if k == 0:
+            xc = float(ds.xc[i]) / xi0
+            uc = float(np.interp(xc, X, u))
+            tail = uc + 0.2 * span
+            ax.update_datalim([(xc, tail)])
+            ax.annotate(
+                "", xy=(xc, uc), xytext=(xc, tail), arrowprops={"arrowstyle": "->", "color": color(i)}
+            )
+
+
+def _hysteresis_arrows(ax, xc, mu, ok, color, arrows: int) -> None:  # noqa: ANN001
+    n = mu.size
+    for k in range(arrows):
+        i = int((k + 0.5) * n / arrows) % n
+        j = (i + 1) % n
+        if ok[i] and ok[j]:
             ax.annotate(
                 "",
                 xy=(xc[j], mu[j]),
                 xytext=(xc[i], mu[i]),
-                arrowprops={"arrowstyle": "-|>", "color": line.get_color(), "lw": 1.2},
+                arrowprops={"arrowstyle": "-|>", "color": color, "lw": 1.2},
             )
+
+
+def _loop_label(ds: xr.Dataset, dsl: Sequence[xr.Dataset]) -> str:
+    label = ", ".join(
+        f"{sym} = {_tidy(np.atleast_1d(ds.attrs[k])[0])}"
+        for k, sym in (("Xi", "\u039e"), ("Pi", "\u03a0"))
+        if k in ds.attrs
+    )
+    if len({d.attrs.get("solver_method") for d in dsl}) > 1:
+        label = f"{label}, {method_label(ds)}"
+    return label
+
+
+def _mark_failed_loop(ax, pts: np.ndarray, keep_range: bool) -> None:  # noqa: ANN001
+    """Hollow grey markers at failed phases: circles in range, triangles at the edge when off the scale
+    set by the converged phases (``keep_range``)."""
+    lo, hi = ax.get_ylim() if keep_range else (-np.inf, np.inf)
+    x, y = pts.T
+    label = f"failed phase ({len(x)}), not a solution"
+    for marker, sel in (("o", (y >= lo) & (y <= hi)), ("^", y > hi), ("v", y < lo)):
+        if sel.any():
+            off = " (off the scale)" if marker != "o" else ""
+            ax.plot(
+                x[sel], np.clip(y[sel], lo, hi), marker, ls="none", mfc="none", mec=FAILED, clip_on=False,
+                label=label + off, scaley=not keep_range,
+            )  # fmt: skip
+            label = "_" + label  # one legend entry
+    if keep_range:
+        ax.set_ylim(lo, hi)
+
+
+def plot_hysteresis(datasets: xr.Dataset | Sequence[xr.Dataset], arrows: int = 4):  # noqa: ANN201
+    """Ft/Fn against x_c/xi0 over the cycle, with arrows for the direction (paper, Fig. 3).
+
+    The loop is drawn through the converged phases (a gap at a failed one); failed
+    phases are hollow grey circles, kept inside the axis range set by the converged ones.
+    """
+    plt = _plt()
+    dsl = [datasets] if isinstance(datasets, xr.Dataset) else list(datasets)
+    fig, ax = plt.subplots(figsize=(6.5, 4.5), constrained_layout=True)
+    failed_pts = []
+    for ds in dsl:
+        xc = ds.xc.values / float(ds.attrs["xi0"])
+        ok = ~failed_mask(ds)
+        mu = np.where(ok, ds.mu.values, np.nan)
+        style = "--" if ds.attrs.get("solver_method") == "march" else "-"
+        (line,) = ax.plot(np.append(xc, xc[0]), np.append(mu, mu[0]), style, label=_loop_label(ds, dsl))
+        _hysteresis_arrows(ax, xc, mu, ok, line.get_color(), arrows)
+        failed_pts += [(xc[i], float(ds.mu[i])) for i in np.flatnonzero(~ok)]
     ax.axhline(0.0, color="0.6", lw=0.6)
+    if failed_pts:
+        _mark_failed_loop(ax, np.array(failed_pts), any((~failed_mask(ds)).any() for ds in dsl))
     gammas = sorted({round(float(ds.attrs["Gamma"]), 6) for ds in dsl})
     ax.set(
         xlabel="x_c / \u03be0",
         ylabel="Ft / Fn",
-        title="Friction over a cycle, \u0393 = " + ", ".join(f"{g:.3g}" for g in gammas),
+        title="Friction over a cycle, \u0393 = " + ", ".join(_tidy(g) for g in gammas),
     )
     ax.legend()
     return fig
@@ -237,7 +417,7 @@ def plot_files(paths: Sequence[str | Path], outdir: str | Path) -> list[Path]:
     names = [Path(p).stem for p in paths]
     written: list[Path] = []
 
-    def save(fig, name: str) -> None:
+    def save(fig, name: str) -> None:  # noqa: ANN001
         path = outdir / f"{name}.png"
         fig.savefig(path, dpi=110)
         plt.close(fig)
