@@ -310,9 +310,11 @@ def _track_span(dsl: Sequence[xr.Dataset], ds: xr.Dataset, good: Sequence[int]) 
 
 
 def _draw_tracks(ax, d, ds, good, color, style, k, legend, several, span) -> None:  # noqa: ANN001
-    """The track profiles of one Dataset at the converged phases of the first, arrows at the indenter."""
+    """The track profiles of one Dataset at the converged phases of the first, arrows at the indenter
+    (at most MAX_LEGEND of them, evenly spread)."""
     R, xi0 = float(ds.attrs["R"]), float(ds.attrs["xi0"])
     X = d.X.values / xi0
+    every = math.ceil(len(good) / MAX_LEGEND) if good else 1
     for n, i in enumerate(good):
         j = int(np.argmin(np.abs(d.wt.values - float(ds.wt[i]))))
         if failed_mask(d)[j]:
@@ -324,7 +326,7 @@ def _draw_tracks(ax, d, ds, good, color, style, k, legend, several, span) -> Non
         else:
             label = method_label(d) if several and n == 0 else None
         ax.plot(X, u, style, color=color(i), label=label)
-        if k == 0:
+        if k == 0 and n % every == 0:
             xc = float(ds.xc[i]) / xi0
             uc = float(np.interp(xc, X, u))
             tail = uc + 0.2 * span
