@@ -177,6 +177,8 @@ def _check_text(path: str) -> None:
     hint = (
         " (a NetCDF result: use spectralrecip show or plot)" if data[:4] in (b"\x89HDF", b"CDF\x01") else ""
     )
+    if data[:2] in (b"\xff\xfe", b"\xfe\xff"):
+        raise BadInput(f"{path}: UTF-16 text, not UTF-8; save the scene as UTF-8 TOML")
     if b"\x00" in data:
         raise BadInput(f"{path}: a binary file, not a TOML scene{hint}")
     try:

@@ -99,7 +99,7 @@ def test_cli_run_and_show(tmp_path, capsys):
     out = tmp_path / "o.nc"
     assert main(["run", str(scene), "-o", str(out)]) == 0
     text = capsys.readouterr().out
-    assert "mu" in text and "yes" in text and out.exists()
+    assert "mu" in text and "converged" in text and out.exists()
     assert not list(tmp_path.glob(".o.nc.*"))  # no temporary left behind
     assert main(["show", str(out)]) == 0
     assert "scene" in capsys.readouterr().out
