@@ -199,7 +199,8 @@ def test_a_failed_step_between_reported_phases_is_flagged(monkeypatch):
         return sol
 
     monkeypatch.setattr(march_mod, "solve_phase_spd", flaky)
-    ds = sr.solve(with_march(make_scene(n_phases=4, cells=12), max_cycles=2))
+    with pytest.warns(sr.ConvergenceWarning, match="step_failed"):
+        ds = sr.solve(with_march(make_scene(n_phases=4, cells=12), max_cycles=2))
     assert not bool(ds.converged.any())
 
 

@@ -128,7 +128,8 @@ def test_non_convergence_is_flagged_and_exit_code_1(tmp_path, capsys):
     text = scene.text.replace("[solver]\n", "[solver]\nmax_iterations = 1\n")
     path = tmp_path / "s.toml"
     path.write_text(text)
-    ds = sr.solve(sr.load_scene(path))
+    with pytest.warns(sr.ConvergenceWarning, match="max_iterations"):
+        ds = sr.solve(sr.load_scene(path))
     assert not bool(ds.converged[0])
     assert "iterations" in str(ds.solver_message.values[0])
     out = tmp_path / "o.nc"

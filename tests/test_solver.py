@@ -1,6 +1,7 @@
 """The contact solver: its checks are honest on failure; an independent residual check."""
 
 import numpy as np
+import pytest
 
 import spectralrecip as sr
 from spectralrecip import engine, greens
@@ -118,7 +119,8 @@ def _stiff_scene(**solver):
 def test_phase_without_solution_stops_with_a_named_status():
     """Einf/E0 = 1000 just after a reversal: no solution of the time-parametric problem
     (PHYSICS.md 5.3); the solver says so quickly instead of exhausting its caps."""
-    ds = sr.solve(_stiff_scene())
+    with pytest.warns(sr.ConvergenceWarning, match="indefinite"):
+        ds = sr.solve(_stiff_scene())
     assert not bool(ds.converged[0]) and bool(ds.converged[1])
     assert ds.status.values[0] == "indefinite" and ds.status.values[1] == "converged"
     assert "not positive definite" in str(ds.solver_message.values[0]) and "march" in str(
@@ -143,7 +145,8 @@ def test_the_march_solves_the_stiff_cases_the_time_parametric_method_cannot():
 
 
 def test_time_limit_stops_a_phase():
-    ds = sr.solve(_stiff_scene(time_limit=1e-6))
+    with pytest.warns(sr.ConvergenceWarning, match="time_limit"):
+        ds = sr.solve(_stiff_scene(time_limit=1e-6))
     assert ds.status.values[0] == "time_limit" and not bool(ds.converged[0])
     assert "time limit" in str(ds.solver_message.values[0])
 

@@ -34,9 +34,12 @@ def _scene(ratio, Xi, Gamma):
 
 @pytest.mark.parametrize(("ratio", "Xi", "Gamma"), CASES, ids=[f"{r:g}-{x:g}-{g:g}" for r, x, g in CASES])
 def test_every_phase_converges_and_is_checked_or_names_why_not(ratio, Xi, Gamma):
-    with warnings.catch_warnings():
+    with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("ignore", sr.ValidityWarning)
+        warnings.simplefilter("always", sr.ConvergenceWarning)
         ds = sr.solve(_scene(ratio, Xi, Gamma))
+    warned = any(issubclass(w.category, sr.ConvergenceWarning) for w in caught)
+    assert warned == (not ds.recip.all_converged())  # failed phases are named, and only then
     for name in ds.data_vars:
         if np.issubdtype(ds[name].dtype, np.number):
             assert np.isfinite(ds[name].values).all(), name

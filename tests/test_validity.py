@@ -67,4 +67,4 @@ def test_cli_prints_the_validity_warning(tmp_path, capsys):
     path = tmp_path / "g1.toml"
     path.write_text(scene.text)
     main(["run", str(path), "-o", str(tmp_path / "g1.nc")])
-    assert "constant-shape assumption doubtful" in capsys.readouterr().out
+    assert "constant-shape assumption doubtful" in capsys.readouterr().err  # warnings go to stderr
