@@ -178,18 +178,18 @@ def plot_sliding_comparison(recip: xr.Dataset, sliding: Sequence[xr.Dataset]):  
     return fig
 
 
-def _layout(picks: Sequence[Sequence[int]]) -> tuple[int, list[int]]:
-    """Columns (at most MAX_COLUMNS, rows balanced) and the number of rows of each Dataset."""
+def _layout(picks: Sequence[Sequence[int]]) -> tuple[int, int]:
+    """Columns (at most MAX_COLUMNS, rows balanced) and blocks of rows (one row per Dataset each)."""
     most = max(len(p) for p in picks)
-    ncol = math.ceil(most / math.ceil(most / MAX_COLUMNS))
-    return ncol, [max(1, math.ceil(len(p) / ncol)) for p in picks]
+    blocks = math.ceil(most / MAX_COLUMNS)
+    return math.ceil(most / blocks), blocks
 
 
 def plot_pressure(  # noqa: ANN201
     datasets: xr.Dataset | Sequence[xr.Dataset], wt: Sequence[float] | None = None, levels: int = 12
 ):
-    """Contour maps of p/E0* with the contact outline: per Dataset, its phases in rows of at most
-    ``MAX_COLUMNS`` panels.
+    """Contour maps of p/E0* with the contact outline, in rows of at most ``MAX_COLUMNS`` panels:
+    one row per Dataset for each block of phases (so that Datasets compare phase by phase).
 
     Axes are x/a0 and y/a0 in the indenter frame; the indenter moves along +x
     when its velocity is positive (arrow). The colour scale (round levels) is set
@@ -198,29 +198,28 @@ def plot_pressure(  # noqa: ANN201
     plt = _plt()
     dsl = [datasets] if isinstance(datasets, xr.Dataset) else list(datasets)
     picks = [_pick_phases(ds, wt) for ds in dsl]
-    ncol, rows = _layout(picks)
+    ncol, blocks = _layout(picks)
+    nrow = blocks * len(dsl)
     fig, axes = plt.subplots(
-        sum(rows),
-        ncol,
-        figsize=(2.6 * ncol + 0.8, 2.7 * sum(rows) + 0.6),
-        squeeze=False,
-        constrained_layout=True,
+        nrow, ncol, figsize=(2.6 * ncol + 0.8, 2.7 * nrow + 0.6), squeeze=False, constrained_layout=True
     )
     lv = _pressure_levels([(ds, i) for ds, p in zip(dsl, picks, strict=True) for i in p], levels)
-    cs, top = None, 0
-    for ds, pick, nrow in zip(dsl, picks, rows, strict=True):
-        for k in range(nrow * ncol):
-            ax = axes[top + k // ncol, k % ncol]
-            if k >= len(pick):
+    cs, shown = None, np.zeros((nrow, ncol), dtype=bool)
+    for row in range(nrow):
+        ds, pick = dsl[row % len(dsl)], picks[row % len(dsl)]
+        chunk = pick[(row // len(dsl)) * ncol :][:ncol]
+        for col in range(ncol):
+            ax = axes[row, col]
+            if col >= len(chunk):
                 ax.axis("off")
                 continue
-            cs = _first(_panel(ax, ds, pick[k], lv), cs)
-            if k >= len(pick) - ncol and ds is dsl[-1]:
-                ax.set_xlabel("x / a0")
-            if k % ncol == 0:
+            cs, shown[row, col] = _first(_panel(ax, ds, chunk[col], lv), cs), True
+            if col == 0:
                 kind = "sliding" if ds.attrs.get("kind") == "sliding" else method_label(ds)
                 ax.set_ylabel(f"{kind}\ny / a0" if len(dsl) > 1 else "y / a0")
-        top += nrow
+    for row, col in zip(*np.nonzero(shown), strict=True):  # x labels where no panel is below
+        if row == nrow - 1 or not shown[row + 1, col]:
+            axes[row, col].set_xlabel("x / a0")
     _colorbar(fig, cs, axes, lv)
     fig.suptitle("Contact pressure and contact outline; " + groups_label(dsl[0]))
     return fig
