@@ -39,6 +39,10 @@ COLUMNS = (
 )
 
 
+#: larger files are not read as scenes (a result file given to run, say)
+MAX_SCENE_BYTES = 16 << 20
+
+
 class BadInput(Exception):
     """A user error: reported on one line, exit code 2."""
 
@@ -171,9 +175,12 @@ def _check_text(path: str) -> None:
     if not p.is_file():
         return  # load_scene says so
     try:
-        data = p.read_bytes()
+        with p.open("rb") as f:
+            data = f.read(MAX_SCENE_BYTES + 1)
     except OSError as exc:
         raise BadInput(f"{path}: cannot read the scene file ({exc.strerror or exc})") from exc
+    if len(data) > MAX_SCENE_BYTES:
+        raise BadInput(f"{path}: over {MAX_SCENE_BYTES >> 20} MiB, too large for a scene file")
     hint = (
         " (a NetCDF result: use spectralrecip show or plot)" if data[:4] in (b"\x89HDF", b"CDF\x01") else ""
     )

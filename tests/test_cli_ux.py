@@ -162,10 +162,10 @@ def test_unreadable_scene_is_one_line(tmp_path, capsys, monkeypatch):
     path = _write(tmp_path, _quick(wt=[0.0], cells=8))
     import pathlib
 
-    def denied(self):  # noqa: ANN001, ANN202
+    def denied(self, *args, **kw):  # noqa: ANN001, ANN002, ANN003, ANN202
         raise PermissionError(13, "Permission denied")
 
-    monkeypatch.setattr(pathlib.Path, "read_bytes", denied)
+    monkeypatch.setattr(pathlib.Path, "open", denied)
     assert main(["run", str(path)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "cannot read the scene file (Permission denied)" in err
@@ -229,3 +229,12 @@ def test_run_writes_figures_even_with_failed_phases(tmp_path, capsys):
     capsys.readouterr()
     assert sorted(p.name for p in (tmp_path / "figs").glob("*.png")) == ["f_pressure.png", "f_track.png"]
     assert not xr.load_dataset(tmp_path / "f.nc").recip.all_converged()
+
+
+def test_a_huge_file_is_not_read_as_a_scene(tmp_path, capsys):
+    path = tmp_path / "big.toml"
+    with path.open("wb") as f:
+        f.truncate((16 << 20) + 10)  # sparse: cheap to make
+    assert main(["run", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "too large for a scene file" in err
