@@ -100,7 +100,7 @@ def test_cli_run_and_show(tmp_path, capsys):
     out = tmp_path / "o.nc"
     assert main(["run", str(scene), "-o", str(out)]) == 0
     text = capsys.readouterr().out
-    assert "mu" in text and "yes" in text and out.exists()
+    assert "mu" in text and "converged" in text and out.exists()
     assert not list(tmp_path.glob(".o.nc.*"))  # no temporary left behind
     assert main(["show", str(out)]) == 0
     assert "scene" in capsys.readouterr().out
@@ -129,7 +129,8 @@ def test_non_convergence_is_flagged_and_exit_code_1(tmp_path, capsys):
     text = scene.text.replace("[solver]\n", "[solver]\nmax_iterations = 1\n")
     path = tmp_path / "s.toml"
     path.write_text(text)
-    ds = sr.solve(sr.load_scene(path))
+    with pytest.warns(sr.ConvergenceWarning, match="max_iterations"):
+        ds = sr.solve(sr.load_scene(path))
     assert not bool(ds.converged[0])
     assert "iterations" in str(ds.solver_message.values[0])
     out = tmp_path / "o.nc"
