@@ -1,5 +1,9 @@
-"""The notebooks run end to end on small grids (their parameter cell is overridden)."""
+"""The notebooks run end to end at their stored parameters (nothing overridden), executed by nbclient.
 
+Run only these: ``python -m pytest tests/test_notebooks.py`` (or ``-m notebook``).
+"""
+
+import time
 from pathlib import Path
 
 import nbformat
@@ -7,23 +11,24 @@ import pytest
 from nbclient import NotebookClient
 
 NOTEBOOKS = Path(__file__).resolve().parents[1] / "notebooks"
-SMALL = {
-    "parameter_study": "cells = 12\nn_phases = 16\nXi_values = [0.1, 1.0, 10.0]",
-    "pressure_evolution": "cells = 12\nn_frames = 3",
-    "sliding_comparison": "cells = 12\nphases_over_pi = [-0.5, -0.45, 0.0]",
-}
+NAMES = sorted(p.stem for p in NOTEBOOKS.glob("*.ipynb"))
+
+
+def test_notebooks_found():
+    assert NAMES == ["parameter_study", "pressure_evolution", "sliding_comparison"]
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", sorted(SMALL))
-def test_notebook_runs(name, tmp_path):
+@pytest.mark.notebook
+@pytest.mark.parametrize("name", NAMES)
+def test_notebook_runs_as_stored(name, tmp_path):
     nb = nbformat.read(NOTEBOOKS / f"{name}.ipynb", as_version=4)
-    assert all(not c.get("outputs") for c in nb.cells if c.cell_type == "code"), (
-        "store notebooks without outputs"
-    )
-    index = next(i for i, c in enumerate(nb.cells) if "parameters" in c.metadata.get("tags", []))
-    nb.cells.insert(index + 1, nbformat.v4.new_code_cell(SMALL[name]))
+    assert all(
+        not c.get("outputs") and c.get("execution_count") is None for c in nb.cells if c.cell_type == "code"
+    ), "store notebooks without outputs"
+    t = time.perf_counter()
     NotebookClient(
-        nb, timeout=120, kernel_name="python3", resources={"metadata": {"path": str(tmp_path)}}
+        nb, timeout=600, kernel_name="python3", resources={"metadata": {"path": str(tmp_path)}}
     ).execute()
+    print(f"{name}: {time.perf_counter() - t:.1f} s")
     assert list(tmp_path.glob("*.png")), "the notebook saves its figures"
