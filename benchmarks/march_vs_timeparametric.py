@@ -1,22 +1,30 @@
 """Error of the time-parametric method against the exact periodic march, against Gamma.
 
-Run: python benchmarks/march_vs_timeparametric.py [cells] [n_phases]
-Writes benchmarks/march_vs_timeparametric.md and .csv, docs/figures/march_vs_gamma.png
-and docs/figures/startup_transient.png (outside the test suite).
+Run: python benchmarks/march_vs_timeparametric.py [cells] [n_phases] [--gammas 0.02,0.05,0.1,0.22,0.5]
+                                                  [--no-startup] [--out DIR]
+(defaults 16 cells across 2a0, 32 phases). Writes benchmarks/march_vs_timeparametric.md and
+.csv, each headed by the full command (defaults included) and the commit, and the figures
+docs/figures/march_vs_gamma.png and docs/figures/startup_transient.png (with --out DIR, all
+of them into DIR instead). Outside the test suite.
+
+The cost of one case at the README's resolution, e.g. the paper's Gamma at 32 cells and 64
+phases: python benchmarks/march_vs_timeparametric.py 32 64 --gammas 0.22 --no-startup --out DIR
 """
 
+import argparse
 import csv
-import sys
 import time
 import tomllib
 from pathlib import Path
 
+import _provenance
 import matplotlib.pyplot as plt
 import numpy as np
 
 import spectralrecip as sr
 
 ROOT = Path(__file__).resolve().parents[1]
+GAMMAS = "0.02,0.05,0.1,0.22,0.5"
 
 
 def scene(Gamma: float, cells: float, n_phases: int, **solver) -> sr.Scene:
@@ -30,9 +38,22 @@ def scene(Gamma: float, cells: float, n_phases: int, **solver) -> sr.Scene:
     return sr.scene_from_dict(d)
 
 
-def main(cells: float = 16, n_phases: int = 32) -> None:
+def main(
+    cells: float = 16,
+    n_phases: int = 32,
+    gammas: str = GAMMAS,
+    startup: bool = True,
+    out_dir: Path | None = None,
+) -> None:
+    argv = [f"{cells:g}", str(n_phases), "--gammas", gammas] + ([] if startup else ["--no-startup"])
+    if out_dir is not None:
+        argv += ["--out", str(out_dir)]
+    cmd = _provenance.command("march_vs_timeparametric.py", argv)
+    out_dir = out_dir or ROOT / "benchmarks"
+    fig_dir = ROOT / "docs" / "figures" if out_dir == ROOT / "benchmarks" else out_dir
+    out_dir.mkdir(parents=True, exist_ok=True)
     rows = []
-    for Gamma in (0.02, 0.05, 0.1, 0.22, 0.5):
+    for Gamma in (float(g) for g in gammas.split(",")):
         t = time.perf_counter()
         tp = sr.solve(scene(Gamma, cells, n_phases))
         t_tp = time.perf_counter() - t
@@ -61,8 +82,9 @@ def main(cells: float = 16, n_phases: int = 32) -> None:
             }
         )
         print(rows[-1], flush=True)
-    out = ROOT / "benchmarks" / "march_vs_timeparametric"
+    out = out_dir / "march_vs_timeparametric"
     with open(out.with_suffix(".csv"), "w", newline="") as f:
+        f.write(_provenance.csv_comment(cmd))
         w = csv.DictWriter(f, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)
@@ -72,9 +94,12 @@ def main(cells: float = 16, n_phases: int = 32) -> None:
         lines.append(
             "| " + " | ".join(f"{r[k]:.3g}" if isinstance(r[k], float) else str(r[k]) for k in keys) + " |"
         )
-    head = (
+    head = _provenance.markdown(cmd) + (
         f"Paper's material (Einf/E0 = 11, Xi = 5), Fn/(R^2 E0*) = 0.014, {cells:g} cells across 2a0, "
-        f"{n_phases} phases; `python benchmarks/march_vs_timeparametric.py {cells:g} {n_phases}`.\n\n"
+        f"{n_phases} phases; times are wall seconds of the whole loop (the march: its periodic state "
+        "by Anderson-accelerated sweeps). Figures: march_vs_gamma.png"
+        + (", startup_transient.png" if startup else "")
+        + ".\n\n"
     )
     out.with_suffix(".md").write_text(head + "\n".join(lines) + "\n")
     fig, ax = plt.subplots(figsize=(5.5, 3.8), constrained_layout=True)
@@ -89,7 +114,9 @@ def main(cells: float = 16, n_phases: int = 32) -> None:
         title="Error of the constant-shape approximation (\u039e = 5)",
     )
     ax.legend(fontsize=8)
-    fig.savefig(ROOT / "docs" / "figures" / "march_vs_gamma.png", dpi=110)
+    fig.savefig(fig_dir / "march_vs_gamma.png", dpi=110)
+    if not startup:
+        return
     # start-up transient of the paper case, marched from rest
     rest = sr.solve(scene(0.2186, cells, n_phases, method="march", start="rest"))
     fig, ax = plt.subplots(figsize=(7, 3.5), constrained_layout=True)
@@ -101,10 +128,16 @@ def main(cells: float = 16, n_phases: int = 32) -> None:
         title=f"Start-up from rest, paper's case: periodic after {rest.attrs['cycles']} cycles "
         f"(change {rest.attrs['cycle_change']:.1e})",
     )
-    fig.savefig(ROOT / "docs" / "figures" / "startup_transient.png", dpi=110)
+    fig.savefig(fig_dir / "startup_transient.png", dpi=110)
     print("startup cycles", rest.attrs["cycles"], rest.attrs["cycle_change"])
 
 
 if __name__ == "__main__":
-    args = sys.argv[1:]
-    main(float(args[0]) if args else 16, int(args[1]) if len(args) > 1 else 32)
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("cells", nargs="?", type=float, default=16, help="cells across 2 a0")
+    ap.add_argument("n_phases", nargs="?", type=int, default=32, help="phases over a cycle")
+    ap.add_argument("--gammas", default=GAMMAS, help="Gamma = a0/xi0 values, comma-separated")
+    ap.add_argument("--no-startup", action="store_true", help="skip the start-up transient from rest")
+    ap.add_argument("--out", type=Path, default=None, help="folder for the table and figures")
+    a = ap.parse_args()
+    main(a.cells, a.n_phases, a.gammas, not a.no_startup, a.out.resolve() if a.out else None)

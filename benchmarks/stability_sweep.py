@@ -1,7 +1,8 @@
 """Stability sweep over stiff and extreme cases (issue 6, part 1).
 
-Run: python benchmarks/stability_sweep.py [--phases 8] [--time-limit 30]
-Writes benchmarks/stability_sweep.md and .csv (outside the test suite; ~10 min on 2 cores).
+Run: python benchmarks/stability_sweep.py [--phases -0.5,-0.4375,-0.375,0] [--time-limit 20] [--workers 2]
+Writes benchmarks/stability_sweep.md and .csv, each headed by the full command (defaults
+included) and the commit (outside the test suite; ~15 min with the defaults on 2 cores).
 
 Einf/E0 in {1, 11, 100, 1e3, 1e4} x Xi in {1e-3, 0.1, 1, 5, 50, 1e3} x Gamma in
 {0.02, 0.1, 0.22, 0.5, 1} x three loads on one fixed grid (33 x 33 cells, the
@@ -12,21 +13,35 @@ Einf/E0 = 1e4. Gamma = a0/xi0 is set per load by xi0. Each case ends with every
 phase converged and checked, or a status naming why not, or a named error
 (the contact at the domain edge); the table counts them. NaN or inf in any
 result is counted as a failure of the package.
+
+Phases: ``--phases`` lists the solved phases wt/pi; each is run with its mirror image wt + pi
+(not solved again), so the default solves the left dead point, the two phases just after it
+where the time-parametric operator is most often indefinite (-0.4375 pi, -0.375 pi), and
+mid-stroke, 8 phases per case. An integer instead, ``--phases 32``, runs that many uniform
+phases from -pi/2 (half of them solved; 32 is the smallest uniform set with -0.4375 pi).
 """
 
 from __future__ import annotations
 
-import argparse
-import collections
-import csv
-import itertools
-import time
-import warnings
-from pathlib import Path
+import os
 
-import numpy as np
+# one thread per case (BLAS, FFTW): the cases run in --workers processes side by side
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "PYFFTW_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
 
-import spectralrecip as sr
+import argparse  # noqa: E402
+import collections  # noqa: E402
+import csv  # noqa: E402
+import itertools  # noqa: E402
+import multiprocessing as mp  # noqa: E402
+import time  # noqa: E402
+import warnings  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import _provenance  # noqa: E402
+import numpy as np  # noqa: E402
+
+import spectralrecip as sr  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 RATIOS = (1.0, 11.0, 100.0, 1e3, 1e4)
@@ -36,10 +51,24 @@ LOADS = (1.0, 8.0, 27.0)
 NU, R, E0 = 0.5, 1.0, 1.0
 FN0 = 0.014 * E0 / (1 - NU**2)
 N = 33
+#: default solved phases, wt/pi: the left dead point, just after it, and mid-stroke (+ their mirrors)
+PHASES = "-0.5,-0.4375,-0.375,0"
+
+
+def phase_list(spec: str) -> list[float]:
+    """Phases (rad) from --phases: an integer n (uniform from -pi/2) or solved wt/pi values (+ mirrors)."""
+    spec = spec.strip()
+    if spec.isdigit():
+        n = int(spec)
+        return list(-np.pi / 2 + 2 * np.pi * np.arange(n) / n)
+    solved = sorted(float(v) for v in spec.split(","))
+    if any(not -0.5 <= v < 0.5 for v in solved):
+        raise SystemExit(f"--phases: solved phases wt/pi must lie in [-0.5, 0.5), got {spec!r}")
+    return [np.pi * v for v in solved] + [np.pi * (v + 1.0) for v in solved]
 
 
 def case_scene(
-    ratio: float, Xi: float, Gamma: float, load: float, phases: int, time_limit: float
+    ratio: float, Xi: float, Gamma: float, load: float, phases: list[float], time_limit: float
 ) -> sr.Scene:
     a0_ref = sr.hertz(FN0, R, E0 / (1 - NU**2)).a
     a0 = a0_ref * load ** (1.0 / 3.0)
@@ -49,7 +78,7 @@ def case_scene(
             "indenter": {"shape": "sphere", "R": R},
             "motion": {"kind": "reciprocating", "xi0": a0 / Gamma, "omega": 1.0},
             "load": {"Fn": FN0 * load},
-            "phases": {"n": phases},
+            "phases": {"wt": phases},
             "grid": {"n": N, "dx": 2.0 * a0_ref / 8.0},
             "solver": {"tolerance": 1e-8, "error_estimate": False, "time_limit": time_limit},
             "output": {"fields": ["contact"], "track": False},
@@ -85,17 +114,34 @@ def run_case(scene: sr.Scene) -> dict:
     }
 
 
+def _one(job: tuple) -> dict:
+    ratio, Xi, Gamma, load, phases, time_limit = job
+    row = {"Einf/E0": ratio, "Xi": Xi, "Gamma": Gamma, "load": load}
+    row.update(run_case(case_scene(ratio, Xi, Gamma, load, phases, time_limit)))
+    print(row, flush=True)
+    return row
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--phases", type=int, default=8)
-    ap.add_argument("--time-limit", type=float, default=30.0)
+    ap.add_argument("--phases", default=PHASES, help="solved wt/pi values (comma list), or an integer n")
+    ap.add_argument("--time-limit", type=float, default=20.0, help="seconds per phase")
+    ap.add_argument("--workers", type=int, default=2, help="cases solved side by side, one thread each")
+    ap.add_argument("--out", type=Path, default=ROOT / "benchmarks", help="folder of the .md and .csv")
     args = ap.parse_args()
-    rows = []
-    for ratio, Xi, Gamma, load in itertools.product(RATIOS, XIS, GAMMAS, LOADS):
-        row = {"Einf/E0": ratio, "Xi": Xi, "Gamma": Gamma, "load": load}
-        row.update(run_case(case_scene(ratio, Xi, Gamma, load, args.phases, args.time_limit)))
-        rows.append(row)
-        print(row, flush=True)
+    phases = phase_list(args.phases)
+    argv = ["--phases", args.phases, "--time-limit", f"{args.time_limit:g}", "--workers", str(args.workers)]
+    if args.out.resolve() != (ROOT / "benchmarks").resolve():
+        argv += ["--out", str(args.out)]
+    cmd = _provenance.command("stability_sweep.py", argv)
+    jobs = [(*case, phases, args.time_limit) for case in itertools.product(RATIOS, XIS, GAMMAS, LOADS)]
+    t_wall = time.perf_counter()
+    if args.workers > 1:
+        with mp.get_context("spawn").Pool(args.workers) as pool:
+            rows = pool.map(_one, jobs, chunksize=1)
+    else:
+        rows = [_one(job) for job in jobs]
+    t_wall = time.perf_counter() - t_wall
     keys = [
         "Einf/E0",
         "Xi",
@@ -109,8 +155,10 @@ def main() -> None:
         "time",
         "note",
     ]
-    out = ROOT / "benchmarks" / "stability_sweep"
+    args.out.mkdir(parents=True, exist_ok=True)
+    out = args.out / "stability_sweep"
     with open(out.with_suffix(".csv"), "w", newline="") as f:
+        f.write(_provenance.csv_comment(cmd))
         w = csv.DictWriter(f, fieldnames=keys)
         w.writeheader()
         for r in rows:
@@ -124,11 +172,15 @@ def main() -> None:
         for part in filter(None, r["statuses"].split(", ")):
             name, count = part.rsplit(" ", 1)
             phase_status[name] += int(count)
+    solved = sorted({round((w / np.pi + 0.5) % 1.0 - 0.5, 4) for w in phases})  # wt/pi in [-0.5, 0.5)
     fmt = lambda v: f"{v:.3g}" if isinstance(v, float) else str(v)  # noqa: E731
     lines = [
-        f"`python benchmarks/stability_sweep.py`: {len(rows)} cases, {args.phases} phases each (half solved, "
-        f"half mirrored), grid {N} x {N}, tolerance 1e-8, time limit {args.time_limit:g} s per phase; "
-        f"total {sum(r['time'] for r in rows):.0f} s.",
+        _provenance.markdown(cmd)
+        + f"{len(rows)} cases, {len(phases)} phases each (solved: wt/pi = "
+        + ", ".join(f"{w:g}" for w in solved)
+        + f"; the others their mirror images), grid {N} x {N}, tolerance 1e-8, time limit "
+        f"{args.time_limit:g} s per phase; {sum(r['time'] for r in rows):.0f} s of case time in all, "
+        f"{t_wall:.0f} s wall with {args.workers} worker(s).",
         "",
         "Cases: " + ", ".join(f"{k} {v}" for k, v in sorted(total.items())),
         "",
