@@ -3,9 +3,9 @@
 Run (outside the test suite, with the optional extra installed):
 
     pip install ".[bench]"
-    python benchmarks/compare_packages.py [--sizes 255 511] [--repeat 3]
+    python benchmarks/compare_packages.py [--sizes 255 511] [--repeat 3] [--out DIR]
 
-Writes benchmarks/compare_packages.md. The problem: a rigid sphere (R = 1) on
+Writes benchmarks/compare_packages.md, headed by the full command and the commit. The problem: a rigid sphere (R = 1) on
 an elastic half-space (E = 1, nu = 0.5) under Fn = 0.014 R^2 E*, the domain
 4 a0 wide (the contact diameter half of it), n x n cells, solver tolerance
 1e-8. Each package's accuracy is its error against Hertz (peak pressure and
@@ -38,6 +38,7 @@ from pathlib import Path
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")  # one thread for every package (before their imports)
 
+import _provenance  # noqa: E402
 import numpy as np  # noqa: E402
 import scipy.fft  # noqa: E402
 
@@ -214,11 +215,25 @@ RUNNERS = {
 }
 
 
+def _version(module: str) -> str:
+    import importlib.metadata
+
+    try:
+        return importlib.metadata.version(module.lower())
+    except importlib.metadata.PackageNotFoundError:
+        return "not installed"
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sizes", type=int, nargs="+", default=[255, 511])
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--out", type=Path, default=ROOT / "benchmarks", help="folder for compare_packages.md")
     args = ap.parse_args()
+    argv = ["--sizes", *map(str, args.sizes), "--repeat", str(args.repeat)]
+    if args.out.resolve() != (ROOT / "benchmarks").resolve():
+        argv += ["--out", str(args.out)]
+    cmd = _provenance.command("compare_packages.py", argv)
     available = {}
     for name, (fn, module) in RUNNERS.items():
         try:
@@ -229,8 +244,14 @@ def main() -> None:
     lines = [
         "# spectralrecip against ContactMechanics and tamaas: elastic Hertz, free boundary",
         "",
+        _provenance.markdown(cmd).rstrip("\n"),
+        "",
+        "Versions: "
+        + ", ".join(f"{m} {_version(m)}" for m in sorted({mod for _, mod in RUNNERS.values()}))
+        + ".",
+        "",
         f"Tolerance {TOL:g}; domain 4 a0 wide; best of {args.repeat} runs, side by side in one process "
-        "(2-core development machine, one FFT thread each).",
+        "(one FFT thread each).",
         "",
         "| n | package | wall s | iterations | p0 error | penetration error | converged | "
         "time / spectralrecip |",
@@ -250,7 +271,8 @@ def main() -> None:
                 f"{r['delta'] / DELTA - 1:+.1e} | {r['converged']} | {r['time'] / ref:.1f} |"
             )
         print("\n".join(lines[-len(best) :]), flush=True)
-    (ROOT / "benchmarks" / "compare_packages.md").write_text("\n".join(lines) + "\n")
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / "compare_packages.md").write_text("\n".join(lines) + "\n")
 
 
 if __name__ == "__main__":

@@ -1,20 +1,23 @@
 """Error against run time: a ladder of discretizations for three cases (issue 5, part 2).
 
-Run: python benchmarks/error_vs_time.py [--quick]
+Run: python benchmarks/error_vs_time.py [--quick] [--out DIR]
+(--quick: 8, 16, 32 cells against 64 and 16 phases; without: 8 to 64 cells against 128 and 32 phases.)
 The stiff case (Einf/E0 = 1000) runs on a ladder twice as fine (its glassy contact is small);
 its errors are over the phases converged in both runs, the others have no solution (status).
-Writes benchmarks/error_vs_time.md and .csv, and docs/figures/error_vs_time.png.
+Writes benchmarks/error_vs_time.md and .csv, each headed by the full command and the commit,
+and docs/figures/error_vs_time.png (with --out DIR, all three into DIR instead).
 Outside the test suite (it takes several minutes on 2 cores).
 """
 
+import argparse
 import csv
 import multiprocessing as mp
 import resource
-import sys
 import time
 import tomllib
 from pathlib import Path
 
+import _provenance
 import matplotlib.pyplot as plt
 import numpy as np
 
@@ -105,7 +108,13 @@ def pareto(points: list[tuple[float, float]]) -> list[int]:
     return front
 
 
-def main(quick: bool = False) -> None:
+def main(quick: bool = False, out_dir: Path | None = None) -> None:
+    cmd = _provenance.command(
+        "error_vs_time.py", (["--quick"] if quick else []) + (["--out", str(out_dir)] if out_dir else [])
+    )
+    out_dir = out_dir or ROOT / "benchmarks"
+    fig_dir = ROOT / "docs" / "figures" if out_dir == ROOT / "benchmarks" else out_dir
+    out_dir.mkdir(parents=True, exist_ok=True)
     ladder = [8, 16, 32] if quick else [8, 16, 32, 64]
     finest = 64 if quick else 128
     n_phases = 16 if quick else 32
@@ -151,7 +160,7 @@ def main(quick: bool = False) -> None:
                 )
                 rows.append(ex)
                 print(ex, flush=True)
-    out = ROOT / "benchmarks" / "error_vs_time"
+    out = out_dir / "error_vs_time"
     keys = [
         "case",
         "cells",
@@ -168,6 +177,7 @@ def main(quick: bool = False) -> None:
         "reference",
     ]
     with open(out.with_suffix(".csv"), "w", newline="") as f:
+        f.write(_provenance.csv_comment(cmd))
         w = csv.DictWriter(f, fieldnames=keys)
         w.writeheader()
         for r in rows:
@@ -176,7 +186,8 @@ def main(quick: bool = False) -> None:
     lines = ["| " + " | ".join(keys) + " |", "|" + "---|" * len(keys)]
     lines += ["| " + " | ".join(fmt(r[k]) for k in keys) + " |" for r in rows]
     (out.with_suffix(".md")).write_text(
-        f"`python benchmarks/error_vs_time.py{' --quick' if quick else ''}`: {n_phases} phases over a cycle, "
+        _provenance.markdown(cmd) + f"{n_phases} phases over a cycle, cells ladder {ladder} (the stiff case "
+        f"twice as fine), tolerances 1e-6 and 1e-10, sub-lattice dx/2 (and dx/4 once); "
         f"errors of mu (max over the loop / max|mu|), penetration and contact area (max relative), against "
         f"the finest run ({finest} cells) or Hertz; peak MiB is the resident set of a fresh process "
         f"per run (the interpreter and libraries included); no error estimate (error_estimate = false).\n\n"
@@ -206,8 +217,12 @@ def main(quick: bool = False) -> None:
         title="Error against run time (lines: Pareto front)",
     )
     ax.legend(fontsize=8)
-    fig.savefig(ROOT / "docs" / "figures" / "error_vs_time.png", dpi=110)
+    fig.savefig(fig_dir / "error_vs_time.png", dpi=110)
 
 
 if __name__ == "__main__":
-    main("--quick" in sys.argv)
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="the ladder 8-32 cells against 64, 16 phases")
+    ap.add_argument("--out", type=Path, default=None, help="folder for the table and the figure")
+    a = ap.parse_args()
+    main(a.quick, a.out.resolve() if a.out else None)

@@ -1,13 +1,15 @@
 """Cost of a phase in FFT pairs, scaling with the grid, pyfftw against numpy (issue 5, part 3).
 
-Run: python benchmarks/performance.py   (outside the test suite)
-Writes benchmarks/performance.md.
+Run: python benchmarks/performance.py [--out DIR]   (outside the test suite)
+Writes benchmarks/performance.md, headed by the command and the commit.
 """
 
+import argparse
 import time
 import tomllib
 from pathlib import Path
 
+import _provenance
 import numpy as np
 
 import spectralrecip as sr
@@ -59,8 +61,9 @@ def counted_solve(sc: sr.Scene):
     return ds, sum(c.calls for c in calls)
 
 
-def main() -> None:
-    lines = ["# Performance (2-core development machine, one FFTW thread)", ""]
+def main(out_dir: Path | None = None) -> None:
+    cmd = _provenance.command("performance.py", ["--out", str(out_dir)] if out_dir else [])
+    lines = ["# Performance (one FFTW thread)", "", _provenance.markdown(cmd).rstrip("\n"), ""]
     lines += [
         "## Cost per phase in FFT pairs (tolerance 1e-8, 16 phases over a cycle)",
         "",
@@ -107,7 +110,13 @@ def main() -> None:
             f"| {padded[0]}x{padded[1]} | {n} | {t:.3f} | {fft_pair_time(n, 'pyfftw', 50) * 1e3:.2f} |"
         )
     slope = np.polyfit(np.log(sizes), np.log(times), 1)[0]
-    lines += ["", f"Fitted exponent of time per phase against N = padded points: {slope:.2f}", ""]
+    slope_big = np.polyfit(np.log(sizes[-2:]), np.log(times[-2:]), 1)[0]
+    lines += [
+        "",
+        f"Fitted exponent of time per phase against N = padded points: {slope:.2f} over all sizes, "
+        f"{slope_big:.2f} between the two largest (Python overhead dominates the small grids)",
+        "",
+    ]
     lines += [
         "## pyfftw against numpy.fft (one forward + inverse padded pair, plans cached)",
         "",
@@ -123,9 +132,14 @@ def main() -> None:
         "ContactMechanics and tamaas: `benchmarks/compare_packages.py` (the `bench` extra), "
         "results in `benchmarks/compare_packages.md`.",
     ]
-    (ROOT / "benchmarks" / "performance.md").write_text("\n".join(lines) + "\n")
+    out_dir = out_dir or ROOT / "benchmarks"
+    out_dir.mkdir(parents=True, exist_ok=True)
+    (out_dir / "performance.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
 
 
 if __name__ == "__main__":
-    main()
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", type=Path, default=None, help="folder for performance.md")
+    a = ap.parse_args()
+    main(a.out.resolve() if a.out else None)
