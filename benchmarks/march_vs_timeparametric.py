@@ -94,14 +94,6 @@ def main(
         lines.append(
             "| " + " | ".join(f"{r[k]:.3g}" if isinstance(r[k], float) else str(r[k]) for k in keys) + " |"
         )
-    head = _provenance.markdown(cmd) + (
-        f"Paper's material (Einf/E0 = 11, Xi = 5), Fn/(R^2 E0*) = 0.014, {cells:g} cells across 2a0, "
-        f"{n_phases} phases; times are wall seconds of the whole loop (the march: its periodic state "
-        "by Anderson-accelerated sweeps). Figures: march_vs_gamma.png"
-        + (", startup_transient.png" if startup else "")
-        + ".\n\n"
-    )
-    out.with_suffix(".md").write_text(head + "\n".join(lines) + "\n")
     fig, ax = plt.subplots(figsize=(5.5, 3.8), constrained_layout=True)
     G = [r["Gamma"] for r in rows]
     ax.loglog(G, [r["max dmu / max abs mu"] for r in rows], "o-", label="max |dmu| / max|mu|")
@@ -115,8 +107,21 @@ def main(
     )
     ax.legend(fontsize=8)
     fig.savefig(fig_dir / "march_vs_gamma.png", dpi=110)
-    if not startup:
-        return
+    tail = ""
+    if startup:
+        tail = startup_transient(cells, n_phases, fig_dir)
+    head = _provenance.markdown(cmd) + (
+        f"Paper's material (Einf/E0 = 11, Xi = 5), Fn/(R^2 E0*) = 0.014, {cells:g} cells across 2a0, "
+        f"{n_phases} phases; times are wall seconds of the whole loop (the march: its periodic state "
+        "by Anderson-accelerated sweeps). Figures: march_vs_gamma.png"
+        + (", startup_transient.png" if startup else "")
+        + ".\n\n"
+    )
+    out.with_suffix(".md").write_text(head + "\n".join(lines) + "\n" + tail)
+
+
+def startup_transient(cells: float, n_phases: int, fig_dir: Path) -> str:
+    """The paper's case marched from rest: the figure, and a line for the table's file."""
     # start-up transient of the paper case, marched from rest
     rest = sr.solve(scene(0.2186, cells, n_phases, method="march", start="rest"))
     fig, ax = plt.subplots(figsize=(7, 3.5), constrained_layout=True)
@@ -130,6 +135,11 @@ def main(
     )
     fig.savefig(fig_dir / "startup_transient.png", dpi=110)
     print("startup cycles", rest.attrs["cycles"], rest.attrs["cycle_change"])
+    return (
+        f"\nStart-up from rest (paper's case, Gamma = 0.2186, {cells:g} cells, {n_phases} phases): periodic "
+        f"after {rest.attrs['cycles']} cycles (relative change of the state over the last cycle "
+        f"{rest.attrs['cycle_change']:.1e}).\n"
+    )
 
 
 if __name__ == "__main__":
