@@ -3,7 +3,7 @@
 For each Xi = omega tau, grid and phase: the least eigenvalue of the symmetric
 part of the assembled block on the cells of a disc of radius 1.1 a0, against
 the lower bound that the continuous symbol implies for the x-Galerkin,
-y-collocation discretisation (docs/theory.md, section 5.2):
+y-collocation discretisation (docs/theory.md §6.6):
 
     lambda_min >= L(theta) = 2 (1 - nu^2) min_k min(0, Re g(k, theta)) / |k|,
     g(k, theta) = 1/Einf + sum_j C_j M_j(k xi0, theta),

@@ -105,7 +105,7 @@ def cell_height(indenter, X: np.ndarray, Y: np.ndarray, dx: float) -> np.ndarray
 
     The displacement of the time-parametric kernel is the target cell's average
     along x (``greens.cell_influence``); the gap compares like with like
-    (docs/theory.md, section 5.2). Exact for heights up to degree 5 in x.
+    (docs/theory.md §6.6, eq. (T34)). Exact for heights up to degree 5 in x.
     """
     t, w = np.polynomial.legendre.leggauss(3)
     return sum(0.5 * wi * indenter.height(X + 0.5 * dx * ti, Y) for ti, wi in zip(t, w, strict=True))
@@ -115,7 +115,7 @@ def mirror_sources(wt: np.ndarray, enabled: bool) -> np.ndarray:
     """For each phase, the index of an earlier solved phase at wt - pi (mod 2 pi, within
     ``scene.PHASE_TOLERANCE`` rad), or -1.
 
-    With a symmetric indenter, G(q_x, wt + pi) = G(-q_x, wt) (PHYSICS.md section 3),
+    With a symmetric indenter, G(q_x, wt + pi) = G(-q_x, wt) (docs/theory.md §4.5, eq. (T22)),
     so p(x, y, wt + pi) = p(-x, y, wt): the phase need not be solved again.
     """
     src = np.full(wt.size, -1, dtype=np.int64)

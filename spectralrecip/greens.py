@@ -3,7 +3,7 @@
 Conventions: f(q) = int f(x) exp(-i q x) dx; the surface displacement u is
 positive into the solid; the kernel is in the frame of the indenter.
 
-At phase theta = omega t the sphere-frame compliance is (PHYSICS.md section 3)
+At phase theta = omega t the sphere-frame compliance is (docs/theory.md §3.3, eqs. (T14)-(T15))
 
     G(q, theta) = 2 (1 - nu^2) / |q| * [1/Einf + sum_j C_j M_j(q_x xi0, theta)]
     M_j(z, theta) = exp(i z sin theta) sum_k J_k(z) exp(-i k theta) / (1 - i k Xi_j)
@@ -106,7 +106,7 @@ def cell_influence(x: FloatArray, y: FloatArray, dx: float, dy: float, nu: float
     (1/dx) int_{-dx/2}^{dx/2} love_influence(x + s, y) ds: the displacement of
     a target cell averaged along x (Galerkin in x), sampled at its centre line
     in y (collocation in y), from unit uniform pressure on a source cell
-    (docs/theory.md, section 5.2). With this projection the discrete symbol of
+    (docs/theory.md §6.6, eq. (T34)). With this projection the discrete symbol of
     any kernel 1/E(q_x) applied to cells is a sum over alias zones of the
     continuous symbol with non-negative weights sinc^2(q_x dx/2) (q_y zones:
     the elastic collocation sum, positive), so its real part keeps the sign of
@@ -240,7 +240,7 @@ def symbol_lower_bound(material: Material, motion: Motion, wt: float, dx: float)
     """Least eigenvalue that the continuous symbol allows for the assembled kernel's symmetric part.
 
     L = 2 (1 - nu^2) min_k min(0, Re g(k, wt)) / |k|, g = 1/Einf + sum_j C_j M_j(k xi0, wt)
-    (docs/theory.md, eq. (T12)), in length/pressure, over |k| <= 8 pi/dx: the
+    (docs/theory.md §6.6, eq. (T36a)), in length/pressure, over |k| <= 8 pi/dx: the
     real part of the discrete symbol of the x-Galerkin, y-collocation kernel
     (``cell_influence``) is an average of Re g(k) 2 (1 - nu^2)/|k| over the
     alias zones of k with weights in [0, 1] (sinc^2(k dx/2), summing to 1), so

@@ -42,7 +42,7 @@ def _gauss_panels(length: float, panels: int, order: int = 16) -> tuple[np.ndarr
 
 
 def hereditary_memory(z: NDArray, wt: float, Xi: float, panels: int | None = None) -> NDArray:
-    """M(z, theta) from the hereditary integral over one folded period (PHYSICS.md section 3).
+    """M(z, theta) from the hereditary integral over one folded period (docs/theory.md eq. (T16)).
 
     M = (1/Xi) / (1 - exp(-2 pi / Xi)) int_0^{2 pi} exp(-psi/Xi) exp(i z [sin theta - sin(theta - psi)]) dpsi
 

@@ -6,7 +6,7 @@ g = h - delta + K p,
     p >= 0,  g >= 0,  p g = 0,  sum(p) dA = Fn.
 
 K is any linear compliance operator (a callable p -> u). The reciprocating
-operator is neither symmetric nor positive definite (PHYSICS.md 5.3), so the
+operator is neither symmetric nor positive definite (docs/theory.md §7.3), so the
 conjugate-gradient method of Polonsky and Keer is not valid; this module uses
 a primal-dual active-set (semismooth Newton) iteration: on the current contact
 set I it solves the bordered non-symmetric system
@@ -512,7 +512,7 @@ def solve_phase(
     Besides ``max_iterations`` the iteration stops on a repeated active set
     ("cycling") and when ``STALL_ITERATIONS`` iterations bring no fewer violating
     cells than the best so far ("stagnation"): the time-parametric operator of a
-    stiff material has phases with no solution (PHYSICS.md 5.3), which an
+    stiff material has phases with no solution (docs/theory.md §7.3), which an
     iteration cap alone would turn into minutes of work for nothing. Once GMRES
     stalls on a phase, its later sets are solved by LU.
     """

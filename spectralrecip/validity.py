@@ -1,4 +1,4 @@
-"""A posteriori check of the constant-shape assumption (paper, Appendix A; PHYSICS.md 5.4).
+"""A posteriori check of the constant-shape assumption (paper, Appendix A; docs/theory.md §7.4).
 
 The time-parametric method assumes that, in the indenter's frame, the pressure
 does not change over a memory time: sigma(x, t) = sigma_s(x - xi0 sin(omega t)).
@@ -13,7 +13,7 @@ the phase derivative by central differences between neighbouring solved
 phases (in the indenter frame), the x-derivative by central differences on the
 grid, both norms over the grid. It is large near the dead points (v -> 0) by
 construction: the method's error is largest just after them (measured against
-the exact march: PHYSICS.md 5.4). Where no phase lies within ``MAX_PHASE_STEP``
+the exact march: docs/theory.md §7.4). Where no phase lies within ``MAX_PHASE_STEP``
 of a phase the ratio cannot be measured and the a priori estimate
 Gamma/(2 pi |cos wt|) is used instead (attribute ``validity_method``).
 """

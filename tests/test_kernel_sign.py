@@ -1,4 +1,4 @@
-"""The assembled time-parametric kernel keeps the sign of its continuous symbol (docs/theory.md 5.2).
+"""The assembled time-parametric kernel keeps the sign of its continuous symbol (docs/theory.md §6.6).
 
 The bound ``greens.symbol_lower_bound`` follows from the continuous symbol
 alone (the Bessel series, itself checked against the hereditary quadrature in
@@ -79,7 +79,7 @@ def test_block_eigenvalues_respect_the_symbol_bound_at_64_cells():
 
 def test_bound_is_zero_where_the_symbol_is_positive():
     """Elastic-like limit: at mid-stroke with a long memory Re g > 0 everywhere, L = 0, and negative just
-    after a reversal for the paper's material (the fold of the trail, docs/theory.md 5.5)."""
+    after a reversal for the paper's material (the fold of the trail, docs/theory.md §7.5)."""
     scene = make_scene(Xi=0.1, cells=32)
     n, dx = scene.grid.resolve(scene.a0)
     assert symbol_lower_bound(scene.material, scene.motion, 0.0, dx) == 0.0
