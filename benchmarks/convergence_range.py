@@ -52,13 +52,22 @@ def scene(Xi: float, Gamma: float | None, cells: int) -> sr.Scene:
     )
 
 
-def definite(sc: sr.Scene, wt: float, contact: np.ndarray) -> float:
-    """Least eigenvalue of the symmetric part of the operator on a contact set, relative to the largest."""
+def definite(sc: sr.Scene, wt: float, contact: np.ndarray) -> tuple[bool, float]:
+    """Is the symmetric part of the operator on a contact set positive definite (Cholesky)? And its
+    least eigenvalue relative to the largest (dense, for sets up to 2500 cells; NaN above)."""
     n, dx = sc.grid.resolve(sc.a0)
     K = _full_kernel(KernelAssembler(sc.material, sc.motion, (n, n), dx, np.array([wt])).kernel(0), n - 1, n)
     B = _block(K, n)(contact)
-    lam = np.linalg.eigvalsh(0.5 * (B + B.T))
-    return float(lam[0] / np.abs(lam).max())
+    S = 0.5 * (B + B.T)
+    try:
+        np.linalg.cholesky(S)
+        pd = True
+    except np.linalg.LinAlgError:
+        pd = False
+    if S.shape[0] > 2500:
+        return pd, float("nan")
+    lam = np.linalg.eigvalsh(S)
+    return pd, float(lam[0] / np.abs(lam).max())
 
 
 def run_case(Xi: float, Gamma: float | None, cells: int) -> tuple[str, list[str]]:
@@ -75,11 +84,11 @@ def run_case(Xi: float, Gamma: float | None, cells: int) -> tuple[str, list[str]
         if bool(ds["mirrored"].values[i]):
             continue  # the same operator as its source phase, mirrored
         c = ds["contact"].values[i].astype(bool)
-        lam = definite(sc, float(ds.wt[i]), c) if 0 < c.sum() <= 8000 else np.nan
-        pd += bool(lam > 0)
+        is_pd, lam = definite(sc, float(ds.wt[i]), c) if c.any() else (False, float("nan"))
+        pd += is_pd
         rows.append(
             f"| {Xi:g} | {ds.attrs['Gamma']:.3g} | {cells} | {float(ds.wt[i]) / np.pi:+.4f} | {status[i]} | "
-            f"{float(ds['odd_even'].values[i]):.2f} | {lam:+.2e} | {'PD' if lam > 0 else 'not PD'} |"
+            f"{float(ds['odd_even'].values[i]):.2f} | {lam:+.2e} | {'PD' if is_pd else 'not PD'} |"
         )
     counts = Counter(status[flagged])
     what = ", ".join(f"{k} {v}" for k, v in sorted(counts.items())) or "-"
@@ -117,7 +126,7 @@ def main(argv: list[str] | None = None) -> None:
         " (32 solved, 32 mirrored), no error estimate.",
         "",
         "`PD flagged` counts the solved flagged phases whose operator on the contact set is positive"
-        " definite (the rule asks for none); `max odd-even` is the largest odd_even over the phases.",
+        " definite (Cholesky; the rule asks for none); `max odd-even` is the largest odd_even over the phases.",
         "",
         "| Xi | Gamma | cells | converged | flagged (status count) | PD flagged | max odd-even | time s |",
         "|---|---|---|---|---|---|---|---|",
