@@ -52,19 +52,16 @@ def scene(Xi: float, Gamma: float | None, cells: int) -> sr.Scene:
     )
 
 
-def definite(sc: sr.Scene, wt: float, contact: np.ndarray) -> tuple[bool, float]:
-    """Is the symmetric part of the operator on a contact set positive definite (Cholesky)? And its
-    least eigenvalue relative to the largest (dense, for sets up to 2500 cells; NaN above)."""
-    n, dx = sc.grid.resolve(sc.a0)
-    K = _full_kernel(KernelAssembler(sc.material, sc.motion, (n, n), dx, np.array([wt])).kernel(0), n - 1, n)
-    B = _block(K, n)(contact)
+def definite(B: np.ndarray) -> tuple[bool, float]:
+    """Is the symmetric part of a block positive definite (Cholesky)? And its least eigenvalue
+    relative to the largest (dense, for sets up to 1500 cells; NaN above)."""
     S = 0.5 * (B + B.T)
     try:
         np.linalg.cholesky(S)
         pd = True
     except np.linalg.LinAlgError:
         pd = False
-    if S.shape[0] > 2500:
+    if S.shape[0] > 1500:
         return pd, float("nan")
     lam = np.linalg.eigvalsh(S)
     return pd, float(lam[0] / np.abs(lam).max())
@@ -79,21 +76,23 @@ def run_case(Xi: float, Gamma: float | None, cells: int) -> tuple[str, list[str]
     elapsed = time.perf_counter() - t0
     status = ds["status"].values
     flagged = np.flatnonzero(status != "converged")
+    solved = [i for i in flagged if not bool(ds["mirrored"].values[i]) and ds["contact"].values[i].any()]
     rows, pd = [], 0
-    for i in flagged:
-        if bool(ds["mirrored"].values[i]):
-            continue  # the same operator as its source phase, mirrored
-        c = ds["contact"].values[i].astype(bool)
-        is_pd, lam = definite(sc, float(ds.wt[i]), c) if c.any() else (False, float("nan"))
-        pd += is_pd
-        rows.append(
-            f"| {Xi:g} | {ds.attrs['Gamma']:.3g} | {cells} | {float(ds.wt[i]) / np.pi:+.4f} | {status[i]} | "
-            f"{float(ds['odd_even'].values[i]):.2f} | {lam:+.2e} | {'PD' if is_pd else 'not PD'} |"
-        )
+    if solved:  # the operator on each flagged phase's contact set (mirror images share it, mirrored)
+        n, dx = sc.grid.resolve(sc.a0)
+        assembler = KernelAssembler(sc.material, sc.motion, (n, n), dx, ds.wt.values[solved])
+        for k, i in enumerate(solved):
+            B = _block(_full_kernel(assembler.kernel(k), n - 1, n), n)(ds["contact"].values[i].astype(bool))
+            is_pd, lam = definite(B)
+            pd += is_pd
+            rows.append(
+                f"| {Xi:g} | {ds.attrs['Gamma']:.3g} | {cells} | {float(ds.wt[i]) / np.pi:+.4f} | {status[i]} | "
+                f"{float(ds['odd_even'].values[i]):.2f} | {lam:+.2e} | {'PD' if is_pd else 'not PD'} |"
+            )
     counts = Counter(status[flagged])
     what = ", ".join(f"{k} {v}" for k, v in sorted(counts.items())) or "-"
     line = (
-        f"| {Xi:g} | {ds.attrs['Gamma']:.3g} | {cells} | {64 - flagged.size}/64 | {what} | {pd} | "
+        f"| {Xi:g} | {ds.attrs['Gamma']:.3g} | {cells} | {64 - flagged.size}/64 | {what} | {pd}/{len(solved)} | "
         f"{float(np.nanmax(ds['odd_even'].values)):.2f} | {elapsed:.1f} |"
     )
     return line, rows
@@ -128,7 +127,7 @@ def main(argv: list[str] | None = None) -> None:
         "`PD flagged` counts the solved flagged phases whose operator on the contact set is positive"
         " definite (Cholesky; the rule asks for none); `max odd-even` is the largest odd_even over the phases.",
         "",
-        "| Xi | Gamma | cells | converged | flagged (status count) | PD flagged | max odd-even | time s |",
+        "| Xi | Gamma | cells | converged | flagged (status count) | PD / solved flagged | max odd-even | solve time s |",
         "|---|---|---|---|---|---|---|---|",
         *summary,
         "",
