@@ -28,6 +28,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import scipy.sparse.linalg as spla
 
 from spectralrecip.engine import _block, _full_kernel
 from spectralrecip.greens import KernelAssembler, symbol_lower_bound
@@ -39,8 +40,28 @@ HERE = Path(__file__).resolve().parent
 NU, EINF, FN_OVER = 0.5, 11.0, 0.014  # the paper's material and load, R = E0 = omega = xi0 = 1
 
 
-def disc_eigenvalues(Xi: float, cells: int, wt: np.ndarray) -> tuple[list[tuple[float, float, float]], int]:
-    """(lambda_min, lambda_max, L) per phase on the disc of radius 1.1 a0, and the disc's cell count."""
+def extreme_eigenvalues(S: np.ndarray, bound: float) -> tuple[float, float, bool]:
+    """(least, largest eigenvalue, lambda_min >= bound - 1e-4 lambda_max) of a symmetric matrix.
+
+    Dense eigenvalues up to 1500 cells; above, the check is a Cholesky factorisation of
+    S - (bound - 1e-4 lambda_max) I, and the least eigenvalue is not computed (NaN).
+    """
+    if S.shape[0] <= 1500:
+        lam = np.linalg.eigvalsh(S)
+        return float(lam[0]), float(lam[-1]), bool(lam[0] >= bound - 1e-4 * lam[-1])
+    hi = float(spla.eigsh(S, k=1, which="LA", tol=1e-6, return_eigenvectors=False)[0])
+    try:
+        np.linalg.cholesky(S - (bound - 1e-4 * hi) * np.eye(S.shape[0]))
+        ok = True
+    except np.linalg.LinAlgError:
+        ok = False
+    return float("nan"), hi, ok
+
+
+def disc_eigenvalues(
+    Xi: float, cells: int, wt: np.ndarray
+) -> tuple[list[tuple[float, float, bool, float]], int]:
+    """(lambda_min, lambda_max, ok, L) per phase on the disc of radius 1.1 a0, and the disc's cell count."""
     material = Material.standard(1.0, EINF, Xi, NU)
     motion = Reciprocating(xi0=1.0, omega=1.0)
     a0 = hertz(FN_OVER / (1.0 - NU**2), 1.0, material.reduced(1.0)).a
@@ -53,8 +74,8 @@ def disc_eigenvalues(Xi: float, cells: int, wt: np.ndarray) -> tuple[list[tuple[
     rows = []
     for i, w in enumerate(wt):
         B = _block(_full_kernel(assembler.kernel(i), n - 1, n), n)(disc)
-        lam = np.linalg.eigvalsh(0.5 * (B + B.T))
-        rows.append((float(lam[0]), float(lam[-1]), symbol_lower_bound(material, motion, float(w), dx)))
+        L = symbol_lower_bound(material, motion, float(w), dx)
+        rows.append((*extreme_eigenvalues(0.5 * (B + B.T), L), L))
     return rows, int(disc.sum())
 
 
@@ -73,12 +94,12 @@ def main(argv: list[str] | None = None) -> None:
     for Xi in args.Xi:
         for cells in args.cells:
             rows, ndisc = disc_eigenvalues(Xi, cells, wt)
-            ok = [lo >= L - 1e-4 * hi for lo, hi, L in rows]
-            for w, (lo, hi, L), good in zip(wt, rows, ok, strict=True):
+            ok = [r[2] for r in rows]
+            for w, (lo, hi, good, L) in zip(wt, rows, strict=True):
                 csv.append(f"{Xi:g},{cells},{w / np.pi:.6f},{lo:.6e},{hi:.6e},{L:.6e},{int(good)}")
-            worst = min(range(len(rows)), key=lambda i: rows[i][0] / rows[i][1])
-            lo, hi, L = rows[worst]
-            neg = sum(r[0] < 0 for r in rows)
+            worst = min(range(len(rows)), key=lambda i: (rows[i][3], np.nan_to_num(rows[i][0], nan=0.0)))
+            lo, hi, _, L = rows[worst]
+            neg = sum(r[0] < 0 for r in rows) if not np.isnan(lo) else "n/a"
             summary.append(
                 f"| {Xi:g} | {cells} | {ndisc} | {neg} | {wt[worst] / np.pi:+.4f} | {lo / hi:+.2e} | "
                 f"{L / hi:+.2e} | {sum(ok)}/{len(ok)} |"
@@ -91,8 +112,9 @@ def main(argv: list[str] | None = None) -> None:
         f"Made by `python benchmarks/{Path(__file__).name} {' '.join(sys.argv[1:])}` at commit {commit.strip()}"
         f" in {time.perf_counter() - t0:.0f} s. Einf/E0 = 11, nu = 0.5, Gamma = 0.22, disc of radius 1.1 a0;"
         f" {len(wt)} phases in [-pi/2, pi/2) of a uniform set of {args.phases} (the rest are mirror images).",
-        "Eigenvalues relative to the largest; `bound` is L(theta) of the docstring (the worst phase's);",
-        "`ok` counts the phases with lambda_min >= L - 1e-4 lambda_max.",
+        "Eigenvalues relative to the largest, at the phase with the most negative bound L(theta) of the",
+        "docstring; `ok` counts the phases with lambda_min >= L - 1e-4 lambda_max (above 1500 disc cells",
+        "checked by a Cholesky factorisation of S - (L - 1e-4 lambda_max) I, lambda_min not computed: nan).",
         "",
         "| Xi | cells | disc cells | phases with lambda_min < 0 | worst phase wt/pi | lambda_min | bound L "
         "| ok |",
