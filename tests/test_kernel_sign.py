@@ -59,12 +59,14 @@ def _disc_block_eigenvalues(Xi, cells, wt):
 @pytest.mark.parametrize("cells", [16, 32])
 @pytest.mark.parametrize("Xi", XI)
 def test_block_eigenvalues_respect_the_symbol_bound(Xi, cells):
-    """At every phase of 64: lambda_min of the block's symmetric part on a 1.1 a0 disc >= L - 1e-4 lambda_max.
+    """lambda_min of the block's symmetric part on a 1.1 a0 disc >= L - 1e-4 lambda_max: at every phase of
+    64 on 16 cells, every other one on 32 (all of them, and 64 cells: benchmarks/kernel_sign.py).
 
     1e-4 of lambda_max covers the assembly's own error (trail quadrature and alias
     zones: 7e-6 of max|K| against the brute-force hereditary kernel).
     """
-    for w, (lo, hi, L) in zip(HALF, _disc_block_eigenvalues(Xi, cells, HALF), strict=True):
+    wt = HALF if cells == 16 else HALF[1::2]
+    for w, (lo, hi, L) in zip(wt, _disc_block_eigenvalues(Xi, cells, wt), strict=True):
         assert lo >= L - 1e-4 * hi, f"wt = {w / np.pi:+.4f} pi: lambda_min {lo:.3e} < bound {L:.3e}"
 
 
@@ -95,10 +97,11 @@ def _interior_holes(contact):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("cells", [16, 32])
-def test_no_converged_contact_alternates(cells):
-    """No phase reported converged has a contact with interior holes (odd-even), over Xi 0.01..1 at 64 phases."""
-    for Xi in XI:
+@pytest.mark.parametrize(("cells", "Xis"), [(16, XI), (32, [0.1, 1.0])])
+def test_no_converged_contact_alternates(cells, Xis):
+    """No phase reported converged has a contact with interior holes (odd-even), at 64 phases (the whole
+    range at 32 and 64 cells: benchmarks/convergence_range.py)."""
+    for Xi in Xis:
         ds = sr.solve(make_scene(Xi=Xi, cells=cells, n_phases=64, fields=("contact", "pressure")))
         for i in np.flatnonzero(ds["converged"].values):
             holes = _interior_holes(ds["contact"].values[i])
