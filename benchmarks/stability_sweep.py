@@ -2,7 +2,8 @@
 
 Run: python benchmarks/stability_sweep.py [--phases -0.5,-0.4375,-0.375,0] [--time-limit 20] [--workers 2]
 Writes benchmarks/stability_sweep.md and .csv, each headed by the full command (defaults
-included) and the commit (outside the test suite; ~15 min with the defaults on 2 cores).
+included) and the commit (outside the test suite; the defaults took 13 CPU-minutes, 30 min of
+wall time on a shared 2-core machine at load 8: expect well under 15 min on two idle cores).
 
 Einf/E0 in {1, 11, 100, 1e3, 1e4} x Xi in {1e-3, 0.1, 1, 5, 50, 1e3} x Gamma in
 {0.02, 0.1, 0.22, 0.5, 1} x three loads on one fixed grid (33 x 33 cells, the
