@@ -26,6 +26,7 @@ from __future__ import annotations
 import logging
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -36,7 +37,7 @@ from .convolution import Convolver
 from .greens import love_influence
 from .motion import Reciprocating, Sliding, Trajectory
 from .results import PhaseRecord, to_dataset
-from .scene import Scene
+from .scene import PHASE_TOLERANCE, Scene
 from .solver import PhaseSolution, solve_phase_spd
 
 log = logging.getLogger(__name__)
@@ -49,6 +50,50 @@ STEP_CELLS = 1.0
 SLIDING_TAUS = 25.0
 #: most steps of a steady-sliding march
 MAX_SLIDING_STEPS = 200_000
+
+
+@dataclass(frozen=True)
+class StepFailure:
+    """A contact solve of the march that did not converge.
+
+    ``step`` counts the solves of the reported cycle (or of the steady-sliding
+    march) from 1 to ``steps``; ``when`` is the phase (rad) or time of its end.
+    """
+
+    step: int
+    steps: int
+    when: str
+    status: str
+    message: str
+
+    def describe(self) -> str:
+        """One line naming the step, its phase or time, its status and the solver's message."""
+        return f"step {self.step} of {self.steps} ({self.when}) failed: {self.status} ({self.message})"
+
+
+def _step_status(sol: PhaseSolution) -> str:
+    """The status a step reports: its own, or "step_failed" if it failed without naming why."""
+    if sol.converged or sol.status != "converged":
+        return sol.status
+    return "step_failed"
+
+
+def _failed_steps_message(failures: list[StepFailure], where: str) -> str:
+    """The message of the phases that converged themselves when other steps failed."""
+    more = f" (and {len(failures) - 1} more failed steps)" if len(failures) > 1 else ""
+    return f"a contact solve {where} did not converge: {failures[0].describe()}{more}"
+
+
+def _mark_converged_phases(ds: xr.Dataset, status: str, message: str) -> None:
+    """Phases whose own solve converged get ``status`` and ``message`` and converged = False.
+
+    A phase whose own solve failed keeps its own status and message.
+    """
+    ok = np.asarray(ds["converged"].values, dtype=bool)
+    for name, value in (("converged", False), ("status", status), ("solver_message", message)):
+        values = ds[name].values.copy()
+        values[ok] = value
+        ds[name].values = values
 
 
 @dataclass
@@ -247,6 +292,7 @@ def march(
     max_cycles: int = 30,
     cycle_tolerance: float = 1e-4,
     start: str = "periodic",
+    progress: Callable[[int, int, float], None] | None = None,
 ) -> xr.Dataset:
     """Exact time-marching solution of a reciprocating (or steady sliding) scene.
 
@@ -266,11 +312,14 @@ def march(
         "periodic": Anderson-accelerated fixed point of the cycle map;
         "rest": plain marching cycle after cycle from the undeformed state
         (the start-up transient), until the same tolerance is met.
+    progress : callable, optional
+        Called as progress(k, max_cycles, change) after each cycle k (change: relative,
+        as ``cycle_tolerance``); for steady sliding, progress(k, steps + 1, nan) after each step.
     """
     t0 = time.perf_counter()
     mot = scene.motion
     if isinstance(mot, Sliding):
-        return _march_sliding(scene, steps_per_cycle)
+        return _march_sliding(scene, steps_per_cycle, progress)
     if start not in ("periodic", "rest"):
         raise ValueError(f"march: start must be 'periodic' or 'rest', got {start!r}")
     wt = np.asarray(scene.wt)
@@ -278,16 +327,18 @@ def march(
     if steps_per_cycle is None:
         speed = float(np.max(_speed(mot, np.linspace(0.0, 2.0 * np.pi, 2049)))) / mot.omega
         steps_per_cycle = max(16, int(math.ceil(2.0 * math.pi * speed / (STEP_CELLS * dx))))
-        uniform = wt.size > 1 and np.allclose(np.diff(wt), 2.0 * np.pi / wt.size)
+        on_grid = wt[0] + 2.0 * np.pi * np.arange(wt.size) / wt.size
+        uniform = wt.size > 1 and bool(np.all(np.abs(wt - on_grid) <= PHASE_TOLERANCE))
         if uniform:  # the reported phases fall on the steps
             steps_per_cycle = wt.size * int(math.ceil(steps_per_cycle / wt.size))
     # uniform steps in t; the reported phases are inserted as step ends
     theta0 = float(wt[0])
     grid = theta0 + 2.0 * np.pi * np.arange(1, steps_per_cycle + 1) / steps_per_cycle
     out_theta = theta0 + np.mod(wt - theta0, 2.0 * np.pi)
-    out_theta[out_theta <= theta0 + 1e-12] += 2.0 * np.pi  # the first phase is reported at the cycle's end
-    near = np.abs(out_theta[:, None] - grid[None, :]).argmin(axis=1)  # snap to the steps within 1e-9
-    snap = np.abs(out_theta - grid[near]) < 1e-9
+    # the first phase (and any phase the same as it) is reported at the cycle's end
+    out_theta[out_theta - theta0 <= PHASE_TOLERANCE] += 2.0 * np.pi
+    near = np.abs(out_theta[:, None] - grid[None, :]).argmin(axis=1)  # snap to the steps
+    snap = np.abs(out_theta - grid[near]) <= PHASE_TOLERANCE
     out_theta[snap] = grid[near[snap]]
     thetas = np.unique(np.concatenate([grid, out_theta]))
     marcher = Marcher(scene)
@@ -295,14 +346,14 @@ def march(
     mu_hist, pen_hist, area_hist, t_hist = [], [], [], []
     hist_x: list = []
     hist_g: list = []
-    sweeps, change, records, steps_ok = 0, np.inf, None, True
+    sweeps, change, records, failures = 0, np.inf, None, []
     rho = float(np.exp(-2.0 * np.pi / (omega * max(scene.material.tau)))) if scene.material.tau else 0.0
     prev_change = None
     x_state = marcher.state()
     for sweeps in range(1, max_cycles + 1):
         marcher.set_state(x_state)
         u_start = marcher.displacement()
-        records, steps_ok = _one_cycle(
+        records, failures = _one_cycle(
             marcher, mot, thetas, out_theta, theta0, omega, n, (mu_hist, pen_hist, area_hist, t_hist), sweeps
         )
         fx = marcher.state()
@@ -316,6 +367,8 @@ def march(
         prev_change = step
         change = step / (1.0 - rho)
         log.info("sweep %d: change %.3e (contraction %.2f)", sweeps, change, rho)
+        if progress is not None:
+            progress(sweeps, max_cycles, change)
         if change < cycle_tolerance:
             break
         if start == "rest":
@@ -354,14 +407,12 @@ def march(
             marcher.Ft_y_out.copy(),
             {"units": scene.units.force, "long_name": "y-force on the indenter"},
         )
+    if failures:  # takes precedence over periodic_not_reached, as each phase has one status
+        _mark_converged_phases(ds, "step_failed", _failed_steps_message(failures, "in the last cycle"))
     if not (change < cycle_tolerance):
-        ds["converged"][:] = False
-        ds["solver_message"][:] = f"periodic state not reached in {sweeps} cycles (change {change:.2e})"
-        ds["status"][:] = "periodic_not_reached"
-    if not steps_ok:
-        ds["converged"][:] = False
-        ds["solver_message"][:] = "a contact solve between the reported phases failed in the last cycle"
-        ds["status"][:] = "step_failed"
+        _mark_converged_phases(
+            ds, "periodic_not_reached", f"periodic state not reached in {sweeps} cycles (change {change:.2e})"
+        )
     ds.attrs["run_time"] = time.perf_counter() - t0
     return ds
 
@@ -388,13 +439,13 @@ def _with_history(ds: xr.Dataset, scene: Scene, t, mu, penetration, area) -> xr.
 
 
 def _one_cycle(marcher, mot, thetas, out_theta, theta0, omega, n, hist, sweep):  # noqa: ANN001, ANN202
-    """March one period; returns the records at the output phases."""
+    """March one period; returns the records at the output phases and the steps that failed."""
     mu_hist, pen_hist, area_hist, t_hist = hist
     records: list[PhaseRecord | None] = [None] * out_theta.size
     marcher.Ft_y_out = np.zeros(out_theta.size)
     prev = theta0
-    all_ok = True
-    for th in thetas:
+    failures: list[StepFailure] = []
+    for step, th in enumerate(thetas, start=1):
         dt = (th - prev) / omega
         xc = float(mot.xc(th))
         yc = float(mot.yc(th)) if isinstance(mot, Trajectory) else 0.0
@@ -402,17 +453,20 @@ def _one_cycle(marcher, mot, thetas, out_theta, theta0, omega, n, hist, sweep): 
         t_now = th / omega
         Fn_now = float(marcher.scene.load(t_now))
         sol, (ix0, iy0), Ft = marcher.step(xc, dt, yc, Fn_now)
-        all_ok &= sol.converged
+        if not sol.converged:
+            failures.append(
+                StepFailure(step, thetas.size, f"wt = {th:.4g} rad", _step_status(sol), sol.message)
+            )
         prev = th
         t_hist.append((sweep - 1) * 2.0 * np.pi / omega + (th - theta0) / omega)
         mu_hist.append(Ft / Fn_now)
         pen_hist.append(sol.penetration)
         area_hist.append(sol.contact.sum() * marcher.lab.dx**2)
-        hits = np.flatnonzero(np.abs(out_theta - th) < 1e-12)
+        hits = np.flatnonzero(np.abs(out_theta - th) <= PHASE_TOLERANCE)
         for k in hits:
             records[k] = _record(marcher, sol, Ft, xc, yc, n, time.perf_counter() - t_start)
             marcher.Ft_y_out[k] = marcher.Ft_y
-    return records, all_ok
+    return records, failures
 
 
 def _record(
@@ -446,6 +500,8 @@ def _record(
         complementarity=sol.complementarity,
         solve_time=dt_wall,
         message=sol.message,
+        status=_step_status(sol),
+        odd_even=sol.odd_even,
     )
     track = None
     if marcher.scene.output.track:
@@ -460,7 +516,9 @@ def _record(
     )
 
 
-def _march_sliding(scene: Scene, steps: int | None) -> xr.Dataset:
+def _march_sliding(
+    scene: Scene, steps: int | None, progress: Callable[[int, int, float], None] | None = None
+) -> xr.Dataset:
     """Steady sliding: march from rest at constant speed until the memory has faded.
 
     The march lasts ``SLIDING_TAUS`` times the longest creep time (the transient
@@ -482,15 +540,21 @@ def _march_sliding(scene: Scene, steps: int | None) -> xr.Dataset:
     ts = np.linspace(0.0, t_end, steps + 1)
     mu_hist, pen_hist, area_hist = [], [], []
     sol, Ft = None, 0.0
-    steps_ok = True
+    failures: list[StepFailure] = []
     for k, t in enumerate(ts):
         dt = t - ts[k - 1] if k else 0.0
         Fn_now = float(scene.load(t))
         sol, _, Ft = marcher.step(float(mot.v * t), dt, 0.0, Fn_now)
-        steps_ok &= sol.converged
+        if not sol.converged:
+            unit = scene.units.time
+            failures.append(
+                StepFailure(k + 1, ts.size, f"t = {t:.4g} {unit}", _step_status(sol), sol.message)
+            )
         mu_hist.append(Ft / Fn_now)
         pen_hist.append(sol.penetration)
         area_hist.append(sol.contact.sum() * dx**2)
+        if progress is not None:
+            progress(k + 1, ts.size, math.nan)
     rec = _record(marcher, sol, Ft, float(mot.v * ts[-1]), 0.0, n, 0.0)
     x = (np.arange(n) - n // 2) * dx
     extra = {
@@ -505,5 +569,7 @@ def _march_sliding(scene: Scene, steps: int | None) -> xr.Dataset:
     ds = to_dataset(scene, x, x.copy(), [rec], extra_attrs=extra)
     ds.attrs["method"] = "exact lab-frame time marching (internal variables), from rest"
     ds = _with_history(ds, scene, ts, mu_hist, pen_hist, area_hist)
+    if failures:
+        _mark_converged_phases(ds, "step_failed", _failed_steps_message(failures, "of the march from rest"))
     ds.attrs["run_time"] = time.perf_counter() - t0
     return ds
