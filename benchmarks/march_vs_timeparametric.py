@@ -22,6 +22,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import spectralrecip as sr
+from spectralrecip.validity import DOUBTFUL_RATIO
 
 ROOT = Path(__file__).resolve().parents[1]
 GAMMAS = "0.02,0.05,0.1,0.22,0.5"
@@ -61,9 +62,14 @@ def main(
         ex = sr.solve(scene(Gamma, cells, n_phases, method="march"))
         t_ex = time.perf_counter() - t
         scale = float(np.abs(ex.mu).max())
-        dmu = np.abs(tp.mu - ex.mu).values / scale
-        dpen = float(np.abs(tp.penetration / ex.penetration - 1).max())
-        l2 = np.sqrt(((tp.pressure - ex.pressure) ** 2).sum(("x", "y")) / (ex.pressure**2).sum(("x", "y")))
+        # errors over the phases solved by both (a failed phase's values are not a solution)
+        ok = tp.converged.values & ex.converged.values
+        tp_ok, ex_ok = tp.isel(wt=ok), ex.isel(wt=ok)
+        dmu = np.abs(tp_ok.mu - ex_ok.mu).values / scale
+        dpen = float(np.abs(tp_ok.penetration / ex_ok.penetration - 1).max())
+        l2 = np.sqrt(
+            ((tp_ok.pressure - ex_ok.pressure) ** 2).sum(("x", "y")) / (ex_ok.pressure**2).sum(("x", "y"))
+        )
         rows.append(
             {
                 "Gamma": Gamma,
@@ -71,7 +77,7 @@ def main(
                 "max abs mu exact": scale,
                 "max dmu / max abs mu": float(dmu.max()),
                 "rms dmu / max abs mu": float(np.sqrt(np.mean(dmu**2))),
-                "wt/pi of max dmu": float(tp.wt[np.argmax(dmu)] / np.pi),
+                "wt/pi of max dmu": float(tp_ok.wt[np.argmax(dmu)] / np.pi),
                 "max dpenetration (rel)": dpen,
                 "max pressure L2 (rel)": float(l2.max()),
                 "time-parametric s": t_tp,
@@ -79,6 +85,10 @@ def main(
                 "cost ratio": t_ex / t_tp,
                 "march cycles": ex.attrs["cycles"],
                 "steps/cycle": ex.attrs["steps_per_cycle"],
+                # the constant-shape check's input: the share of phases over its threshold
+                "validity_ratio > 0.1 (share of phases)": float((tp.validity_ratio > DOUBTFUL_RATIO).mean()),
+                "time-parametric phases failed": int((~tp.converged).sum()),
+                "march phases failed": int((~ex.converged).sum()),
             }
         )
         print(rows[-1], flush=True)
@@ -112,7 +122,8 @@ def main(
         tail = startup_transient(cells, n_phases, fig_dir)
     head = _provenance.markdown(cmd) + (
         f"Paper's material (Einf/E0 = 11, Xi = 5), Fn/(R^2 E0*) = 0.014, {cells:g} cells across 2a0, "
-        f"{n_phases} phases; times are wall seconds of the whole loop (the march: its periodic state "
+        f"{n_phases} phases; errors over the phases both methods solved (failed phases are counted in "
+        "the last columns); times are wall seconds of the whole loop (the march: its periodic state "
         "by Anderson-accelerated sweeps). Figures: march_vs_gamma.png"
         + (", startup_transient.png" if startup else "")
         + ".\n\n"

@@ -28,8 +28,8 @@ def main(cells_list: list[int], out_dir: Path | None = None) -> None:
     base = sr.load_scene()
     lines = [
         "| cells across 2a0 | n | loop s | kernel setup s | s/phase | active-set iter. min-max (mean) "
-        "| GMRES iter./phase | mu min | mu max | W/(Fn xi0) | hertz a, p0, delta | converged |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "| GMRES iter./phase | GMRES iter. in all | mu min | mu max | W/(Fn xi0) | hertz a, p0, delta | converged |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     print(lines[0])
     for cells in cells_list:
@@ -56,7 +56,7 @@ def main(cells_list: list[int], out_dir: Path | None = None) -> None:
         lines.append(
             f"| {cells} | {ds.attrs['n']} | {run:.2f} | {ds.attrs['kernel_setup_time']:.2f} | "
             f"{(run - ds.attrs['kernel_setup_time']) / ds.sizes['wt']:.3f} | "
-            f"{it.min()}-{it.max()} ({it.mean():.1f}) | {lin.min()}-{lin.max()} | "
+            f"{it.min()}-{it.max()} ({it.mean():.1f}) | {lin.min()}-{lin.max()} | {lin.sum()} | "
             f"{float(ds.mu.min()):.5f} | {float(ds.mu.max()):.5f} | "
             f"{ds.recip.dissipated_energy() / (base.Fn * 1.0):.5f} | "
             f"{errs[0]:+.1e}, {errs[1]:+.1e}, {errs[2]:+.1e} | {bool(ds.converged.all())} |"
