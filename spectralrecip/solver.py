@@ -424,7 +424,8 @@ def _finish(
         message = (
             f"{message}; but the solution alternates cell to cell (odd-even amplitude {odd_even:.2g} of "
             f"max p inside the contact, limit {ODD_EVEN_LIMIT:g}; {holes} alternating holes in the contact): "
-            "it solves the discrete equations, not the physics. Refine the grid, or use the exact march"
+            "it solves the discrete equations, not the physics. Refine the grid (for the time-parametric "
+            "method, also compare with the exact march)"
         )
     return PhaseSolution(
         pressure=pressure,

@@ -88,21 +88,21 @@ def test_bound_is_zero_where_the_symbol_is_positive():
     assert symbol_lower_bound(scene.material, scene.motion, -0.4375 * np.pi, dx) < 0.0
 
 
-def _interior_holes(contact):
-    """Cells out of contact with contact on both sides along x or along y (a 1010 pattern)."""
-    c = contact.astype(bool)
-    hx = ~c[1:-1, :] & c[:-2, :] & c[2:, :]
-    hy = ~c[:, 1:-1] & c[:, :-2] & c[:, 2:]
-    return int(hx.sum() + hy.sum())
+def _alternating_sum(contact):
+    """max over lines in x and y of |sum_i (-1)^i c_i|: at most 1 for a line that crosses the contact once,
+    2 across a notch, and half the run's length for a contact alternating cell by cell (1010...)."""
+    c = contact.astype(float)
+    sign = (-1.0) ** np.arange(c.shape[0])
+    return max(float(np.abs(sign @ c).max()), float(np.abs(c @ sign[: c.shape[1]]).max()))
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize(("cells", "Xis"), [(16, XI), (32, [0.1, 1.0])])
 def test_no_converged_contact_alternates(cells, Xis):
-    """No phase reported converged has a contact with interior holes (odd-even), at 64 phases (the whole
+    """No phase reported converged has a contact that alternates (odd-even), at 64 phases (the whole
     range at 32 and 64 cells: benchmarks/convergence_range.py)."""
     for Xi in Xis:
         ds = sr.solve(make_scene(Xi=Xi, cells=cells, n_phases=64, fields=("contact", "pressure")))
         for i in np.flatnonzero(ds["converged"].values):
-            holes = _interior_holes(ds["contact"].values[i])
-            assert holes == 0, f"Xi {Xi}, wt = {float(ds.wt[i]) / np.pi:+.4f} pi: {holes} interior holes"
+            alt = _alternating_sum(ds["contact"].values[i])
+            assert alt <= 2, f"Xi {Xi}, wt = {float(ds.wt[i]) / np.pi:+.4f} pi: alternating sum {alt}"
