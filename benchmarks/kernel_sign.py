@@ -71,11 +71,11 @@ def disc_eigenvalues(
     X, Y = np.meshgrid(x, x, indexing="ij")
     disc = X**2 + Y**2 <= (1.1 * a0) ** 2
     assembler = KernelAssembler(material, motion, (n, n), dx, wt)
+    bounds = symbol_lower_bound(material, motion, wt, dx)
     rows = []
-    for i, w in enumerate(wt):
+    for i, L in enumerate(bounds):
         B = _block(_full_kernel(assembler.kernel(i), n - 1, n), n)(disc)
-        L = symbol_lower_bound(material, motion, float(w), dx)
-        rows.append((*extreme_eigenvalues(0.5 * (B + B.T), L), L))
+        rows.append((*extreme_eigenvalues(0.5 * (B + B.T), float(L)), float(L)))
     return rows, int(disc.sum())
 
 

@@ -236,23 +236,24 @@ def sliding_symbol(q: FloatArray, v: float, tau: FloatArray) -> NDArray[np.compl
     return 1.0 / (1.0 - 1j * v * np.outer(tau, q))
 
 
-def symbol_lower_bound(material: Material, motion: Motion, wt: float, dx: float) -> float:
+def symbol_lower_bound(material: Material, motion: Motion, wt: FloatArray | float, dx: float) -> FloatArray:
     """Least eigenvalue that the continuous symbol allows for the assembled kernel's symmetric part.
 
     L = 2 (1 - nu^2) min_k min(0, Re g(k, wt)) / |k|, g = 1/Einf + sum_j C_j M_j(k xi0, wt)
-    (docs/theory.md §6.6, eq. (T36a)), in length/pressure, over |k| <= 8 pi/dx: the
-    real part of the discrete symbol of the x-Galerkin, y-collocation kernel
-    (``cell_influence``) is an average of Re g(k) 2 (1 - nu^2)/|k| over the
-    alias zones of k with weights in [0, 1] (sinc^2(k dx/2), summing to 1), so
-    every block of the kernel on a set of cells has its symmetric part's
-    eigenvalues >= L. L = 0 where Re g >= 0 at every k. Reciprocating motion.
+    (docs/theory.md §6.6, eq. (T36a)), in length/pressure, per phase, over |k| <= 8 pi/dx on
+    4000 points each side: the real part of the discrete symbol of the x-Galerkin,
+    y-collocation kernel (``cell_influence``) is an average of Re g(k) 2 (1 - nu^2)/|k| over
+    the alias zones of k with weights in [0, 1] (summing to 1), so every block of the kernel
+    on a set of cells has its symmetric part's eigenvalues >= L. L = 0 where Re g >= 0 at
+    every k. Reciprocating motion; all phases from one Bessel-series evaluation.
     """
-    k = np.linspace(-8.0 * np.pi / dx, 8.0 * np.pi / dx, 8001)
-    k = k[k != 0.0]
+    wt = np.atleast_1d(np.asarray(wt, dtype=float))
+    k = np.linspace(0.0, 8.0 * np.pi / dx, 4001)[1:]
+    k = np.concatenate([-k[::-1], k])
     Xi = motion.omega * np.asarray(material.tau)
-    M = memory_symbol(k * motion.xi0, np.array([float(wt)]), Xi)[:, 0, :]
+    M = memory_symbol(k * motion.xi0, wt, Xi)  # (terms, phases, k)
     g = 1.0 / material.Einf + np.tensordot(np.asarray(material.C), M.real, axes=1)
-    return float(2.0 * (1.0 - material.nu**2) * np.min(np.minimum(g, 0.0) / np.abs(k)))
+    return 2.0 * (1.0 - material.nu**2) * np.min(np.minimum(g, 0.0) / np.abs(k), axis=1)
 
 
 # --------------------------------------------------------------------------- trail support

@@ -75,9 +75,10 @@ ODD_EVEN_LIMIT = 0.05
 #: cells next to the contact edge left out of the odd-even measure: a steep edge rings there in
 #: every discretisation (the exact march at Einf/E0 = 1000 on 12 cells: 0.27 at the edge)
 EDGE_CELLS = 2
-#: alternating-hole runs (``contact_holes``) from which a contact counts as alternating (the
-#: spurious contact of the paper's material at Xi = 0.1, 32 cells, wt = -0.4375 pi, has dozens)
-ODD_EVEN_HOLES = 2
+#: gaps inside the contact on one line (``contact_holes``) from which it counts as broken into
+#: stripes (two lobes pinched at a concave outline make two; the spurious contact at Xi = 0.1,
+#: 32 cells, wt = -0.4375 pi, has 12)
+ODD_EVEN_HOLES = 3
 #: outcomes of a phase solve (PhaseSolution.status, the Dataset's ``status``)
 STATUSES = {
     "converged": "contact set stable and the checks passed",
@@ -89,7 +90,7 @@ STATUSES = {
     "empty_contact": "the contact set became empty",
     "checks_failed": "the iteration stopped but a check failed (gap, pressure, load, complementarity)",
     "oscillatory": "the discrete equations are solved but the solution alternates cell to cell "
-    f"(odd-even amplitude > {ODD_EVEN_LIMIT:g} of max p inside the contact, or a 1010 contact): "
+    f"(odd-even amplitude > {ODD_EVEN_LIMIT:g} of max p inside the contact, or a contact in stripes): "
     "not a solution of the physics; refine the grid or use the march",
     "not_positive_definite": "CG met a direction of non-positive curvature",
     "indefinite": "no solution found, and the operator on the last contact set is not positive "
@@ -165,17 +166,18 @@ def odd_even_amplitude(p: FloatArray) -> float:
 
 
 def contact_holes(contact: NDArray[np.bool_]) -> int:
-    """Alternating holes: cells out of contact in a 10101 run along x or y (two holes two cells apart).
+    """Largest number of gaps inside the contact along one line in x or y (contact runs minus one).
 
-    A smooth indenter's contact can have a notch (a single hole where two lobes
-    meet); a contact that alternates cell by cell has such runs all along a line.
+    A smooth indenter's contact crosses a line once, or twice where two lobes meet
+    (one gap); a contact broken into stripes or a checkerboard (1010..., 110011...)
+    has many gaps on a line.
     """
     c = np.asarray(contact, dtype=bool)
-    runs = 0
+    most = 0
     for C in (c, c.T):
-        hole = ~C[1:-1] & C[:-2] & C[2:]  # hole at cell i + 1
-        runs += int(np.sum(hole[:-2] & hole[2:]))
-    return runs
+        starts = np.sum(C[1:] & ~C[:-1], axis=0) + C[0]  # runs of contact along axis 0, per line
+        most = max(most, int(np.max(starts, initial=0)) - 1)
+    return max(most, 0)
 
 
 def _dense_bordered(
@@ -423,7 +425,7 @@ def _finish(
         converged = False
         message = (
             f"{message}; but the solution alternates cell to cell (odd-even amplitude {odd_even:.2g} of "
-            f"max p inside the contact, limit {ODD_EVEN_LIMIT:g}; {holes} alternating holes in the contact): "
+            f"max p inside the contact, limit {ODD_EVEN_LIMIT:g}; up to {holes} gaps inside the contact on a line): "
             "it solves the discrete equations, not the physics. Refine the grid (for the time-parametric "
             "method, also compare with the exact march)"
         )

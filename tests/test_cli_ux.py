@@ -212,7 +212,8 @@ def test_sliding_title_at_a_dead_point_speed_is_zero():
 
 
 def test_many_phase_track_has_a_colour_bar_not_a_long_legend():
-    ds = sr.solve(_quick(n_phases=16, cells=8, track=True, fields=[]))
+    ds = sr.solve(_quick(n_phases=16, cells=12, track=True, fields=[]))
+    assert bool(ds.converged.all())  # a failed phase adds a legend entry of its own
     fig = plot_track(ds)
     assert len(fig.axes) == 2 and fig.axes[1].get_ylabel() == "\u03c9t / \u03c0"
     assert fig.axes[0].get_legend() is None

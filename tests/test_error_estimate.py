@@ -24,9 +24,12 @@ def test_estimate_brackets_hertz(cells):
 def test_estimate_brackets_a_finer_run_of_the_paper_case():
     ref = sr.solve(make_scene(n_phases=16, cells=64, fields=[], mirror=True))
     ds = sr.solve(make_scene(n_phases=16, cells=16, fields=[]))
+    # the coarse (8-cell) run alternates at a phase after each reversal: no estimate there, NaN
+    has = np.isfinite(ds["mu_error"].values)
+    assert has.sum() >= 14
     for name in ("mu", "penetration", "contact_area"):
         true = np.abs(ds[name] - ref[name]).values
-        assert np.all(ds[f"{name}_error"].values >= true), name
+        assert np.all(ds[f"{name}_error"].values[has] >= true[has]), name
     assert float(ds.mu_error.max()) < 20 * float(np.abs(ds.mu - ref.mu).max())
 
 

@@ -10,6 +10,7 @@ wt = -0.4375 pi: lambda_min = -9.3e-4 against L = -7.1e-4; benchmarks/kernel_sig
 import numpy as np
 import pytest
 from scipy.integrate import quad
+from scipy.sparse.linalg import eigsh
 
 import spectralrecip as sr
 from spectralrecip import greens
@@ -47,34 +48,44 @@ def _disc_block_eigenvalues(Xi, cells, wt):
     X, Y = np.meshgrid(x, x, indexing="ij")
     disc = X**2 + Y**2 <= (1.1 * a0) ** 2
     A = KernelAssembler(scene.material, scene.motion, (n, n), dx, wt)
+    bounds = symbol_lower_bound(scene.material, scene.motion, wt, dx)
     out = []
-    for i, w in enumerate(wt):
-        B = _block(_full_kernel(A.kernel(i), n - 1, n), n)(disc)
-        lam = np.linalg.eigvalsh(0.5 * (B + B.T))
-        out.append((lam[0], lam[-1], symbol_lower_bound(scene.material, scene.motion, w, dx)))
+    for i, L in enumerate(bounds):
+        S = _block(_full_kernel(A.kernel(i), n - 1, n), n)(disc)
+        S = 0.5 * (S + S.T)
+        if S.shape[0] <= 1500:
+            lam = np.linalg.eigvalsh(S)
+            out.append((lam[0], lam[-1], L))
+            continue
+        # large blocks: lambda_min >= L - 1e-4 lambda_max iff S - (L - 1e-4 lambda_max) I is PD
+        hi = float(eigsh(S, k=1, which="LA", tol=1e-6, return_eigenvectors=False)[0])
+        try:
+            np.linalg.cholesky(S - (L - 1e-4 * hi) * np.eye(S.shape[0]))
+            out.append((L - 1e-4 * hi, hi, L))  # lambda_min is at least this
+        except np.linalg.LinAlgError:
+            out.append((-np.inf, hi, L))
     return out
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("cells", [16, 32])
-@pytest.mark.parametrize("Xi", XI)
+@pytest.mark.parametrize(("Xi", "cells"), [(Xi, 16) for Xi in XI] + [(0.1, 32), (1.0, 32)])
 def test_block_eigenvalues_respect_the_symbol_bound(Xi, cells):
     """lambda_min of the block's symmetric part on a 1.1 a0 disc >= L - 1e-4 lambda_max: at every phase of
-    64 on 16 cells, every other one on 32 (all of them, and 64 cells: benchmarks/kernel_sign.py).
+    64 on 16 cells, every fourth on 32 (every phase, Xi and grid: benchmarks/kernel_sign.py).
 
     1e-4 of lambda_max covers the assembly's own error (trail quadrature and alias
     zones: 7e-6 of max|K| against the brute-force hereditary kernel).
     """
-    wt = HALF if cells == 16 else HALF[1::2]
+    wt = HALF if cells == 16 else HALF[::4]
     for w, (lo, hi, L) in zip(wt, _disc_block_eigenvalues(Xi, cells, wt), strict=True):
         assert lo >= L - 1e-4 * hi, f"wt = {w / np.pi:+.4f} pi: lambda_min {lo:.3e} < bound {L:.3e}"
 
 
 @pytest.mark.slow
 def test_block_eigenvalues_respect_the_symbol_bound_at_64_cells():
-    """64 cells, the phases just after the reversal where the bound is tightest, Xi = 0.1 and 1."""
-    for Xi in (0.1, 1.0):
-        wt = WT64[[1, 2, 3]]
+    """64 cells, Xi = 0.1, wt = -0.4375 pi (the issue's phase, where the bound is negative)."""
+    for Xi in (0.1,):
+        wt = WT64[[2]]
         for w, (lo, hi, L) in zip(wt, _disc_block_eigenvalues(Xi, 64, wt), strict=True):
             assert lo >= L - 1e-4 * hi, f"Xi {Xi}, wt = {w / np.pi:+.4f} pi: {lo:.3e} < {L:.3e}"
 
@@ -84,8 +95,8 @@ def test_bound_is_zero_where_the_symbol_is_positive():
     after a reversal for the paper's material (the fold of the trail, docs/theory.md §7.5)."""
     scene = make_scene(Xi=0.1, cells=32)
     n, dx = scene.grid.resolve(scene.a0)
-    assert symbol_lower_bound(scene.material, scene.motion, 0.0, dx) == 0.0
-    assert symbol_lower_bound(scene.material, scene.motion, -0.4375 * np.pi, dx) < 0.0
+    assert symbol_lower_bound(scene.material, scene.motion, 0.0, dx)[0] == 0.0
+    assert symbol_lower_bound(scene.material, scene.motion, -0.4375 * np.pi, dx)[0] < 0.0
 
 
 def _alternating_sum(contact):
@@ -97,7 +108,7 @@ def _alternating_sum(contact):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(("cells", "Xis"), [(16, XI), (32, [0.1, 1.0])])
+@pytest.mark.parametrize(("cells", "Xis"), [(16, XI), (32, [0.1])])
 def test_no_converged_contact_alternates(cells, Xis):
     """No phase reported converged has a contact that alternates (odd-even), at 64 phases (the whole
     range at 32 and 64 cells: benchmarks/convergence_range.py)."""

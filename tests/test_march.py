@@ -47,9 +47,9 @@ def test_steady_sliding_march_equals_steady_solution():
     tp, ex = sr.solve(scene), sr.solve(with_march(scene))
     assert "t" in ex.dims and ex.sizes["wt"] == 1
     assert float(ex.mu[0]) == pytest.approx(float(tp.mu[0]), rel=1e-2)
-    # the sub-cell contact radius (the lattice area differs by edge cells: 1.7% at 16 cells, 1.5% at 32)
-    r_ex, r_tp = float(ex.recip.contact_radius()[0]), float(tp.recip.contact_radius()[0])
-    assert r_ex == pytest.approx(r_tp, rel=1e-2)
+    # the lattice areas differ by edge cells (1.7% at 16 cells, 1.5% at 32): within both error estimates
+    dA = abs(float(ex.contact_area[0]) - float(tp.contact_area[0]))
+    assert dA <= float(ex.contact_area_error[0]) + float(tp.contact_area_error[0])
     # from rest the friction builds up to the steady value
     assert abs(float(ex.mu_history[0])) < abs(float(ex.mu_history[-1]))
 

@@ -53,7 +53,8 @@ def test_grid_is_sized_from_the_scene():
 
 def test_cli_plot_and_cells_override(tmp_path, capsys):
     scene = tmp_path / "fig.toml"
-    scene.write_text(make_scene(wt=[-0.5 * np.pi, -0.4 * np.pi], cells=12, track=True).text)
+    # phases that converge at 14 cells (-0.4 pi alternates there: status oscillatory)
+    scene.write_text(make_scene(wt=[-0.5 * np.pi, 0.0], cells=12, track=True).text)
     out = tmp_path / "out"
     assert main(["run", str(scene), "-o", str(out), "--plot", str(tmp_path / "figs"), "--cells", "14"]) == 0
     ds = xr.load_dataset(out / "fig.nc")

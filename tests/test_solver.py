@@ -52,7 +52,8 @@ def test_solution_satisfies_an_independent_kernel():
     conv = Convolver((n, n), backend="numpy")
     conv.set_kernel(np.concatenate([K[:, :0:-1], K], axis=1))
     p = ds.pressure.values[0]
-    x2 = ds.x.values[:, None] ** 2 + ds.y.values[None, :] ** 2
+    # the height averaged over each cell along x, as the displacement (docs/theory.md §6.6): + dx^2/24
+    x2 = ds.x.values[:, None] ** 2 + ds.y.values[None, :] ** 2 + dx**2 / 12
     gap = x2 / 2.0 - float(ds.penetration[0]) + conv(p)
     scale = ds.attrs["a0"] ** 2
     # measured: |gap| <= 7e-5 a0^2/R in contact (the penetration is 0.56 a0^2/R)
