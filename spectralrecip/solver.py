@@ -75,10 +75,12 @@ ODD_EVEN_LIMIT = 0.05
 #: cells next to the contact edge left out of the odd-even measure: a steep edge rings there in
 #: every discretisation (the exact march at Einf/E0 = 1000 on 12 cells: 0.27 at the edge)
 EDGE_CELLS = 2
-#: gaps inside the contact on one line (``contact_holes``) from which it counts as broken into
-#: stripes (two lobes pinched at a concave outline make two; the spurious contact at Xi = 0.1,
-#: 32 cells, wt = -0.4375 pi, has 12)
-ODD_EVEN_HOLES = 3
+#: a contact counts as broken into stripes (``contact_gaps``) with this many gaps on one line, or
+#: with two or more gaps on this share of the lines crossing it. Measured: two pinched lobes (the
+#: paper's case, wt = -0.34 pi) 2 gaps on 5% of the lines; stripes (Xi = 0.3, 16 cells) 2 gaps on
+#: 60%; the spurious contact of Xi = 0.1, 32 cells, wt = -0.4375 pi, 14 gaps
+STRIPE_GAPS = 3
+STRIPE_SHARE = 0.25
 #: outcomes of a phase solve (PhaseSolution.status, the Dataset's ``status``)
 STATUSES = {
     "converged": "contact set stable and the checks passed",
@@ -165,19 +167,25 @@ def odd_even_amplitude(p: FloatArray) -> float:
     return float(amp[interior].max()) / top if interior.any() else 0.0
 
 
-def contact_holes(contact: NDArray[np.bool_]) -> int:
-    """Largest number of gaps inside the contact along one line in x or y (contact runs minus one).
+def contact_gaps(contact: NDArray[np.bool_]) -> tuple[int, float]:
+    """Gaps inside the contact along lines in x and y: the most on one line, and the largest fraction
+    of the lines crossing the contact (in one direction) that have two or more.
 
-    A smooth indenter's contact crosses a line once, or twice where two lobes meet
-    (one gap); a contact broken into stripes or a checkerboard (1010..., 110011...)
-    has many gaps on a line.
+    A smooth indenter's contact crosses a line once, or twice where two lobes meet; where
+    the outline is pinched and concave a few lines cross it three times. A contact broken
+    into stripes or a checkerboard (1010..., 110011...) has many gaps on most lines.
     """
     c = np.asarray(contact, dtype=bool)
-    most = 0
+    most, share = 0, 0.0
     for C in (c, c.T):
-        starts = np.sum(C[1:] & ~C[:-1], axis=0) + C[0]  # runs of contact along axis 0, per line
-        most = max(most, int(np.max(starts, initial=0)) - 1)
-    return max(most, 0)
+        runs = np.sum(C[1:] & ~C[:-1], axis=0) + C[0]  # runs of contact along axis 0, per line
+        crossing = runs > 0
+        if not crossing.any():
+            continue
+        gaps = runs[crossing] - 1
+        most = max(most, int(gaps.max()))
+        share = max(share, float(np.mean(gaps >= 2)))
+    return most, share
 
 
 def _dense_bordered(
@@ -419,13 +427,14 @@ def _finish(
         if failed:
             converged, failed_checks = False, True
             message = "iteration stopped but checks failed: " + ", ".join(failed)
-    odd_even, holes = odd_even_amplitude(p), contact_holes(contact)
-    oscillatory = converged and (odd_even > ODD_EVEN_LIMIT or holes >= ODD_EVEN_HOLES)
+    odd_even, (holes, share) = odd_even_amplitude(p), contact_gaps(contact)
+    stripes = holes >= STRIPE_GAPS or share >= STRIPE_SHARE
+    oscillatory = converged and (odd_even > ODD_EVEN_LIMIT or stripes)
     if oscillatory:
         converged = False
         message = (
             f"{message}; but the solution alternates cell to cell (odd-even amplitude {odd_even:.2g} of "
-            f"max p inside the contact, limit {ODD_EVEN_LIMIT:g}; up to {holes} gaps inside the contact on a line): "
+            f"max p inside the contact, limit {ODD_EVEN_LIMIT:g}; up to {holes} gaps inside the contact on a line, 2 or more on {share:.0%} of the lines): "
             "it solves the discrete equations, not the physics. Refine the grid (for the time-parametric "
             "method, also compare with the exact march)"
         )
