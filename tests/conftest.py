@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import scipy.signal
 
 import spectralrecip as sr
 
@@ -61,3 +62,123 @@ def make_scene(
 def paper_cycle():
     """The paper's case over a full cycle (64 phases, every one solved) at 32 cells, once per session."""
     return sr.solve(make_scene(n_phases=64, mirror=False))
+
+
+# ----------------------------------------------------------------------------- independent checks
+def reference_kernel(scene: sr.Scene, n: int, dx: float, wt: float) -> np.ndarray:
+    """The scene's kernel at offsets (i, j) dx, |i|, |j| <= n - 1, from ``reference.trail_kernel``
+    (the hereditary integral in real space, collocated at cell centres): independent of ``greens``."""
+    from spectralrecip.reference import trail_kernel
+
+    mat, mot = scene.material, scene.motion
+    Xi = mot.omega * np.asarray(mat.tau) if mat.tau else np.ones(1)
+    half = trail_kernel(
+        np.arange(-n + 1, n), np.arange(n), dx, mat.nu, mat.Einf, mat.C or (0.0,), Xi, mot.xi0, wt
+    )
+    return np.concatenate([half[:, :0:-1], half], axis=1)  # even in y
+
+
+def interior(contact: np.ndarray) -> np.ndarray:
+    """Contact cells whose four neighbours are in contact."""
+    c = np.pad(contact.astype(bool), 1)
+    return c[1:-1, 1:-1] & c[:-2, 1:-1] & c[2:, 1:-1] & c[1:-1, :-2] & c[1:-1, 2:]
+
+
+def assert_contact_solution(ds, i: int, scene: sr.Scene, tolerance: float) -> None:
+    """Phase i of a time-parametric Dataset solves the contact problem, measured from its fields alone.
+
+    - the load: sum p dA = Fn within the solver's own load tolerance max(100 tolerance, 1e-12), and
+      p >= -10 tolerance max p (its own tensile threshold);
+    - the displacement recomputed from the returned pressure with an independent kernel
+      (``reference_kernel``: Love's coefficients integrated along the past path, collocated at cell
+      centres) equals delta - h in the contact, h = r^2/2R at the cell centres. A consistent scheme
+      may treat the target cell otherwise (the package averages u and h over it along x). Inside the
+      contact (cells with four neighbours in contact) a collocated value and a cell average differ
+      (i) by dx^2/24 d2u/dx2 for the smooth part (Taylor; in the contact d2u/dx2 = -d2h/dx2 = -1/R, so
+      dx^2/24 (|u_xx| + 1/R) = dx^2/(12 R) with the height's own dx^2/(24 R)), and (ii) by the ripple of
+      the displacement of a piecewise-constant pressure: a pressure step dp along a cell edge displaces
+      the surface by 2 (1 - nu^2)/(pi E) dp (-s ln|s|) about it (the line load's solution), whose value
+      at the cell centre and mean over the cell differ by (1/4 - ln(2)/2) dx = -0.097 dx per edge; the
+      two edges' steps cancel except for their difference p[i+1] - 2 p[i] + p[i-1], and the compliance
+      is at most 1/E0: 0.1 dx 2 (1 - nu^2)/(pi E0) |p[i+1] - 2 p[i] + p[i-1]| (along x: the target is
+      collocated in y either way). At the contact edge the gap grows like
+      d^(3/2) (square-root pressure edge; Hertz: g = 4 sqrt(2)/(3 pi) (a^2/R) (d/a)^(3/2)), whose
+      cell average over a cell straddling the edge differs from the centre value by at most
+      4 sqrt(2)/(3 pi) (2/5) (dx/a)^(3/2) a^2/R < 0.25 (dx/a0)^(3/2) a0^2/R: the bound at edge cells
+      and for the (collocated) gap out of contact.
+    """
+    p = ds["pressure"].values[i]
+    n, dx = p.shape[0], float(ds.attrs["dx"])
+    R, a0, Fn = scene.indenter.R, scene.a0, float(ds.attrs["Fn"])
+    assert abs(p.sum() * dx * dx / Fn - 1.0) <= max(100.0 * tolerance, 1e-12)
+    assert p.min() >= -10.0 * tolerance * p.max()
+    K = reference_kernel(scene, n, dx, float(ds.wt[i]))
+    u = scipy.signal.fftconvolve(p, K)[n - 1 : 2 * n - 1, n - 1 : 2 * n - 1]
+    x = ds["x"].values
+    h = (x[:, None] ** 2 + x[None, :] ** 2) / (2.0 * R)
+    gap = u - float(ds["penetration"][i]) + h
+    contact = p > 0
+    inner = interior(contact)
+    edge_tol = 0.25 * (dx / a0) ** 1.5 * a0**2 / R
+    wt = f"wt = {float(ds.wt[i]) / np.pi:+.4f} pi"
+    if inner.any():
+        d2p = np.zeros(p.shape)
+        d2p[1:-1] = np.abs(p[2:] - 2.0 * p[1:-1] + p[:-2])
+        E0, nu = scene.material.E0, scene.material.nu
+        tol = dx**2 / (12.0 * R) + 0.1 * dx * 2.0 * (1.0 - nu**2) / (np.pi * E0) * d2p
+        worst = float(np.max(np.abs(gap[inner]) / tol[inner]))
+        assert worst <= 1.0, f"{wt}: |u - (delta - h)| = {worst:.3g} of its bound inside the contact"
+    worst = np.abs(gap[contact & ~inner]).max()
+    assert worst <= edge_tol, f"{wt}: |u - (delta - h)| = {worst:.3g} at the contact edge ({edge_tol:.3g})"
+    assert gap[~contact].min() >= -edge_tol, f"{wt}: gap {gap[~contact].min():.3g} out of contact"
+
+
+def symbol_minimum(scene: sr.Scene, wt: float, dx: float) -> float:
+    """min over |k| <= 8 pi/dx of Einf Re g(k xi0, wt), g = 1/Einf + sum_j C_j M_j: by the independent
+    hereditary quadrature (``reference.hereditary_compliance``). Negative: the compliance symbol's
+    real part changes sign (the operator is indefinite); positive: it is positive definite.
+
+    |z| <= 50 first (where the bands of negative Re g lie for long memories), then the whole range
+    on a grid fine enough for the memory's extent (dz <= 1 / (4 max|sin wt - sin(wt - psi)|)).
+    """
+    from spectralrecip.reference import hereditary_compliance
+
+    mat, mot = scene.material, scene.motion
+    Xi = mot.omega * np.asarray(mat.tau)
+    span = min(2.0, 45.0 * float(Xi.max()))  # max |sin wt - sin(wt - psi)| over the memory kept
+    z = np.linspace(-50.0, 50.0, 2 * int(np.ceil(50.0 / min(0.1, 0.25 / span))) + 1)
+    low = float(hereditary_compliance(z, wt, mat.Einf, mat.C, Xi).real.min()) * mat.Einf
+    if low <= 0.0:
+        return low
+    Z = 8.0 * np.pi * mot.xi0 / dx
+    z = np.linspace(-Z, Z, 2 * int(np.ceil(Z / (0.25 / span))) + 1)
+    return min(low, float(hereditary_compliance(z, wt, mat.Einf, mat.C, Xi).real.min()) * mat.Einf)
+
+
+def assert_indefinite_claim(ds, i: int, scene: sr.Scene) -> None:
+    """A phase reported 'indefinite' is what it says, checked independently: the compliance symbol's real
+    part changes sign (hereditary quadrature), the operator's symmetric part on the last contact set
+    solved (the cells where the returned pressure is not 0; its size is in the message) has a negative
+    eigenvalue with the independent kernel, and the returned field is not a contact solution."""
+    import re
+
+    assert ds["status"].values[i] == "indefinite"
+    p = ds["pressure"].values[i]
+    n, dx = p.shape[0], float(ds.attrs["dx"])
+    solved = p != 0.0
+    message = str(ds["solver_message"].values[i])
+    found = re.search(r"last contact set solved \((\d+) cells\)", message)
+    assert found and int(found.group(1)) == int(solved.sum()), message
+    wt = float(ds.wt[i])
+    assert symbol_minimum(scene, wt, dx) < 0.0
+    K = reference_kernel(scene, n, dx, wt)
+    ix, iy = np.nonzero(solved)
+    B = K[ix[:, None] - ix[None, :] + n - 1, iy[:, None] - iy[None, :] + n - 1]
+    lam = np.linalg.eigvalsh(0.5 * (B + B.T))
+    assert lam[0] < 0.0, lam[:3]
+    # not a solution: tensile pressure, or a negative gap beyond the discretisation's edge bound
+    u = scipy.signal.fftconvolve(p, K)[n - 1 : 2 * n - 1, n - 1 : 2 * n - 1]
+    x = ds["x"].values
+    gap = u - float(ds["penetration"][i]) + (x[:, None] ** 2 + x[None, :] ** 2) / (2.0 * scene.indenter.R)
+    edge_tol = 0.25 * (dx / scene.a0) ** 1.5 * scene.a0**2 / scene.indenter.R
+    assert p.min() < -1e-6 * p.max() or gap[p <= 0].min() < -edge_tol

@@ -1,6 +1,6 @@
-"""Stability on stiff and extreme cases (issue 6, part 1), on small grids: every phase is
-converged and checked, or names why not; no NaN or inf; no hang. The full sweep is
-benchmarks/stability_sweep.py."""
+"""Stability on stiff and extreme cases (issue 6, part 1), on small grids: no NaN or inf, no hang;
+every phase where a solution must exist converges, and is a solution by an independent check; a phase
+that does not converge is what its status claims. The full sweep is benchmarks/stability_sweep.py."""
 
 import itertools
 import warnings
@@ -11,9 +11,10 @@ import pytest
 import spectralrecip as sr
 from spectralrecip.solver import STATUSES
 
-from .conftest import FN_PAPER
+from .conftest import FN_PAPER, assert_contact_solution, assert_indefinite_claim, symbol_minimum
 
 CASES = list(itertools.product((1.0, 100.0, 1e4), (1e-3, 5.0, 1e3), (0.02, 1.0)))
+TOLERANCE = 1e-8
 
 
 def _scene(ratio, Xi, Gamma):
@@ -26,30 +27,42 @@ def _scene(ratio, Xi, Gamma):
             "load": {"Fn": FN_PAPER},
             "phases": {"n": 4},
             "grid": {"cells": 8, "half_width": 1.5},
-            "solver": {"tolerance": 1e-8, "error_estimate": False, "time_limit": 20.0},
+            "solver": {"tolerance": TOLERANCE, "error_estimate": False, "time_limit": 20.0},
             "output": {"fields": ["pressure", "displacement", "contact"]},
         }
     )
 
 
 @pytest.mark.parametrize(("ratio", "Xi", "Gamma"), CASES, ids=[f"{r:g}-{x:g}-{g:g}" for r, x, g in CASES])
-def test_every_phase_converges_and_is_checked_or_names_why_not(ratio, Xi, Gamma):
+def test_phases_converge_where_a_solution_exists_and_failures_are_what_they_claim(ratio, Xi, Gamma):
+    """Where the compliance symbol's real part is positive at every wavenumber (elastic, or a memory much
+    shorter than a cell's transit, Xi = 1e-3), the operator is positive definite (docs/theory.md 5.2:
+    the x-averaged kernel's symmetric part is bounded below by the symbol's), so each phase is a linear
+    complementarity problem with a P-matrix: for every penetration a unique pressure, continuous in the
+    penetration, 0 for a small one and unbounded for a large one, so that the load is met: a solution
+    exists and must be found. Otherwise (Re g < 0 in bands: Xi >= 5) a phase converges, checked
+    independently, or is 'indefinite', which is checked independently too."""
+    scene = _scene(ratio, Xi, Gamma)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", sr.ValidityWarning)
-        ds = sr.solve(_scene(ratio, Xi, Gamma))
+        ds = sr.solve(scene)
     for name in ds.data_vars:
         if np.issubdtype(ds[name].dtype, np.number):
             assert np.isfinite(ds[name].values).all(), name
-    if ratio == 1.0:  # elastic: a symmetric positive definite problem, always solvable
-        assert bool(ds.converged.all())
+    dx = float(ds.attrs["dx"])
+    symbol = {}  # g(z, wt + pi) = g(-z, wt): one minimum per wt mod pi
     for i in range(ds.sizes["wt"]):
         status = str(ds.status.values[i])
         assert status in STATUSES
+        if ratio != 1.0:
+            key = round(float(np.mod(ds.wt[i], np.pi)), 9)
+            if key not in symbol:
+                symbol[key] = symbol_minimum(scene, float(ds.wt[i]), dx)
+        must_converge = ratio == 1.0 or symbol[key] > 0.0
+        if must_converge:
+            assert bool(ds.converged[i]), (float(ds.wt[i]), status, str(ds.solver_message.values[i]))
         if bool(ds.converged[i]):
             assert status == "converged"
-            assert float(ds.load_error[i]) < 1e-6
-            assert float(ds.min_gap[i]) > -1e-7
-            assert float(ds.min_pressure[i]) >= -1e-7 * float(ds.pressure[i].max())
-            assert float(ds.complementarity[i]) < 1e-5
+            assert_contact_solution(ds, i, scene, TOLERANCE)
         else:
-            assert status != "converged" and str(ds.solver_message.values[i])
+            assert_indefinite_claim(ds, i, scene)
