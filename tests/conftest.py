@@ -182,3 +182,36 @@ def assert_indefinite_claim(ds, i: int, scene: sr.Scene) -> None:
     gap = u - float(ds["penetration"][i]) + (x[:, None] ** 2 + x[None, :] ** 2) / (2.0 * scene.indenter.R)
     edge_tol = 0.25 * (dx / scene.a0) ** 1.5 * scene.a0**2 / scene.indenter.R
     assert p.min() < -1e-6 * p.max() or gap[p <= 0].min() < -edge_tol
+
+
+def alternating_amplitude(p: np.ndarray) -> float:
+    """Largest cell-to-cell alternating component of a field along x or y, relative to max p: the
+    filter (p[i-1] - 3 p[i] + 3 p[i+1] - p[i+2]) / 8 is 1 on (-1)^i and 0 on any quadratic."""
+    top = float(p.max())
+    out = 0.0
+    for P in (p, p.T):
+        f = (P[:-3] - 3.0 * P[1:-2] + 3.0 * P[2:-1] - P[3:]) / 8.0
+        inside = (P[:-3] > 0) & (P[1:-2] > 0) & (P[2:-1] > 0) & (P[3:] > 0)
+        if inside.any():
+            out = max(out, float(np.abs(f[inside]).max()))
+    return out / top if top > 0 else 0.0
+
+
+def assert_failure_claim(ds, i: int, scene: sr.Scene, tolerance: float) -> None:
+    """A phase that did not converge says why, and the claim is checked independently.
+
+    'indefinite': ``assert_indefinite_claim``. 'oscillatory' (the discrete equations are solved but the
+    pressure alternates cell to cell by more than a tenth of its peak): the field is a solution by
+    ``assert_contact_solution`` and its alternating component, measured by a filter of its own
+    (``alternating_amplitude``), exceeds a tenth of max p. Any other status fails.
+    """
+    from spectralrecip.solver import ODD_EVEN_LIMIT
+
+    status = str(ds["status"].values[i])
+    if status == "indefinite":
+        assert_indefinite_claim(ds, i, scene)
+    elif status == "oscillatory":
+        assert_contact_solution(ds, i, scene, tolerance)
+        assert alternating_amplitude(ds["pressure"].values[i]) > ODD_EVEN_LIMIT
+    else:
+        raise AssertionError(f"wt = {float(ds.wt[i]):.4f}: {status}: {ds['solver_message'].values[i]}")

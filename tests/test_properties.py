@@ -1,14 +1,19 @@
-"""Invariants on random valid scenes (issue 6, part 4), small grids, property-based (hypothesis)."""
+"""Invariants on random valid scenes (issue 6, part 4), small grids, property-based (hypothesis).
+
+No example is discarded: a phase converges and is then a contact solution by an independent check
+(``conftest.assert_contact_solution``: the load and the displacement recomputed from the returned
+pressure with an independent kernel), or it reports why not, and that claim is checked
+independently (``conftest.assert_failure_claim``)."""
 
 import warnings
 
 import numpy as np
-from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import spectralrecip as sr
 
-from .conftest import FN_PAPER
+from .conftest import FN_PAPER, assert_contact_solution, assert_failure_claim
 
 # derandomized: the same examples on every run (CI must not be flaky); raise max_examples locally to explore
 SETTINGS = settings(
@@ -18,6 +23,7 @@ ratio = st.floats(1.0, 100.0)
 Xi = st.floats(-2.0, 2.0).map(lambda e: 10.0**e)
 Gamma = st.floats(0.05, 0.5)
 phase = st.floats(-np.pi, np.pi)
+TOLERANCE = 1e-10
 
 
 def _solve(ratio, Xi, Gamma, wt, Fn=FN_PAPER, cells=8, motion=None):
@@ -30,31 +36,40 @@ def _solve(ratio, Xi, Gamma, wt, Fn=FN_PAPER, cells=8, motion=None):
             "load": {"Fn": Fn},
             **({} if motion else {"phases": {"wt": [float(w) for w in np.atleast_1d(wt)]}}),
             "grid": {"cells": cells, "half_width": 1.5},
-            "solver": {"tolerance": 1e-10, "error_estimate": False, "mirror": False},
+            "solver": {"tolerance": TOLERANCE, "error_estimate": False, "mirror": False},
             "output": {"fields": ["pressure"]},
         }
     )
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", sr.ValidityWarning)
-        return sr.solve(scene)
+        return scene, sr.solve(scene)
+
+
+def _solution_or_its_claim(scene, ds, i):
+    """True if phase i converged (and is then checked as a solution), False if it reports why not
+    (and the claim is checked)."""
+    if bool(ds.converged[i]):
+        assert_contact_solution(ds, i, scene, TOLERANCE)
+        return True
+    assert_failure_claim(ds, i, scene, TOLERANCE)
+    return False
 
 
 @SETTINGS
 @given(ratio, Xi, Gamma, phase)
-def test_load_balance_and_positive_pressure(r, xi, g, wt):
-    ds = _solve(r, xi, g, wt)
-    assume(bool(ds.converged[0]))
-    dA = ds.attrs["dx"] ** 2
-    p = ds.pressure.values[0]
-    assert abs(p.sum() * dA / FN_PAPER - 1.0) < 1e-8
-    assert p.min() >= 0.0
+def test_a_phase_is_a_solution_or_says_why_not(r, xi, g, wt):
+    scene, ds = _solve(r, xi, g, wt)
+    _solution_or_its_claim(scene, ds, 0)
 
 
 @SETTINGS
 @given(ratio, Xi, Gamma, phase)
 def test_mirror_symmetry_half_a_cycle_later(r, xi, g, wt):
-    ds = _solve(r, xi, g, [wt, wt + np.pi])
-    assume(bool(ds.converged.all()))
+    """G(q_x, wt + pi) = G(-q_x, wt): the same problem mirrored, with the same outcome."""
+    scene, ds = _solve(r, xi, g, [wt, wt + np.pi])
+    assert ds.status.values[0] == ds.status.values[1]
+    if not (_solution_or_its_claim(scene, ds, 0) & _solution_or_its_claim(scene, ds, 1)):
+        return  # both failed, and both failures were checked
     p, q = ds.pressure.values
     assert np.abs(p - q[::-1]).max() < 1e-6 * p.max()
     assert abs(float(ds.mu[0]) + float(ds.mu[1])) < 1e-6 * max(abs(float(ds.mu[0])), 1e-3)
@@ -65,24 +80,29 @@ def test_mirror_symmetry_half_a_cycle_later(r, xi, g, wt):
 def test_einf_near_e0_is_the_elastic_contact(xi, g, wt):
     """Einf = E0 (1 + 1e-6): the viscoelastic kernel path (Bessel series, trail) gives the static
     elastic contact to ~1e-6, at every phase, speed and relaxation time."""
-    moving = _solve(1.0 + 1e-6, xi, g, wt)
-    static = _solve(1.0, 1.0, 0.1, 0.0, motion={"kind": "sliding", "v": 0.0})
+    scene, moving = _solve(1.0 + 1e-6, xi, g, wt)
+    _, static = _solve(1.0, 1.0, 0.1, 0.0, motion={"kind": "sliding", "v": 0.0})
     assert moving.attrs["harmonics_evaluated"] > 0  # not the elastic shortcut
+    assert bool(moving.converged[0]) and bool(static.converged[0])  # positive definite: a solution exists
     p, q = moving.pressure.values[0], static.pressure.values[0]
     assert np.abs(p - q).max() < 1e-5 * q.max()
     assert abs(float(moving.mu[0])) < 1e-6
+    assert_contact_solution(moving, 0, scene, TOLERANCE)
 
 
 @SETTINGS
 @given(ratio, Xi, Gamma, phase, st.floats(1.2, 3.0))
 def test_penetration_increases_with_load(r, xi, g, wt, factor):
-    lo = _solve(r, xi, g, wt)
+    scene_lo, lo = _solve(r, xi, g, wt)
     # the same motion (xi0) under a larger load
     a0 = sr.hertz(FN_PAPER, 1.0, 1.0 / 0.75).a
-    hi = _solve(r, xi, g * factor ** (1.0 / 3.0), wt, Fn=FN_PAPER * factor, cells=8 * factor ** (1.0 / 3.0))
-    assume(bool(lo.converged[0]) and bool(hi.converged[0]))
+    scene_hi, hi = _solve(
+        r, xi, g * factor ** (1.0 / 3.0), wt, Fn=FN_PAPER * factor, cells=8 * factor ** (1.0 / 3.0)
+    )
     assert abs(hi.attrs["xi0"] - lo.attrs["xi0"]) < 1e-12 * a0 / g  # the same stroke
     assert abs(hi.attrs["dx"] - lo.attrs["dx"]) < 1e-12 * hi.attrs["dx"]  # the same lattice
+    if not (_solution_or_its_claim(scene_lo, lo, 0) & _solution_or_its_claim(scene_hi, hi, 0)):
+        return  # a failure, checked: no pair of solutions to compare
     assert float(hi.penetration[0]) > float(lo.penetration[0])
     # the area counts lattice cells: it cannot shrink (up to the rounding of dx)
     assert float(hi.contact_area[0]) >= float(lo.contact_area[0]) * (1.0 - 1e-12)
