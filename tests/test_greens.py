@@ -10,7 +10,15 @@ import scipy.special
 from spectralrecip import greens
 from spectralrecip.material import Material
 from spectralrecip.motion import Reciprocating, Sliding
-from spectralrecip.reference import hereditary_kernel, hereditary_memory
+from spectralrecip.reference import hereditary_compliance, hereditary_kernel, hereditary_memory
+
+from .conftest import a0_paper
+
+MIRROR_TIE = (
+    "bug: greens.near_trail picks its exact pieces with ties at |a_t| = extent + reach or a turning point at "
+    "exactly the reach of the current-position window (xi0 a multiple of dx: Gamma 0.5 or 0.2 at 8 cells, "
+    "0.25 at 16), decided differently at wt and wt + pi: at wt = 0 the kernels differ by 2e-5..1.3e-4 of max|K|"
+)
 
 
 def test_harmonic_truncation_bound():
@@ -51,11 +59,85 @@ def test_memory_symbol_limits():
 
 
 def test_operator_is_indefinite_for_paper_material():
-    # PHYSICS.md 5.3: Re[G] |q| Einf / (2(1-nu^2)) = 1 + (Einf/E0 - 1) Re M dips to -1.7 near z ~ 10
+    """PHYSICS.md 5.3: Re[G] |q| Einf / (2(1-nu^2)) = 1 + (Einf/E0 - 1) Re M is negative in a band of z.
+
+    The reference is the independent quadrature of the hereditary integral (not a number the code
+    produced): the Bessel series gives the same minimum at the same z, and it is negative (PHYSICS.md
+    measured -1.7 near z ~ 10 at wt = -0.2 pi)."""
     z = np.linspace(0.01, 30, 3000)
     v = 1.0 + 10.0 * greens.memory_symbol(z, [-0.2 * np.pi], [5.0])[0, 0].real
-    assert v.min() == pytest.approx(-1.69, abs=0.02)
-    assert z[np.argmin(v)] == pytest.approx(10.25, abs=0.3)
+    ref = 11.0 * hereditary_compliance(z, -0.2 * np.pi, 11.0, [10.0 / 11.0], [5.0]).real
+    assert ref.min() < -1.0  # the quadrature alone: the symbol's real part changes sign
+    assert abs(v.min() - ref.min()) < 1e-8
+    assert np.argmin(v) == np.argmin(ref)
+    assert np.max(np.abs(v - ref)) < 1e-8
+
+
+# a creep spectrum of three terms with distinct times over two decades (weights C in 1/E units)
+SPECTRUM = {"Einf": 11.0, "C": (0.25, 0.4, 0.25), "Xi": (0.05, 0.5, 5.0)}
+
+
+@pytest.mark.parametrize("wt", [-np.pi / 2, -0.45 * np.pi, -0.2 * np.pi, 0.0, 2.5])
+def test_multi_term_memory_symbol_equals_hereditary_integral_per_term(wt):
+    """memory_symbol with three distinct tau at once: each term against its own hereditary quadrature."""
+    z = np.concatenate([[0.0, 1e-3], np.geomspace(0.05, 460.0, 30), -np.geomspace(0.05, 460.0, 7)])
+    M = greens.memory_symbol(z, [0.123, wt], list(SPECTRUM["Xi"]))[:, 1]
+    assert M.shape == (3, z.size)
+    for j, Xi in enumerate(SPECTRUM["Xi"]):
+        ref = hereditary_memory(z, wt, Xi)
+        assert np.max(np.abs(M[j] - ref) / np.abs(ref)) < 1e-8, Xi
+    # and the compliance symbol of the whole spectrum, by the independent truncated quadrature
+    g = 1.0 / SPECTRUM["Einf"] + np.tensordot(SPECTRUM["C"], M, axes=1)
+    ref = hereditary_compliance(z, wt, SPECTRUM["Einf"], SPECTRUM["C"], SPECTRUM["Xi"])
+    assert np.max(np.abs(g - ref)) < 1e-8 * np.max(np.abs(ref))
+
+
+@pytest.mark.parametrize("wt", [-0.45 * np.pi, 0.0, 0.3 * np.pi])
+def test_multi_term_kernel_is_the_sum_of_its_terms(wt):
+    """The kernel of a three-term spectrum minus its glassy part is the sum of the memory parts of three
+    one-term materials (the assembly is linear in the spectrum): the trail support (set by the longest
+    tau), the panel lengths (by the shortest) and the per-term weights of the near trail are exercised
+    with distinct tau. Each assembly is within ~1e-5 of max|K| of the hereditary kernel (docs/theory.md),
+    each on its own q-grid: 1e-4 of max|K| for the sum of four."""
+    xi0, n, dx = 10.0, (11, 11), 1.0
+    mot = Reciprocating(xi0=xi0, omega=1.0)
+    E, C, Xi = SPECTRUM["Einf"], SPECTRUM["C"], SPECTRUM["Xi"]
+    K3 = greens.KernelAssembler(Material(Einf=E, C=C, tau=Xi, nu=0.5), mot, n, dx, [wt]).kernel(0)
+    elastic = greens.KernelAssembler(Material(Einf=E, nu=0.5), mot, n, dx, [wt]).kernel(0)
+    parts = [
+        greens.KernelAssembler(Material(Einf=E, C=(c,), tau=(x,), nu=0.5), mot, n, dx, [wt]).kernel(0)
+        - elastic
+        for c, x in zip(C, Xi, strict=True)
+    ]
+    assert np.max(np.abs(K3 - elastic - sum(parts))) < 1e-4 * np.max(np.abs(K3))
+    assert min(np.max(np.abs(q)) for q in parts) > 1e-2 * np.max(np.abs(K3))  # every term matters
+
+
+@pytest.mark.parametrize(
+    ("Gamma", "cells"),
+    [
+        (0.45, 8),
+        (0.22, 16),
+        (0.3, 12),
+        pytest.param(0.5, 8, marks=pytest.mark.xfail(strict=True, reason=MIRROR_TIE)),
+        pytest.param(0.2, 8, marks=pytest.mark.xfail(strict=True, reason=MIRROR_TIE)),
+        pytest.param(0.25, 16, marks=pytest.mark.xfail(strict=True, reason=MIRROR_TIE)),
+    ],
+)
+def test_kernel_half_a_cycle_later_is_the_mirror_image(Gamma, cells):
+    """G(q_x, wt + pi) = G(-q_x, wt) (PHYSICS.md section 3): the kernel at wt + pi is the kernel at wt
+    mirrored in x, to round-off (the engine's mirrored half cycle relies on it)."""
+    a0 = a0_paper()  # the paper's Hertz radius, R = 1 (the scenes' own value: the ties are exact there)
+    dx = 2.0 * a0 / cells
+    n = 2 * int(np.ceil(1.5 * a0 / dx)) + 1
+    mat = Material.standard(1.0, 2.0, 1.0, 0.5)
+    wts = [0.0, 0.3, -0.4 * np.pi]
+    A = greens.KernelAssembler(
+        mat, Reciprocating(xi0=a0 / Gamma, omega=1.0), (n, n), dx, wts + [w + np.pi for w in wts]
+    )
+    for k in range(len(wts)):
+        K, K_half_later = A.kernel(k), A.kernel(k + len(wts))
+        assert np.max(np.abs(K_half_later - K[::-1])) < 1e-11 * np.max(np.abs(K)), wts[k]
 
 
 def test_love_influence_against_quadrature():
