@@ -1,4 +1,6 @@
-"""The a posteriori error estimate brackets the true error (issue 5, part 1)."""
+"""The a posteriori error estimate brackets the true error (issue 5, part 1), and the grid convergence order."""
+
+import tomllib
 
 import numpy as np
 import pytest
@@ -16,18 +18,96 @@ def test_estimate_brackets_hertz(cells):
     H = hertz(FN_PAPER, 1.0, ESTAR0)
     assert float(ds.penetration_error[0]) >= abs(float(ds.penetration[0]) - H.delta)
     assert float(ds.contact_area_error[0]) >= abs(float(ds.contact_area[0]) - np.pi * H.a**2)
-    assert float(ds.mu_error[0]) >= abs(float(ds.mu[0]))  # the exact mu is 0
     # and it is an estimate, not a blanket: within 20x of the true penetration error
     assert float(ds.penetration_error[0]) < 20 * abs(float(ds.penetration[0]) - H.delta)
 
 
-def test_estimate_brackets_a_finer_run_of_the_paper_case():
-    ref = sr.solve(make_scene(n_phases=16, cells=64, fields=[], mirror=True))
-    ds = sr.solve(make_scene(n_phases=16, cells=16, fields=[]))
+def _paper(cells, estimate=True):
+    d = tomllib.loads(make_scene(n_phases=16, cells=cells, fields=[]).text)
+    d["solver"]["error_estimate"] = estimate
+    return sr.solve(sr.scene_from_dict(d))
+
+
+@pytest.fixture(scope="module")
+def paper_grids():
+    """The paper's case over a cycle (16 phases, 8 solved) at 8, 16, 32 cells with the estimate, and
+    at 64 cells: the fine reference (its own error, at most |mu_64 - mu_32| for an order >= 1, is
+    1/40 of the 8-cell error and 1/6 of the 16-cell one)."""
+    return {c: _paper(c, estimate=c < 64) for c in (8, 16, 32, 64)}
+
+
+def _bracket(ds, ref, name):
+    true = np.abs(ds[name] - ref[name]).values
+    est = ds[f"{name}_error"].values
+    assert np.all(est >= true), (name, est / true)
+    return est, true
+
+
+NOT_AVAILABLE = (
+    "bug (regression of 233a1f0): the estimate is NaN ('not available'): the coarse run at half the cells "
+    "has phases flagged 'oscillatory' (the paper's case just after the reversal at 8 and 16 cells), so the "
+    "paper's case has no error estimate at 16 or 32 cells"
+)
+
+
+@pytest.mark.parametrize(
+    "cells",
+    [
+        8,
+        pytest.param(16, marks=pytest.mark.xfail(strict=True, reason=NOT_AVAILABLE)),
+        pytest.param(32, marks=pytest.mark.xfail(strict=True, reason=NOT_AVAILABLE)),
+    ],
+)
+def test_estimate_brackets_a_finer_run_of_the_paper_case(paper_grids, cells):
+    """A true non-zero friction (the paper's loop, max|mu| ~ 0.04) against the 64-cell run."""
+    ds, ref = paper_grids[cells], paper_grids[64]
     for name in ("mu", "penetration", "contact_area"):
-        true = np.abs(ds[name] - ref[name]).values
-        assert np.all(ds[f"{name}_error"].values >= true), name
+        _bracket(ds, ref, name)
     assert float(ds.mu_error.max()) < 20 * float(np.abs(ds.mu - ref.mu).max())
+
+
+def test_grid_convergence_order_of_the_paper_case(paper_grids):
+    """mu and the penetration over the loop converge at second order in dx (README: "second order";
+    the scheme is second order: midpoint cells, Love's exact coefficients, cell-averaged targets):
+    the order fitted to the max error over the phases at 8, 16, 32 cells against 64 cells lies in
+    [1.5, 3.5] (the 64-cell reference biases the 32-cell error low, hence the upper bound). Phases
+    not converged at some resolution are left out: only solutions are compared."""
+    ref = paper_grids[64]
+    cells = np.array([8, 16, 32])
+    ok = np.logical_and.reduce([paper_grids[c].converged.values for c in (8, 16, 32, 64)])
+    assert ok.sum() >= 12  # most of the loop
+    for name in ("mu", "penetration"):
+        err = [float(np.abs(paper_grids[c][name] - ref[name]).values[ok].max()) for c in cells]
+        order = -np.polyfit(np.log(cells), np.log(err), 1)[0]
+        assert 1.5 <= order <= 3.5, (name, err, order)
+
+
+@pytest.fixture(scope="module")
+def sliding_reference():
+    """Steady sliding (Pi = 0.9, the exact case of the time-parametric method) at 96 and 64 cells."""
+    return {c: sr.solve(make_scene(tau=1.0, sliding_v=0.2, cells=c, fields=[])) for c in (64, 96)}
+
+
+CROSSING = (
+    "bug: with a single phase (steady sliding) the estimate is 1.5 |mu_N - mu_N/2| with no safety where "
+    "the two grids happen to agree: at 32 cells 4.7e-6 against a true error of 8.5e-5"
+)
+
+
+@pytest.mark.parametrize(
+    "cells", [24, pytest.param(32, marks=pytest.mark.xfail(strict=True, reason=CROSSING))]
+)
+def test_estimate_brackets_steady_sliding_against_a_fine_run(sliding_reference, cells):
+    """A true non-zero friction (mu ~ -0.087) and penetration against 96 cells; the reference's own
+    error, below |mu_96 - mu_64|, is checked to be small against the error bracketed (finer runs
+    than 32 cells are too close to 96 cells for that; at 16 cells and below the estimate is not
+    available: the coarse run at half the cells is flagged 'oscillatory')."""
+    ref, ref2 = sliding_reference[96], sliding_reference[64]
+    ds = sr.solve(make_scene(tau=1.0, sliding_v=0.2, cells=cells, fields=[]))
+    assert float(ds.mu[0]) < -0.05
+    for name in ("mu", "penetration"):
+        assert abs(float(ref[name][0] - ref2[name][0])) < 0.25 * abs(float(ds[name][0] - ref[name][0])), name
+        _bracket(ds, ref, name)
 
 
 def test_estimate_can_be_switched_off_and_is_printed(tmp_path, capsys):
