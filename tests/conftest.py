@@ -64,6 +64,22 @@ def paper_cycle():
     return sr.solve(make_scene(n_phases=64, mirror=False))
 
 
+def with_march(scene: sr.Scene, **solver) -> sr.Scene:
+    """The same scene solved by the exact time march (``[solver] method = "march"``)."""
+    import tomllib
+
+    d = tomllib.loads(scene.text)
+    d["solver"].update(method="march", **solver)
+    return sr.scene_from_dict(d)
+
+
+@pytest.fixture(scope="session")
+def paper_loops():
+    """The paper's case at 16 cells, 16 phases: time-parametric and exact periodic loops."""
+    scene = make_scene(n_phases=16, cells=16)
+    return sr.solve(scene), sr.solve(with_march(scene))
+
+
 # ----------------------------------------------------------------------------- independent checks
 def reference_kernel(scene: sr.Scene, n: int, dx: float, wt: float) -> np.ndarray:
     """The scene's kernel at offsets (i, j) dx, |i|, |j| <= n - 1, from ``reference.trail_kernel``
@@ -184,16 +200,21 @@ def assert_indefinite_claim(ds, i: int, scene: sr.Scene) -> None:
     assert p.min() < -1e-6 * p.max() or gap[p <= 0].min() < -edge_tol
 
 
-def alternating_amplitude(p: np.ndarray) -> float:
-    """Largest cell-to-cell alternating component of a field along x or y, relative to max p: the
-    filter (p[i-1] - 3 p[i] + 3 p[i+1] - p[i+2]) / 8 is 1 on (-1)^i and 0 on any quadratic."""
+def zigzag_amplitude(p: np.ndarray) -> float:
+    """The odd-even amplitude as the solver documents it (``solver.odd_even_amplitude``), recomputed here
+    from the field: along every line in x and in y, at two neighbouring cells where the field zigzags
+    (rises, falls, rises over four cells, or the reverse), the smaller of the two local amplitudes
+    |p[i-1] - 2 p[i] + p[i+1]| / 4; the largest such value over the field, relative to max p."""
     top = float(p.max())
     out = 0.0
     for P in (p, p.T):
-        f = (P[:-3] - 3.0 * P[1:-2] + 3.0 * P[2:-1] - P[3:]) / 8.0
-        inside = (P[:-3] > 0) & (P[1:-2] > 0) & (P[2:-1] > 0) & (P[3:] > 0)
-        if inside.any():
-            out = max(out, float(np.abs(f[inside]).max()))
+        for line in P:
+            d = np.diff(line)
+            for i in range(d.size - 2):
+                if d[i] * d[i + 1] < 0.0 and d[i + 1] * d[i + 2] < 0.0:
+                    a1 = abs(d[i + 1] - d[i]) / 4.0
+                    a2 = abs(d[i + 2] - d[i + 1]) / 4.0
+                    out = max(out, min(a1, a2))
     return out / top if top > 0 else 0.0
 
 
@@ -201,9 +222,11 @@ def assert_failure_claim(ds, i: int, scene: sr.Scene, tolerance: float) -> None:
     """A phase that did not converge says why, and the claim is checked independently.
 
     'indefinite': ``assert_indefinite_claim``. 'oscillatory' (the discrete equations are solved but the
-    pressure alternates cell to cell by more than a tenth of its peak): the field is a solution by
-    ``assert_contact_solution`` and its alternating component, measured by a filter of its own
-    (``alternating_amplitude``), exceeds a tenth of max p. Any other status fails.
+    pressure alternates cell to cell by more than ODD_EVEN_LIMIT of its peak): the field is a solution
+    by ``assert_contact_solution``, and its zigzag amplitude recomputed from the field
+    (``zigzag_amplitude``; a filter of my own, (p[i-1] - 3 p[i] + 3 p[i+1] - p[i+2])/8, does not
+    separate the two: it gives 0.1..0.2 on converged fields, from the square-root contact edge) is the
+    one reported and exceeds the limit. Any other status fails.
     """
     from spectralrecip.solver import ODD_EVEN_LIMIT
 
@@ -212,6 +235,18 @@ def assert_failure_claim(ds, i: int, scene: sr.Scene, tolerance: float) -> None:
         assert_indefinite_claim(ds, i, scene)
     elif status == "oscillatory":
         assert_contact_solution(ds, i, scene, tolerance)
-        assert alternating_amplitude(ds["pressure"].values[i]) > ODD_EVEN_LIMIT
+        amplitude = zigzag_amplitude(ds["pressure"].values[i])
+        assert abs(amplitude - float(ds["odd_even"].values[i])) <= 1e-12
+        assert amplitude > ODD_EVEN_LIMIT
     else:
         raise AssertionError(f"wt = {float(ds.wt[i]):.4f}: {status}: {ds['solver_message'].values[i]}")
+
+
+def assert_solution_or_claim(ds, i: int, scene: sr.Scene, tolerance: float) -> bool:
+    """True if phase i converged (and is then checked as a solution, ``assert_contact_solution``),
+    False if it reports why not (and the claim is checked, ``assert_failure_claim``)."""
+    if bool(ds["converged"][i]):
+        assert_contact_solution(ds, i, scene, tolerance)
+        return True
+    assert_failure_claim(ds, i, scene, tolerance)
+    return False

@@ -9,20 +9,7 @@ import spectralrecip as sr
 import spectralrecip.march as march_mod
 from spectralrecip.reference import hertz
 
-from .conftest import ESTAR0, FN_PAPER, make_scene
-
-
-def with_march(scene, **solver):
-    d = tomllib.loads(scene.text)
-    d["solver"].update(method="march", **solver)
-    return sr.scene_from_dict(d)
-
-
-@pytest.fixture(scope="module")
-def paper_loops():
-    """The paper's case at 16 cells, 16 phases: time-parametric and exact periodic loops."""
-    scene = make_scene(n_phases=16, cells=16)
-    return sr.solve(scene), sr.solve(with_march(scene))
+from .conftest import ESTAR0, FN_PAPER, make_scene, with_march
 
 
 def test_elastic_march_is_hertz():

@@ -6,7 +6,14 @@ import pytest
 import spectralrecip as sr
 from spectralrecip.reference import hertz
 
-from .conftest import ESTAR0, FN_PAPER, a0_paper, make_scene
+from .conftest import (
+    ESTAR0,
+    FN_PAPER,
+    a0_paper,
+    assert_contact_solution,
+    assert_solution_or_claim,
+    make_scene,
+)
 
 
 def _hertz_errors(ds, Estar):
@@ -84,17 +91,31 @@ def test_half_cycle_mirrored_equals_solved(paper_cycle):
 
 
 def test_every_phase_converged_with_checks(paper_cycle):
+    """Every phase converged, its checks at least as strict as the solver's own (tolerance 1e-10:
+    gap >= -10 tol, tension >= -10 tol max p, load error <= 100 tol, complementarity <= 1e3 tol), the
+    load measured from the returned field, and at two phases the field is a solution by the independent
+    kernel (conftest.assert_contact_solution)."""
     ds = paper_cycle
+    tol = ds.attrs["tolerance"]
+    assert tol == 1e-10
     assert bool(ds.converged.all())
-    assert float(ds.load_error.max()) < 1e-6
-    assert float(ds.min_pressure.min()) > -1e-8
-    assert float(ds.min_gap.min()) > -1e-8
-    assert float(ds.complementarity.max()) < 1e-8
-    np.testing.assert_allclose(ds.Fn.values, FN_PAPER, rtol=1e-6)
+    assert float(ds.load_error.max()) <= 100 * tol
+    pmax = ds.pressure.max(("x", "y")).values / (FN_PAPER / (np.pi * ds.attrs["a0"] ** 2))
+    assert np.all(ds.min_pressure.values >= -10 * tol * pmax)
+    assert float(ds.min_gap.min()) >= -10 * tol
+    assert float(ds.complementarity.max()) <= 100 * tol
+    load = ds.pressure.sum(("x", "y")).values * ds.attrs["dx"] ** 2
+    np.testing.assert_allclose(load, FN_PAPER, rtol=100 * tol)
+    assert float(ds.pressure.min()) >= -10 * tol * float(ds.pressure.max())
+    scene = make_scene(n_phases=64, mirror=False)
+    for i in (3, 32):  # just after the left reversal, and mid-stroke
+        assert_contact_solution(ds, i, scene, tol)
 
 
-def test_paper_case_friction_loop(paper_cycle):
-    """Xi = 5: friction along the velocity just after the dead points, peak |mu| ~ 0.04 (PHYSICS.md 5.4)."""
+def test_paper_case_friction_loop(paper_cycle, paper_loops):
+    """Xi = 5: friction along the velocity just after the dead points (PHYSICS.md 5.4); the peak |mu|
+    against the exact march: the two agree within ~1% (PHYSICS.md 5.4, two independent exact solvers),
+    plus the march's own grid error at 16 cells (its estimate, tested to bracket a finer march)."""
     ds = paper_cycle
     Fv = (ds.Ft * ds.velocity).values
     wt = ds.wt.values
@@ -102,7 +123,10 @@ def test_paper_case_friction_loop(paper_cycle):
     assert np.any(Fv[after_left] > 0)
     mid = np.abs(ds.velocity.values) > 0.9 * ds.attrs["xi0"] * ds.attrs["omega"]
     assert np.all(Fv[mid] < 0)
-    assert 0.035 < float(np.abs(ds.mu).max()) < 0.047
+    _, exact = paper_loops
+    peak = float(np.abs(exact.mu).max())
+    assert np.isfinite(exact.mu_error.values).all()
+    assert abs(float(np.abs(ds.mu).max()) - peak) <= 0.01 * peak + float(exact.mu_error.max())
     assert ds.recip.dissipated_energy() > 0
 
 
@@ -183,3 +207,90 @@ def test_relaxed_limit_equals_elastic_solution_on_the_same_grid():
     scale = float(elastic.pressure.max())
     assert float(np.abs(visco.pressure - elastic.pressure).max()) < 2e-3 * scale
     np.testing.assert_allclose(visco.penetration, elastic.penetration, rtol=1e-3)
+
+
+def test_hertz_penetration_converges_at_second_order():
+    """Elastic Hertz against the analytic penetration, 8 to 64 cells: midpoint cells with exact
+    influence coefficients are second order in dx where the pressure is smooth; the square-root edge
+    limits a midpoint rule to order 1.5 and, cell by cell, the edge's place in the lattice makes the
+    error jump (e.g. 4.8e-4, 3e-5, 6.6e-4 at 8, 10, 12 cells). The error is therefore measured as
+    the rms over four loads that move the contact edge across one cell (a ~ Fn^(1/3)); its order,
+    fitted over 8, 16, 32, 64 cells, lies in [1.5, 2.5]."""
+    cells = np.array([8, 16, 32, 64])
+    rms = []
+    for c in cells:
+        errs = []
+        for k in range(4):
+            Fn = FN_PAPER * (1.0 + 2.0 * k / (4.0 * c)) ** 3  # the edge moves by k/4 of a cell
+            a = hertz(Fn, 1.0, ESTAR0).a
+            dx = 2.0 * a0_paper() / c
+            scene = sr.load_scene(
+                {
+                    "material": {"E0": 1.0, "Einf": 1.0, "nu": 0.5},
+                    "indenter": {"shape": "sphere", "R": 1.0},
+                    "motion": {"kind": "sliding", "v": 0.0},
+                    "load": {"Fn": Fn},
+                    "grid": {"n": 2 * int(np.ceil(1.5 * a / dx)) + 1, "dx": dx},
+                    "solver": {"error_estimate": False},
+                    "output": {"fields": []},
+                }
+            )
+            ds = sr.solve(scene)
+            assert bool(ds.converged[0])
+            errs.append(float(ds.penetration[0]) / hertz(Fn, 1.0, ESTAR0).delta - 1.0)
+        rms.append(np.sqrt(np.mean(np.square(errs))))
+    order = -np.polyfit(np.log(cells), np.log(rms), 1)[0]
+    assert 1.5 <= order <= 2.5, (rms, order)
+
+
+def test_dissipated_energy_at_small_Xi_is_that_of_steady_sliding():
+    """Gamma = 0.1, Pi = 2 (Xi = 0.2): the memory (tau = 0.2/omega) is short against the stroke, so each
+    phase slides quasi-steadily at its own speed and W = -closed int Ft dx_c tends to the integral of
+    the steady-sliding friction, W_qs = sum over the phases of -Ft_sliding(|v|) |v| dwt/omega (the same
+    trapezoidal rule). The speed changes over a memory time by Xi tan(wt): to first order the friction
+    lags the speed, which cancels over a stroke (accelerating and decelerating halves); the remainder
+    is O(Xi^2); the dead points, where no steady state forms, weigh O(Gamma^(3/2)) in W (the speed and
+    the friction vanish together there). Bound: |W/W_qs - 1| <= Xi^2 = 0.04. A different code path
+    on both sides: the Bessel-series trail against the sliding symbol 1/(1 + i q v tau)."""
+    Gamma, Pi, cells = 0.1, 2.0, 24
+    Xi = Pi * Gamma
+    recip = sr.solve(make_scene(Xi=Xi, Gamma=Gamma, n_phases=16, cells=cells, fields=[]))
+    assert bool(recip.converged.all())
+    W = recip.recip.dissipated_energy()
+    dwt = 2.0 * np.pi / recip.sizes["wt"]
+    sliding = {}
+    W_qs = 0.0
+    for v in np.abs(recip.velocity.values):
+        key = round(float(v), 12)
+        if key == 0.0:
+            continue
+        if key not in sliding:
+            slide = sr.solve(make_scene(tau=Xi, sliding_v=float(v), cells=cells, fields=[]))
+            assert bool(slide.converged[0]) and float(slide.Ft[0]) < 0
+            sliding[key] = float(slide.Ft[0])
+        W_qs += -sliding[key] * v * dwt / recip.attrs["omega"]
+    assert W > 0
+    assert abs(W / W_qs - 1.0) <= Xi**2, (W, W_qs)
+
+
+def test_three_term_spectrum_is_a_contact_solution_by_the_independent_kernel():
+    """A creep spectrum of three terms, tau over two decades: the solution at three phases against the
+    displacement recomputed with the independent three-term hereditary kernel (reference.trail_kernel);
+    a phase that does not converge has its claim checked (at 16 cells wt = 0.3 pi is 'oscillatory')."""
+    d = {
+        "material": {
+            "Einf": 11.0,
+            "nu": 0.5,
+            "creep": [{"C": 0.25, "tau": 0.05}, {"C": 0.4, "tau": 0.5}, {"C": 0.25, "tau": 5.0}],
+        },
+        "indenter": {"shape": "sphere", "R": 1.0},
+        "motion": {"kind": "reciprocating", "xi0": 1.0, "omega": 1.0},
+        "load": {"Fn": FN_PAPER},
+        "phases": {"wt": [-0.45 * np.pi, 0.0, 0.3 * np.pi]},
+        "grid": {"cells": 16},
+        "solver": {"error_estimate": False},
+    }
+    scene = sr.load_scene(d)
+    ds = sr.solve(scene)
+    solved = [assert_solution_or_claim(ds, i, scene, scene.solver.tolerance) for i in range(3)]
+    assert sum(solved) >= 2, list(ds.status.values)  # most phases are solutions to check

@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 
 import spectralrecip as sr
 
-from .conftest import FN_PAPER, assert_contact_solution, assert_failure_claim
+from .conftest import FN_PAPER, assert_contact_solution, assert_solution_or_claim
 
 # derandomized: the same examples on every run (CI must not be flaky); raise max_examples locally to explore
 SETTINGS = settings(
@@ -46,13 +46,7 @@ def _solve(ratio, Xi, Gamma, wt, Fn=FN_PAPER, cells=8, motion=None):
 
 
 def _solution_or_its_claim(scene, ds, i):
-    """True if phase i converged (and is then checked as a solution), False if it reports why not
-    (and the claim is checked)."""
-    if bool(ds.converged[i]):
-        assert_contact_solution(ds, i, scene, TOLERANCE)
-        return True
-    assert_failure_claim(ds, i, scene, TOLERANCE)
-    return False
+    return assert_solution_or_claim(ds, i, scene, TOLERANCE)
 
 
 @SETTINGS
