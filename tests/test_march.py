@@ -20,13 +20,37 @@ def test_elastic_march_is_hertz():
     assert bool(ds.converged.all())
 
 
-def test_slow_reciprocation_equals_time_parametric():
-    scene = make_scene(Xi=0.1, n_phases=16, cells=16)
+def test_slow_reciprocation_is_quasi_steady_sliding():
+    """Xi = 0.1 (tau = T/63): the memory is short against the stroke. At wt = 0 and pi the speed is at its
+    maximum and stationary, and the trail a(s) = xi0 sin(omega s) = v s (1 - (omega s)^2/6): both the
+    time-parametric and the exact friction equal steady sliding at v = xi0 omega (the sliding symbol, a
+    code path of its own) within Xi^2 (the trail's curvature, relative (omega tau)^2/6 with a margin);
+    the march, on the lab lattice, also by its lattice's difference on the steady problem itself (the
+    sliding march against the sliding solution, same grid). While moving (|v| > 0.5 max) the two methods
+    differ by the frozen shape: first order in the memory time, Xi |tan wt| of the friction, plus the
+    same lattice allowance."""
+    Xi, cells = 0.1, 16
+    scene = make_scene(Xi=Xi, n_phases=16, cells=cells)
     tp, ex = sr.solve(scene), sr.solve(with_march(scene))
-    moving = np.abs(ex.velocity.values) > 0.5 * ex.attrs["xi0"] * ex.attrs["omega"]
-    scale = float(np.abs(ex.mu).max())
-    assert float(np.abs(tp.mu - ex.mu).values[moving].max()) < 0.05 * scale  # measured 0.032
-    np.testing.assert_allclose(tp.penetration, ex.penetration, rtol=5e-3)  # measured 3.4e-3
+    v_max = ex.attrs["xi0"] * ex.attrs["omega"]
+    slide = make_scene(tau=Xi, sliding_v=v_max, cells=cells)
+    steady, steady_march = sr.solve(slide), sr.solve(with_march(slide))
+    mu_s, pen_s = float(steady.mu[0]), float(steady.penetration[0])
+    assert mu_s < -0.03  # a real friction (Pi = 0.46)
+    lattice_mu = abs(float(steady_march.mu[0]) - mu_s)
+    lattice_pen = abs(float(steady_march.penetration[0]) - pen_s)
+    top = np.flatnonzero(np.abs(np.abs(ex.velocity.values) - v_max) < 1e-12 * v_max)
+    assert top.size == 2  # wt = 0 and pi
+    for i in top:
+        sign = np.sign(ex.velocity.values[i])
+        assert abs(sign * float(tp.mu[i]) - mu_s) <= Xi**2 * abs(mu_s)
+        assert abs(float(tp.penetration[i]) - pen_s) <= Xi**2 * pen_s
+        assert abs(sign * float(ex.mu[i]) - mu_s) <= Xi**2 * abs(mu_s) + lattice_mu
+        assert abs(float(ex.penetration[i]) - pen_s) <= Xi**2 * pen_s + lattice_pen
+    moving = np.abs(ex.velocity.values) > 0.5 * v_max
+    tan = np.abs(np.tan(ex.wt.values))
+    bound = Xi * tan * np.abs(ex.mu.values) + Xi**2 * abs(mu_s) + lattice_mu
+    assert np.all(np.abs(tp.mu - ex.mu).values[moving] <= bound[moving])
 
 
 def test_steady_sliding_march_equals_steady_solution():
@@ -73,15 +97,25 @@ def test_exact_loop_is_mirror_symmetric_and_periodic(paper_loops):
     assert bool(ex.converged.all())
 
 
-def test_time_parametric_error_in_the_paper_case(paper_loops):
-    """PHYSICS.md 5.4: ~50% of max|mu| just after the dead points, ~1% at mid-stroke and at the peak."""
+def test_time_parametric_error_in_the_paper_case(paper_loops, paper_cycle):
+    """PHYSICS.md 5.4 (two independent exact solvers): the time-parametric loop is off by ~50% of max|mu|
+    just after the dead points, by ~1% at mid-stroke and at the peak. Here on 16 cells, so the mid-stroke
+    and peak bounds are that 1% plus each method's grid error at 16 cells: the march's own estimate
+    (tested against a finer march), and for the time-parametric loop twice its change from 16 to 32
+    cells (the 16-cell error for a convergence order >= 1, test_error_estimate: order >= 1.5)."""
     tp, ex = paper_loops
     scale = float(np.abs(ex.mu).max())
     err = np.abs(tp.mu - ex.mu).values / scale
-    assert err.max() > 0.3  # measured 0.43 at wt = -0.375 pi
+    assert err.max() > 0.25  # half the ~50% of PHYSICS.md 5.4
+    fine = paper_cycle.mu.values[:: paper_cycle.sizes["wt"] // tp.sizes["wt"]]  # 32 cells, the same phases
+    assert np.allclose(paper_cycle.wt.values[:: paper_cycle.sizes["wt"] // tp.sizes["wt"]], tp.wt.values)
+    grid = (2.0 * np.abs(tp.mu.values - fine) + ex.mu_error.values) / scale
+    assert np.isfinite(grid).all()
     mid = np.abs(ex.velocity.values) > 0.9 * ex.attrs["xi0"] * ex.attrs["omega"]
-    assert err[mid].max() < 0.03
-    assert float(np.abs(tp.mu).max()) == pytest.approx(scale, rel=0.03)
+    assert np.all(err[mid] <= 0.01 + grid[mid])
+    peak_tp, peak_fine = float(np.abs(tp.mu).max()), float(np.abs(fine).max())
+    peak_grid = 2.0 * abs(peak_tp - peak_fine) + float(ex.mu_error.max())
+    assert abs(peak_tp - scale) <= 0.01 * scale + peak_grid
 
 
 def _path_scene(t, xc, yc=None, n_phases=16, cells=16):
@@ -241,10 +275,23 @@ def test_march_error_estimate_brackets_hertz_and_a_finer_march(paper_loops):
     el = sr.solve(with_march(make_scene(Einf=1.0, n_phases=4, cells=16, fields=[])))
     H = hertz(FN_PAPER, 1.0, ESTAR0)
     assert np.all(el.penetration_error.values >= np.abs(el.penetration.values - H.delta))
-    assert np.all(el.mu_error.values >= np.abs(el.mu.values))  # the exact mu is 0
     _, fine = paper_loops
     coarse = sr.solve(with_march(make_scene(n_phases=16, cells=8, fields=[])))
     for name in ("mu", "penetration", "contact_area"):
         true = np.abs(coarse[name] - fine[name]).values
         assert np.all(coarse[f"{name}_error"].values >= true), name
     assert float(coarse.mu_error.max()) < 20 * float(np.abs(coarse.mu - fine.mu).max())
+
+
+def test_march_error_estimate_brackets_steady_sliding():
+    """A true non-zero friction (mu ~ -0.087, Pi = 0.9) from another method: the march of steady sliding
+    (marched from rest, lab lattice) against the time-parametric steady solution, exact for steady
+    sliding, at 96 cells (its own error, below |mu_96 - mu_64| ~ 1e-6, is small against the bracket).
+    24 cells: at 16 and below the estimate is not available (the coarse march is 'oscillatory')."""
+    scene = make_scene(tau=1.0, sliding_v=0.2, cells=24, fields=[])
+    ex = sr.solve(with_march(scene))
+    ref = sr.solve(make_scene(tau=1.0, sliding_v=0.2, cells=96, fields=[]))
+    assert float(ref.mu[0]) < -0.05
+    for name in ("mu", "penetration"):
+        true = abs(float(ex[name][0]) - float(ref[name][0]))
+        assert float(ex[f"{name}_error"][0]) >= true, name
