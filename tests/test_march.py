@@ -295,3 +295,32 @@ def test_march_error_estimate_brackets_steady_sliding():
     for name in ("mu", "penetration"):
         true = abs(float(ex[name][0]) - float(ref[name][0]))
         assert float(ex[f"{name}_error"][0]) >= true, name
+
+
+@pytest.mark.parametrize("start", ["periodic", "rest"])
+def test_one_more_cycle_repeats_the_reported_loop(monkeypatch, start):
+    """Periodicity measured, not taken from the march's own stopping test: after the march returns, the
+    cycle is marched once more from the state it ended in, and the loop must repeat. The march stops when
+    its estimated distance to the periodic state, ``cycle_change`` (relative to max|u|), is below the
+    tolerance; the next cycle then changes the surface by at most that much. A surface moved by at most
+    du moves the penetration by at most du (du <= cycle_change max|u|, max|u| ~ the penetration) and the
+    friction by about (a0/R) du/delta (mu = -int p x dA/(R Fn), a pressure change ~ E* du a over a
+    contact of radius a, with Fn = 4 E* a^3/(3R)): bounds twice these."""
+    original = march_mod._one_cycle
+    last = {}
+
+    def spy(*args, **kwargs):
+        last["args"], last["kwargs"] = args, kwargs
+        return original(*args, **kwargs)
+
+    monkeypatch.setattr(march_mod, "_one_cycle", spy)
+    ds = sr.solve(with_march(make_scene(n_phases=8, cells=12, fields=[]), error_estimate=False, start=start))
+    assert ds.attrs["periodic_converged"] == 1 and bool(ds.converged.all())
+    change = float(ds.attrs["cycle_change"])
+    assert 0.0 < change < ds.attrs["cycle_tolerance"]
+    records = original(*last["args"], **last["kwargs"])[0]  # one more cycle from where the march stopped
+    mu = np.array([r.Ft / r.Fn for r in records])
+    penetration = np.array([r.solution.penetration for r in records])
+    delta = float(ds.penetration.max())
+    assert np.abs(mu - ds.mu.values).max() <= 2.0 * (ds.attrs["a0"] / ds.attrs["R"]) * change
+    assert np.abs(penetration - ds.penetration.values).max() <= 2.0 * change * delta
