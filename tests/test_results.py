@@ -59,8 +59,9 @@ def test_dataset_contract(paper_cycle):
     assert ds.attrs["Pi"] == pytest.approx(ds.attrs["Xi"] / ds.attrs["Gamma"])
     np.testing.assert_allclose(ds.xc, ds.attrs["xi0"] * np.sin(ds.wt))
     assert ds.contact.dtype == bool
-    # contact is where p > 0, and the gap closes there: u = delta - h
-    x2 = ds.x**2 + ds.y**2
+    # contact is where p > 0, and the gap closes there: u = delta - h, both averaged over the cell
+    # along x (docs/theory.md 6.6): for h = r^2/2 (R = 1) the average adds dx^2/24
+    x2 = ds.x**2 + ds.y**2 + ds.attrs["dx"] ** 2 / 12
     gap = x2 / 2 - ds.penetration + ds.displacement
     assert float(np.abs(gap.where(ds.contact)).max()) < 1e-8 * float(ds.penetration.max())
 
@@ -99,7 +100,7 @@ def test_cli_run_and_show(tmp_path, capsys):
     out = tmp_path / "o.nc"
     assert main(["run", str(scene), "-o", str(out)]) == 0
     text = capsys.readouterr().out
-    assert "mu" in text and "yes" in text and out.exists()
+    assert "mu" in text and "converged" in text and out.exists()
     assert not list(tmp_path.glob(".o.nc.*"))  # no temporary left behind
     assert main(["show", str(out)]) == 0
     assert "scene" in capsys.readouterr().out
@@ -128,7 +129,8 @@ def test_non_convergence_is_flagged_and_exit_code_1(tmp_path, capsys):
     text = scene.text.replace("[solver]\n", "[solver]\nmax_iterations = 1\n")
     path = tmp_path / "s.toml"
     path.write_text(text)
-    ds = sr.solve(sr.load_scene(path))
+    with pytest.warns(sr.ConvergenceWarning, match="max_iterations"):
+        ds = sr.solve(sr.load_scene(path))
     assert not bool(ds.converged[0])
     assert "iterations" in str(ds.solver_message.values[0])
     out = tmp_path / "o.nc"

@@ -43,9 +43,12 @@ def test_phases_converge_where_a_solution_exists_and_failures_are_what_they_clai
     exists and must be found. Otherwise (Re g < 0 in bands: Xi >= 5) a phase converges, checked
     independently, or is 'indefinite', which is checked independently too."""
     scene = _scene(ratio, Xi, Gamma)
-    with warnings.catch_warnings():
+    with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("ignore", sr.ValidityWarning)
+        warnings.simplefilter("always", sr.ConvergenceWarning)
         ds = sr.solve(scene)
+    warned = any(issubclass(w.category, sr.ConvergenceWarning) for w in caught)
+    assert warned == (not ds.recip.all_converged())  # failed phases are named, and only then
     for name in ds.data_vars:
         if np.issubdtype(ds[name].dtype, np.number):
             assert np.isfinite(ds[name].values).all(), name
