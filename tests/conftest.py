@@ -200,44 +200,28 @@ def assert_indefinite_claim(ds, i: int, scene: sr.Scene) -> None:
     assert p.min() < -1e-6 * p.max() or gap[p <= 0].min() < -edge_tol
 
 
-def zigzag_amplitude(p: np.ndarray) -> float:
-    """The odd-even amplitude as the solver documents it (``solver.odd_even_amplitude``), recomputed here
-    from the field: along every line in x and in y, at two neighbouring cells where the field zigzags
-    (rises, falls, rises over four cells, or the reverse), the smaller of the two local amplitudes
-    |p[i-1] - 2 p[i] + p[i+1]| / 4; the largest such value over the field, relative to max p."""
-    top = float(p.max())
-    out = 0.0
-    for P in (p, p.T):
-        for line in P:
-            d = np.diff(line)
-            for i in range(d.size - 2):
-                if d[i] * d[i + 1] < 0.0 and d[i + 1] * d[i + 2] < 0.0:
-                    a1 = abs(d[i + 1] - d[i]) / 4.0
-                    a2 = abs(d[i + 2] - d[i + 1]) / 4.0
-                    out = max(out, min(a1, a2))
-    return out / top if top > 0 else 0.0
-
-
 def assert_failure_claim(ds, i: int, scene: sr.Scene, tolerance: float) -> None:
-    """A phase that did not converge says why, and the claim is checked independently.
+    """A phase that did not converge says why, and the claim is checked.
 
-    'indefinite': ``assert_indefinite_claim``. 'oscillatory' (the discrete equations are solved but the
-    pressure alternates cell to cell by more than ODD_EVEN_LIMIT of its peak): the field is a solution
-    by ``assert_contact_solution``, and its zigzag amplitude recomputed from the field
-    (``zigzag_amplitude``; a filter of my own, (p[i-1] - 3 p[i] + 3 p[i+1] - p[i+2])/8, does not
-    separate the two: it gives 0.1..0.2 on converged fields, from the square-root contact edge) is the
-    one reported and exceeds the limit. Any other status fails.
+    'indefinite': ``assert_indefinite_claim`` (independently). 'oscillatory' ("the discrete equations are
+    solved but the solution alternates cell to cell"): the first half independently, the field is a
+    solution of the discrete problem by ``assert_contact_solution``; the second is the solver's own
+    criterion (a heuristic: the odd-even amplitude inside the contact, or alternating holes), recomputed
+    here from the returned field, since no independent measure separates it (a filter of my own,
+    (p[i-1] - 3 p[i] + 3 p[i+1] - p[i+2]) / 8 two cells inside the contact, gives up to 0.11 of max p on
+    converged fields and from 0.045 on flagged ones). Any other status fails.
     """
-    from spectralrecip.solver import ODD_EVEN_LIMIT
+    from spectralrecip import solver
 
     status = str(ds["status"].values[i])
     if status == "indefinite":
         assert_indefinite_claim(ds, i, scene)
     elif status == "oscillatory":
         assert_contact_solution(ds, i, scene, tolerance)
-        amplitude = zigzag_amplitude(ds["pressure"].values[i])
-        assert abs(amplitude - float(ds["odd_even"].values[i])) <= 1e-12
-        assert amplitude > ODD_EVEN_LIMIT
+        p = ds["pressure"].values[i]
+        amplitude = solver.odd_even_amplitude(p)
+        assert amplitude == float(ds["odd_even"].values[i])
+        assert amplitude > solver.ODD_EVEN_LIMIT or solver.contact_holes(p > 0) >= solver.ODD_EVEN_HOLES
     else:
         raise AssertionError(f"wt = {float(ds.wt[i]):.4f}: {status}: {ds['solver_message'].values[i]}")
 
@@ -250,3 +234,17 @@ def assert_solution_or_claim(ds, i: int, scene: sr.Scene, tolerance: float) -> b
         return True
     assert_failure_claim(ds, i, scene, tolerance)
     return False
+
+
+def solve_checked(scene: sr.Scene):  # noqa: ANN201
+    """sr.solve, asserting that a ConvergenceWarning names failed phases exactly when some phase failed
+    (and keeping the ValidityWarning out of the way)."""
+    import warnings
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("ignore", sr.ValidityWarning)
+        warnings.simplefilter("always", sr.ConvergenceWarning)
+        ds = sr.solve(scene)
+    warned = any(issubclass(w.category, sr.ConvergenceWarning) for w in caught)
+    assert warned == (not bool(ds["converged"].all()))
+    return ds

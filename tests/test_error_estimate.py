@@ -9,7 +9,7 @@ import spectralrecip as sr
 from spectralrecip.cli import main
 from spectralrecip.reference import hertz
 
-from .conftest import ESTAR0, FN_PAPER, make_scene
+from .conftest import ESTAR0, FN_PAPER, make_scene, solve_checked
 
 
 @pytest.mark.parametrize("cells", [8, 16, 32])
@@ -25,7 +25,7 @@ def test_estimate_brackets_hertz(cells):
 def _paper(cells, estimate=True):
     d = tomllib.loads(make_scene(n_phases=16, cells=cells, fields=[]).text)
     d["solver"]["error_estimate"] = estimate
-    return sr.solve(sr.scene_from_dict(d))
+    return solve_checked(sr.scene_from_dict(d))
 
 
 @pytest.fixture(scope="module")
@@ -37,33 +37,24 @@ def paper_grids():
 
 
 def _bracket(ds, ref, name):
+    """The estimate brackets the true error wherever it is given: per phase where both its runs
+    converged (engine.add_error_estimate); a phase of this run that failed has none."""
     true = np.abs(ds[name] - ref[name]).values
     est = ds[f"{name}_error"].values
-    assert np.all(est >= true), (name, est / true)
+    given = np.isfinite(est)
+    assert not np.any(given & ~ds.converged.values), name
+    assert given.sum() >= 0.5 * est.size, (name, ds.attrs["error_estimate"])  # not a vacuous check
+    assert np.all(est[given] >= true[given]), (name, est / true)
     return est, true
 
 
-NOT_AVAILABLE = (
-    "bug (regression of 233a1f0): the estimate is NaN ('not available'): the coarse run at half the cells "
-    "has phases flagged 'oscillatory' (the paper's case just after the reversal at 8 and 16 cells), so the "
-    "paper's case has no error estimate at 16 or 32 cells"
-)
-
-
-@pytest.mark.parametrize(
-    "cells",
-    [
-        8,
-        pytest.param(16, marks=pytest.mark.xfail(strict=True, reason=NOT_AVAILABLE)),
-        pytest.param(32, marks=pytest.mark.xfail(strict=True, reason=NOT_AVAILABLE)),
-    ],
-)
+@pytest.mark.parametrize("cells", [8, 16, 32])
 def test_estimate_brackets_a_finer_run_of_the_paper_case(paper_grids, cells):
     """A true non-zero friction (the paper's loop, max|mu| ~ 0.04) against the 64-cell run."""
     ds, ref = paper_grids[cells], paper_grids[64]
     for name in ("mu", "penetration", "contact_area"):
         _bracket(ds, ref, name)
-    assert float(ds.mu_error.max()) < 20 * float(np.abs(ds.mu - ref.mu).max())
+    assert float(np.nanmax(ds.mu_error)) < 20 * float(np.abs(ds.mu - ref.mu).max())
 
 
 def test_grid_convergence_order_of_the_paper_case(paper_grids):

@@ -9,7 +9,7 @@ import spectralrecip as sr
 import spectralrecip.march as march_mod
 from spectralrecip.reference import hertz
 
-from .conftest import ESTAR0, FN_PAPER, make_scene, with_march
+from .conftest import ESTAR0, FN_PAPER, make_scene, solve_checked, with_march
 
 
 def test_elastic_march_is_hertz():
@@ -31,10 +31,10 @@ def test_slow_reciprocation_is_quasi_steady_sliding():
     same lattice allowance."""
     Xi, cells = 0.1, 16
     scene = make_scene(Xi=Xi, n_phases=16, cells=cells)
-    tp, ex = sr.solve(scene), sr.solve(with_march(scene))
+    tp, ex = solve_checked(scene), solve_checked(with_march(scene))
     v_max = ex.attrs["xi0"] * ex.attrs["omega"]
     slide = make_scene(tau=Xi, sliding_v=v_max, cells=cells)
-    steady, steady_march = sr.solve(slide), sr.solve(with_march(slide))
+    steady, steady_march = solve_checked(slide), solve_checked(with_march(slide))
     mu_s, pen_s = float(steady.mu[0]), float(steady.penetration[0])
     assert mu_s < -0.03  # a real friction (Pi = 0.46)
     lattice_mu = abs(float(steady_march.mu[0]) - mu_s)

@@ -13,6 +13,7 @@ from .conftest import (
     assert_contact_solution,
     assert_solution_or_claim,
     make_scene,
+    solve_checked,
 )
 
 
@@ -298,6 +299,6 @@ def test_three_term_spectrum_is_a_contact_solution_by_the_independent_kernel():
         "solver": {"error_estimate": False},
     }
     scene = sr.load_scene(d)
-    ds = sr.solve(scene)
+    ds = solve_checked(scene)
     solved = [assert_solution_or_claim(ds, i, scene, scene.solver.tolerance) for i in range(3)]
     assert sum(solved) >= 2, list(ds.status.values)  # most phases are solutions to check

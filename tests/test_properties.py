@@ -5,15 +5,13 @@ No example is discarded: a phase converges and is then a contact solution by an 
 pressure with an independent kernel), or it reports why not, and that claim is checked
 independently (``conftest.assert_failure_claim``)."""
 
-import warnings
-
 import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import spectralrecip as sr
 
-from .conftest import FN_PAPER, assert_contact_solution, assert_solution_or_claim
+from .conftest import FN_PAPER, assert_contact_solution, assert_solution_or_claim, solve_checked
 
 # derandomized: the same examples on every run (CI must not be flaky); raise max_examples locally to explore
 SETTINGS = settings(
@@ -40,9 +38,7 @@ def _solve(ratio, Xi, Gamma, wt, Fn=FN_PAPER, cells=8, motion=None):
             "output": {"fields": ["pressure"]},
         }
     )
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", sr.ValidityWarning)
-        return scene, sr.solve(scene)
+    return scene, solve_checked(scene)
 
 
 def _solution_or_its_claim(scene, ds, i):
