@@ -1,7 +1,7 @@
 """Failed phases never become answers (issue 10, part 1).
 
 The reproducer of the issue: Einf/E0 = 100, omega tau = 1, 16 phases, where the
-phases just after each reversal have no time-parametric solution (PHYSICS.md 5.3;
+phases just after each reversal have no time-parametric solution (docs/theory.md §7.3;
 8 cells across 2 a0 keep it fast and still fail). Other failures are forced: a
 tiny max_iterations, the march stopped after one cycle, or a status set on one
 phase (any status other than "converged" is a failure).

@@ -52,17 +52,17 @@ def test_memory_symbol_limits():
     wt = [-0.3, 1.1]
     # Xi -> 0: M -> 1 (relaxed response); the elastic part needs no memory at all
     assert np.max(np.abs(greens.memory_symbol(z, wt, [1e-9])[0] - 1.0)) < 1e-6
-    # Xi -> infinity: M -> exp(i z sin wt) J_0(z), the cycle average (PHYSICS.md section 3)
+    # Xi -> infinity: M -> exp(i z sin wt) J_0(z), the cycle average (docs/theory.md §4)
     M = greens.memory_symbol(z, wt, [1e9])[0]
     ref = np.exp(1j * np.outer(np.sin(wt), z)) * scipy.special.j0(z)[None, :]
     assert np.max(np.abs(M - ref)) < 1e-7
 
 
 def test_operator_is_indefinite_for_paper_material():
-    """PHYSICS.md 5.3: Re[G] |q| Einf / (2(1-nu^2)) = 1 + (Einf/E0 - 1) Re M is negative in a band of z.
+    """docs/theory.md §7.3: Re[G] |q| Einf / (2(1-nu^2)) = 1 + (Einf/E0 - 1) Re M is negative in a band of z.
 
     The reference is the independent quadrature of the hereditary integral (not a number the code
-    produced): the Bessel series gives the same minimum at the same z, and it is negative (PHYSICS.md
+    produced): the Bessel series gives the same minimum at the same z, and it is negative (docs/theory.md
     measured -1.7 near z ~ 10 at wt = -0.2 pi)."""
     z = np.linspace(0.01, 30, 3000)
     v = 1.0 + 10.0 * greens.memory_symbol(z, [-0.2 * np.pi], [5.0])[0, 0].real
@@ -125,7 +125,7 @@ def test_multi_term_kernel_is_the_sum_of_its_terms(wt):
     ],
 )
 def test_kernel_half_a_cycle_later_is_the_mirror_image(Gamma, cells):
-    """G(q_x, wt + pi) = G(-q_x, wt) (PHYSICS.md section 3): the kernel at wt + pi is the kernel at wt
+    """G(q_x, wt + pi) = G(-q_x, wt) (docs/theory.md §4): the kernel at wt + pi is the kernel at wt
     mirrored in x, to round-off (the engine's mirrored half cycle relies on it)."""
     a0 = a0_paper()  # the paper's Hertz radius, R = 1 (the scenes' own value: the ties are exact there)
     dx = 2.0 * a0 / cells

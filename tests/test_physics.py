@@ -52,7 +52,7 @@ def test_large_Xi_tends_to_glassy_hertz_as_Gamma_decreases():
     """Xi -> inf is a glassy contact sitting in the groove of the cycle-averaged load.
 
     The groove's effect on the contact shape shrinks with Gamma, so contact radius
-    and peak pressure approach Einf-Hertz as Gamma -> 0 (PHYSICS.md section 3).
+    and peak pressure approach Einf-Hertz as Gamma -> 0 (docs/theory.md §4).
     """
     Hinf = hertz(FN_PAPER, 1.0, 11.0 * ESTAR0)
     errs = []
@@ -117,8 +117,8 @@ def test_every_phase_converged_with_checks(paper_cycle):
 
 
 def test_paper_case_friction_loop(paper_cycle, paper_loops):
-    """Xi = 5: friction along the velocity just after the dead points (PHYSICS.md 5.4); the peak |mu|
-    against the exact march: the two agree within ~1% (PHYSICS.md 5.4, two independent exact solvers),
+    """Xi = 5: friction along the velocity just after the dead points (docs/theory.md §7.4); the peak |mu|
+    against the exact march: the two agree within ~1% (docs/theory.md §7.4, two independent exact solvers),
     plus the march's own grid error at 16 cells (its estimate, tested to bracket a finer march)."""
     ds = paper_cycle
     Fv = (ds.Ft * ds.velocity).values

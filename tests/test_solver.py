@@ -119,7 +119,7 @@ def _stiff_scene(**solver):
 
 def test_phase_without_solution_stops_with_a_named_status():
     """Einf/E0 = 1000 just after a reversal: no solution of the time-parametric problem
-    (PHYSICS.md 5.3); the solver says so quickly instead of exhausting its caps."""
+    (docs/theory.md §7.3); the solver says so quickly instead of exhausting its caps."""
     with pytest.warns(sr.ConvergenceWarning, match="indefinite"):
         ds = sr.solve(_stiff_scene())
     assert not bool(ds.converged[0]) and bool(ds.converged[1])
@@ -134,7 +134,7 @@ def test_phase_without_solution_stops_with_a_named_status():
 
 
 def test_the_march_solves_the_stiff_cases_the_time_parametric_method_cannot():
-    """PHYSICS.md 5.3: each step of the exact march is an SPD elastic problem, Einf/E0 = 1e3 and 1e4."""
+    """docs/theory.md §7.3: each step of the exact march is an SPD elastic problem, Einf/E0 = 1e3 and 1e4."""
     import tomllib
 
     d = tomllib.loads(make_scene(Einf=1e3, n_phases=8, cells=12, fields=[]).text)
