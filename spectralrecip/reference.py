@@ -197,7 +197,7 @@ def hereditary_compliance(z: NDArray, wt: float, Einf: float, C, Xi) -> NDArray:
     M_j = (1/Xi_j) / (1 - exp(-2 pi/Xi_j)) int exp(-psi/Xi_j) exp(i z [sin wt - sin(wt - psi)]) dpsi
     over psi in [0, min(2 pi, 45 Xi_j)] (the rest weighs < 3e-20), 16-point Gauss-Legendre panels
     short enough for both the exponential and the oscillation (|z| dpsi <= 2). The compliance
-    symbol of PHYSICS.md section 3 without the factor 2 (1 - nu^2)/|q|: Re g < 0 is where the
+    symbol of docs/theory.md §3.3 without the factor 2 (1 - nu^2)/|q|: Re g < 0 is where the
     operator's symmetric part is not positive.
     """
     z = np.atleast_1d(np.asarray(z, dtype=float))
