@@ -81,6 +81,9 @@ EDGE_CELLS = 2
 #: 60%; the spurious contact of Xi = 0.1, 32 cells, wt = -0.4375 pi, 14 gaps
 STRIPE_GAPS = 3
 STRIPE_SHARE = 0.25
+#: ... and on at least this many lines (a contact a few cells wide, e.g. the glassy contact of the
+#: march at Einf/E0 = 1e3 on 12 cells, has 2 such lines of 6)
+STRIPE_LINES = 4
 #: outcomes of a phase solve (PhaseSolution.status, the Dataset's ``status``)
 STATUSES = {
     "converged": "contact set stable and the checks passed",
@@ -167,16 +170,16 @@ def odd_even_amplitude(p: FloatArray) -> float:
     return float(amp[interior].max()) / top if interior.any() else 0.0
 
 
-def contact_gaps(contact: NDArray[np.bool_]) -> tuple[int, float]:
-    """Gaps inside the contact along lines in x and y: the most on one line, and the largest fraction
-    of the lines crossing the contact (in one direction) that have two or more.
+def contact_gaps(contact: NDArray[np.bool_]) -> tuple[int, int, float]:
+    """Gaps inside the contact along lines in x and y: the most on one line, and (in the direction
+    where they are most) the number and the fraction of the lines crossing the contact with two or more.
 
     A smooth indenter's contact crosses a line once, or twice where two lobes meet; where
     the outline is pinched and concave a few lines cross it three times. A contact broken
     into stripes or a checkerboard (1010..., 110011...) has many gaps on most lines.
     """
     c = np.asarray(contact, dtype=bool)
-    most, share = 0, 0.0
+    most, lines, share = 0, 0, 0.0
     for C in (c, c.T):
         runs = np.sum(C[1:] & ~C[:-1], axis=0) + C[0]  # runs of contact along axis 0, per line
         crossing = runs > 0
@@ -184,8 +187,16 @@ def contact_gaps(contact: NDArray[np.bool_]) -> tuple[int, float]:
             continue
         gaps = runs[crossing] - 1
         most = max(most, int(gaps.max()))
-        share = max(share, float(np.mean(gaps >= 2)))
-    return most, share
+        if np.sum(gaps >= 2) > lines:
+            lines, share = int(np.sum(gaps >= 2)), float(np.mean(gaps >= 2))
+    return most, lines, share
+
+
+def striped(contact: NDArray[np.bool_]) -> bool:
+    """The contact is broken into stripes: ``STRIPE_GAPS`` gaps on a line, or two or more gaps on
+    at least ``STRIPE_LINES`` lines making ``STRIPE_SHARE`` of those crossing it."""
+    most, lines, share = contact_gaps(contact)
+    return most >= STRIPE_GAPS or (lines >= STRIPE_LINES and share >= STRIPE_SHARE)
 
 
 def _dense_bordered(
@@ -427,9 +438,8 @@ def _finish(
         if failed:
             converged, failed_checks = False, True
             message = "iteration stopped but checks failed: " + ", ".join(failed)
-    odd_even, (holes, share) = odd_even_amplitude(p), contact_gaps(contact)
-    stripes = holes >= STRIPE_GAPS or share >= STRIPE_SHARE
-    oscillatory = converged and (odd_even > ODD_EVEN_LIMIT or stripes)
+    odd_even, (holes, _, share) = odd_even_amplitude(p), contact_gaps(contact)
+    oscillatory = converged and (odd_even > ODD_EVEN_LIMIT or striped(contact))
     if oscillatory:
         converged = False
         message = (

@@ -137,19 +137,12 @@ def test_the_march_solves_the_stiff_cases_the_time_parametric_method_cannot():
     """docs/theory.md §7.3: each step of the exact march is an SPD elastic problem, Einf/E0 = 1e3 and 1e4."""
     import tomllib
 
-    d = tomllib.loads(make_scene(Einf=1e3, n_phases=8, cells=12, fields=[]).text)
-    d["solver"].update(method="march", error_estimate=False)
-    ds = sr.solve(sr.scene_from_dict(d))
-    assert bool(ds.converged.all()) and set(ds.status.values) == {"converged"}
-    assert float(np.abs(ds.mu).max()) < 0.1  # a physical friction (the failed phases give ~10..100)
-    # Einf/E0 = 1e4: every step is still solved (SPD), but the glassy contact is 5 to 8 cells wide on
-    # 12 to 20 cells and its pressure alternates cell to cell: the grid, not the method, falls short
-    d = tomllib.loads(make_scene(Einf=1e4, n_phases=8, cells=12, fields=[]).text)
-    d["solver"].update(method="march", error_estimate=False)
-    with pytest.warns(sr.ConvergenceWarning):
+    for Einf in (1e3, 1e4):
+        d = tomllib.loads(make_scene(Einf=Einf, n_phases=8, cells=12, fields=[]).text)
+        d["solver"].update(method="march", error_estimate=False)
         ds = sr.solve(sr.scene_from_dict(d))
-    assert all("oscillatory" in str(m) for m in ds.solver_message.values)
-    assert not any(s in ("indefinite", "not_positive_definite") for s in ds.status.values)
+        assert bool(ds.converged.all()) and set(ds.status.values) == {"converged"}
+        assert float(np.abs(ds.mu).max()) < 0.1  # a physical friction (the failed phases give ~10..100)
 
 
 def test_time_limit_stops_a_phase():
