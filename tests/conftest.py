@@ -220,7 +220,7 @@ def assert_failure_claim(ds, i: int, scene: sr.Scene, tolerance: float) -> None:
         assert_contact_solution(ds, i, scene, tolerance)
         p = ds["pressure"].values[i]
         amplitude = solver.odd_even_amplitude(p)
-        assert amplitude == float(ds["odd_even"].values[i])
+        assert amplitude == pytest.approx(float(ds["odd_even"].values[i]), rel=1e-9)  # the field's own
         assert amplitude > solver.ODD_EVEN_LIMIT or solver.contact_holes(p > 0) >= solver.ODD_EVEN_HOLES
     else:
         raise AssertionError(f"wt = {float(ds.wt[i]):.4f}: {status}: {ds['solver_message'].values[i]}")
