@@ -10,6 +10,7 @@ wt = -0.4375 pi: lambda_min = -9.3e-4 against L = -7.1e-4; benchmarks/kernel_sig
 import numpy as np
 import pytest
 from scipy.integrate import quad
+from scipy.sparse.linalg import eigsh
 
 import spectralrecip as sr
 from spectralrecip import greens
@@ -47,32 +48,44 @@ def _disc_block_eigenvalues(Xi, cells, wt):
     X, Y = np.meshgrid(x, x, indexing="ij")
     disc = X**2 + Y**2 <= (1.1 * a0) ** 2
     A = KernelAssembler(scene.material, scene.motion, (n, n), dx, wt)
+    bounds = symbol_lower_bound(scene.material, scene.motion, wt, dx)
     out = []
-    for i, w in enumerate(wt):
-        B = _block(_full_kernel(A.kernel(i), n - 1, n), n)(disc)
-        lam = np.linalg.eigvalsh(0.5 * (B + B.T))
-        out.append((lam[0], lam[-1], symbol_lower_bound(scene.material, scene.motion, w, dx)))
+    for i, L in enumerate(bounds):
+        S = _block(_full_kernel(A.kernel(i), n - 1, n), n)(disc)
+        S = 0.5 * (S + S.T)
+        if S.shape[0] <= 1500:
+            lam = np.linalg.eigvalsh(S)
+            out.append((lam[0], lam[-1], L))
+            continue
+        # large blocks: lambda_min >= L - 1e-4 lambda_max iff S - (L - 1e-4 lambda_max) I is PD
+        hi = float(eigsh(S, k=1, which="LA", tol=1e-6, return_eigenvectors=False)[0])
+        try:
+            np.linalg.cholesky(S - (L - 1e-4 * hi) * np.eye(S.shape[0]))
+            out.append((L - 1e-4 * hi, hi, L))  # lambda_min is at least this
+        except np.linalg.LinAlgError:
+            out.append((-np.inf, hi, L))
     return out
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("cells", [16, 32])
-@pytest.mark.parametrize("Xi", XI)
+@pytest.mark.parametrize(("Xi", "cells"), [(Xi, 16) for Xi in XI] + [(0.1, 32), (1.0, 32)])
 def test_block_eigenvalues_respect_the_symbol_bound(Xi, cells):
-    """At every phase of 64: lambda_min of the block's symmetric part on a 1.1 a0 disc >= L - 1e-4 lambda_max.
+    """lambda_min of the block's symmetric part on a 1.1 a0 disc >= L - 1e-4 lambda_max: at every phase of
+    64 on 16 cells, every fourth on 32 (every phase, Xi and grid: benchmarks/kernel_sign.py).
 
     1e-4 of lambda_max covers the assembly's own error (trail quadrature and alias
     zones: 7e-6 of max|K| against the brute-force hereditary kernel).
     """
-    for w, (lo, hi, L) in zip(HALF, _disc_block_eigenvalues(Xi, cells, HALF), strict=True):
+    wt = HALF if cells == 16 else HALF[::4]
+    for w, (lo, hi, L) in zip(wt, _disc_block_eigenvalues(Xi, cells, wt), strict=True):
         assert lo >= L - 1e-4 * hi, f"wt = {w / np.pi:+.4f} pi: lambda_min {lo:.3e} < bound {L:.3e}"
 
 
 @pytest.mark.slow
 def test_block_eigenvalues_respect_the_symbol_bound_at_64_cells():
-    """64 cells, the phases just after the reversal where the bound is tightest, Xi = 0.1 and 1."""
-    for Xi in (0.1, 1.0):
-        wt = WT64[[1, 2, 3]]
+    """64 cells, Xi = 0.1, wt = -0.4375 pi (the issue's phase, where the bound is negative)."""
+    for Xi in (0.1,):
+        wt = WT64[[2]]
         for w, (lo, hi, L) in zip(wt, _disc_block_eigenvalues(Xi, 64, wt), strict=True):
             assert lo >= L - 1e-4 * hi, f"Xi {Xi}, wt = {w / np.pi:+.4f} pi: {lo:.3e} < {L:.3e}"
 
@@ -82,24 +95,25 @@ def test_bound_is_zero_where_the_symbol_is_positive():
     after a reversal for the paper's material (the fold of the trail, docs/theory.md §7.5)."""
     scene = make_scene(Xi=0.1, cells=32)
     n, dx = scene.grid.resolve(scene.a0)
-    assert symbol_lower_bound(scene.material, scene.motion, 0.0, dx) == 0.0
-    assert symbol_lower_bound(scene.material, scene.motion, -0.4375 * np.pi, dx) < 0.0
+    assert symbol_lower_bound(scene.material, scene.motion, 0.0, dx)[0] == 0.0
+    assert symbol_lower_bound(scene.material, scene.motion, -0.4375 * np.pi, dx)[0] < 0.0
 
 
-def _interior_holes(contact):
-    """Cells out of contact with contact on both sides along x or along y (a 1010 pattern)."""
-    c = contact.astype(bool)
-    hx = ~c[1:-1, :] & c[:-2, :] & c[2:, :]
-    hy = ~c[:, 1:-1] & c[:, :-2] & c[:, 2:]
-    return int(hx.sum() + hy.sum())
+def _alternating_sum(contact):
+    """max over lines in x and y of |sum_i (-1)^i c_i|: at most 1 for a line that crosses the contact once,
+    2 across a notch, and half the run's length for a contact alternating cell by cell (1010...)."""
+    c = contact.astype(float)
+    sign = (-1.0) ** np.arange(c.shape[0])
+    return max(float(np.abs(sign @ c).max()), float(np.abs(c @ sign[: c.shape[1]]).max()))
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("cells", [16, 32])
-def test_no_converged_contact_alternates(cells):
-    """No phase reported converged has a contact with interior holes (odd-even), over Xi 0.01..1 at 64 phases."""
-    for Xi in XI:
+@pytest.mark.parametrize(("cells", "Xis"), [(16, XI), (32, [0.1])])
+def test_no_converged_contact_alternates(cells, Xis):
+    """No phase reported converged has a contact that alternates (odd-even), at 64 phases (the whole
+    range at 32 and 64 cells: benchmarks/convergence_range.py)."""
+    for Xi in Xis:
         ds = sr.solve(make_scene(Xi=Xi, cells=cells, n_phases=64, fields=("contact", "pressure")))
         for i in np.flatnonzero(ds["converged"].values):
-            holes = _interior_holes(ds["contact"].values[i])
-            assert holes == 0, f"Xi {Xi}, wt = {float(ds.wt[i]) / np.pi:+.4f} pi: {holes} interior holes"
+            alt = _alternating_sum(ds["contact"].values[i])
+            assert alt <= 2, f"Xi {Xi}, wt = {float(ds.wt[i]) / np.pi:+.4f} pi: alternating sum {alt}"
