@@ -1,4 +1,4 @@
-"""The a posteriori error estimate brackets the true error (issue 5, part 1), and the grid convergence order."""
+"""The a posteriori error estimate brackets the true error (issue 5, part 1); the grid convergence order."""
 
 import tomllib
 

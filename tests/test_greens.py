@@ -15,9 +15,10 @@ from spectralrecip.reference import hereditary_compliance, hereditary_kernel, he
 from .conftest import a0_paper
 
 MIRROR_TIE = (
-    "bug: greens.near_trail picks its exact pieces with ties at |a_t| = extent + reach or a turning point at "
-    "exactly the reach of the current-position window (xi0 a multiple of dx: Gamma 0.5 or 0.2 at 8 cells, "
-    "0.25 at 16), decided differently at wt and wt + pi: at wt = 0 the kernels differ by 2e-5..1.3e-4 of max|K|"
+    "bug: greens.near_trail picks its exact pieces with ties at |a_t| = extent + reach or a turning point "
+    "at exactly the reach of the current-position window (xi0 a multiple of dx: Gamma 0.5 or 0.2 at 8 cells, "
+    "0.25 at 16), decided differently at wt and wt + pi: at wt = 0 the kernels differ by 2e-5..1.3e-4 "
+    "of max|K|"
 )
 
 

@@ -100,15 +100,16 @@ def test_exact_loop_is_mirror_symmetric_and_periodic(paper_loops):
 
 
 def test_time_parametric_error_in_the_paper_case(paper_loops, paper_cycle):
-    """docs/theory.md §7.4 (two independent exact solvers): the time-parametric loop is off by ~50% of max|mu|
-    just after the dead points, by ~1% at mid-stroke and at the peak. Here on 16 cells, so the mid-stroke
-    and peak bounds are that 1% plus each method's grid error at 16 cells: the march's own estimate
-    (tested against a finer march), and for the time-parametric loop twice its change from 16 to 32
-    cells (the 16-cell error for a convergence order >= 1, test_error_estimate: order >= 1.5)."""
+    """The project's physics notes (PHYSICS.md §5.4, measured with two independent exact lab-frame solvers
+    agreeing within 0.8% of max|mu|; docs/theory.md §7.4 gives 43%): the time-parametric loop is off by
+    ~50% of max|mu| just after the dead points, by ~1% at mid-stroke and at the peak. Here on 16 cells,
+    so the mid-stroke and peak bounds are that 1% plus each method's grid error at 16 cells: the march's
+    own estimate (tested against a finer march), and for the time-parametric loop twice its change from
+    16 to 32 cells (the 16-cell error for a convergence order >= 1, test_error_estimate: order >= 1.5)."""
     tp, ex = paper_loops
     scale = float(np.abs(ex.mu).max())
     err = np.abs(tp.mu - ex.mu).values / scale
-    assert err.max() > 0.25  # half the ~50% of docs/theory.md §7.4
+    assert err.max() > 0.25  # half the ~50% of PHYSICS.md §5.4 (43%: docs/theory.md §7.4)
     fine = paper_cycle.mu.values[:: paper_cycle.sizes["wt"] // tp.sizes["wt"]]  # 32 cells, the same phases
     assert np.allclose(paper_cycle.wt.values[:: paper_cycle.sizes["wt"] // tp.sizes["wt"]], tp.wt.values)
     grid = (2.0 * np.abs(tp.mu.values - fine) + ex.mu_error.values) / scale

@@ -36,7 +36,7 @@ def _scene(ratio, Xi, Gamma):
 @pytest.mark.parametrize(("ratio", "Xi", "Gamma"), CASES, ids=[f"{r:g}-{x:g}-{g:g}" for r, x, g in CASES])
 def test_phases_converge_where_a_solution_exists_and_failures_are_what_they_claim(ratio, Xi, Gamma):
     """Where the compliance symbol's real part is positive at every wavenumber (elastic, or a memory much
-    shorter than a cell's transit, Xi = 1e-3), the operator is positive definite (docs/theory.md 5.2:
+    shorter than a cell's transit, Xi = 1e-3), the operator is positive definite (docs/theory.md §6.6:
     the x-averaged kernel's symmetric part is bounded below by the symbol's), so each phase is a linear
     complementarity problem with a P-matrix: for every penetration a unique pressure, continuous in the
     penetration, 0 for a small one and unbounded for a large one, so that the load is met: a solution
