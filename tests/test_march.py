@@ -100,7 +100,7 @@ def test_exact_loop_is_mirror_symmetric_and_periodic(paper_loops):
 
 
 def test_time_parametric_error_in_the_paper_case(paper_loops, paper_cycle):
-    """The project's physics notes (PHYSICS.md §5.4, measured with two independent exact lab-frame solvers
+    """docs/theory.md §7.4 (measured with two independent exact lab-frame solvers
     agreeing within 0.8% of max|mu|; docs/theory.md §7.4 gives 43%): the time-parametric loop is off by
     ~50% of max|mu| just after the dead points, by ~1% at mid-stroke and at the peak. Here on 16 cells,
     so the mid-stroke and peak bounds are that 1% plus each method's grid error at 16 cells: the march's
@@ -109,7 +109,7 @@ def test_time_parametric_error_in_the_paper_case(paper_loops, paper_cycle):
     tp, ex = paper_loops
     scale = float(np.abs(ex.mu).max())
     err = np.abs(tp.mu - ex.mu).values / scale
-    assert err.max() > 0.25  # half the ~50% of PHYSICS.md §5.4 (43%: docs/theory.md §7.4)
+    assert err.max() > 0.25  # half the ~50% of docs/theory.md §7.4 (43% in its table)
     fine = paper_cycle.mu.values[:: paper_cycle.sizes["wt"] // tp.sizes["wt"]]  # 32 cells, the same phases
     assert np.allclose(paper_cycle.wt.values[:: paper_cycle.sizes["wt"] // tp.sizes["wt"]], tp.wt.values)
     grid = (2.0 * np.abs(tp.mu.values - fine) + ex.mu_error.values) / scale

@@ -118,7 +118,7 @@ def test_every_phase_converged_with_checks(paper_cycle):
 
 def test_paper_case_friction_loop(paper_cycle, paper_loops):
     """Xi = 5: friction along the velocity just after the dead points (docs/theory.md §7.4); the peak |mu|
-    against the exact march: the two agree within ~1% (the project's physics notes, PHYSICS.md §5.4: two
+    against the exact march: the two agree within ~1% (docs/theory.md §7.4: two
     independent exact lab-frame solvers),
     plus the march's own grid error at 16 cells (its estimate, tested to bracket a finer march)."""
     ds = paper_cycle
