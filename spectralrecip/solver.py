@@ -444,7 +444,8 @@ def _finish(
         converged = False
         message = (
             f"{message}; but the solution alternates cell to cell (odd-even amplitude {odd_even:.2g} of "
-            f"max p inside the contact, limit {ODD_EVEN_LIMIT:g}; up to {holes} gaps inside the contact on a line, 2 or more on {share:.0%} of the lines): "
+            f"max p inside the contact, limit {ODD_EVEN_LIMIT:g}; up to {holes} gaps inside the contact "
+            f"on a line, 2 or more on {share:.0%} of the lines): "
             "it solves the discrete equations, not the physics. Refine the grid (for the time-parametric "
             "method, also compare with the exact march)"
         )
