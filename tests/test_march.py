@@ -99,7 +99,6 @@ def test_exact_loop_is_mirror_symmetric_and_periodic(paper_loops):
     assert bool(ex.converged.all())
 
 
-@pytest.mark.slow  # over 20 s: builds the session's paper_cycle and paper_loops fixtures
 def test_time_parametric_error_in_the_paper_case(paper_loops, paper_cycle):
     """docs/theory.md §7.4 (measured with two independent exact lab-frame solvers
     agreeing within 0.8% of max|mu|; docs/theory.md §7.4 gives 43%): the time-parametric loop is off by

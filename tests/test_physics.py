@@ -48,7 +48,7 @@ def test_hertz_relaxed_limit_small_Xi(cells, tol):
     assert max(_hertz_errors(ds, ESTAR0)) < tol
 
 
-@pytest.mark.slow  # over 20 s
+@pytest.mark.slow  # 17-20 s on 2 idle cores, more under load
 def test_large_Xi_tends_to_glassy_hertz_as_Gamma_decreases():
     """Xi -> inf is a glassy contact sitting in the groove of the cycle-averaged load.
 
@@ -82,7 +82,6 @@ def test_mirror_symmetry(paper_cycle):
     assert np.max(np.abs(p - p[:, :, ::-1])) < 1e-7 * scale
 
 
-@pytest.mark.slow  # over 20 s
 def test_half_cycle_mirrored_equals_solved(paper_cycle):
     """A full cycle solves half the phases and mirrors the rest; they equal the directly solved ones."""
     ds = sr.solve(make_scene(n_phases=64))
@@ -137,7 +136,6 @@ def test_paper_case_friction_loop(paper_cycle, paper_loops):
     assert ds.recip.dissipated_energy() > 0
 
 
-@pytest.mark.slow  # over 20 s
 def test_small_Xi_friction_opposes_motion():
     """Paper: for Xi = 0.1 Ft always opposes the velocity. Just after each reversal the 32-cell
     solution alternates cell to cell (status oscillatory, benchmarks/convergence_range.md): checked
