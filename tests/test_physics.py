@@ -48,6 +48,7 @@ def test_hertz_relaxed_limit_small_Xi(cells, tol):
     assert max(_hertz_errors(ds, ESTAR0)) < tol
 
 
+@pytest.mark.slow  # 17-20 s on 2 idle cores, more under load
 def test_large_Xi_tends_to_glassy_hertz_as_Gamma_decreases():
     """Xi -> inf is a glassy contact sitting in the groove of the cycle-averaged load.
 
