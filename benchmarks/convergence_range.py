@@ -15,13 +15,12 @@ The issue's rule is that no flagged phase is PD.
 from __future__ import annotations
 
 import argparse
-import subprocess
-import sys
 import time
 import warnings
 from collections import Counter
 from pathlib import Path
 
+import _provenance
 import numpy as np
 
 import spectralrecip as sr
@@ -98,6 +97,15 @@ def run_case(Xi: float, Gamma: float | None, cells: int) -> tuple[str, list[str]
     return line, rows
 
 
+def _options(values: dict) -> list[str]:
+    """Every option with its value, defaults included, for the provenance line."""
+    out: list[str] = []
+    for key, value in values.items():
+        flag = f"-{key}" if len(key) == 1 else f"--{key}"
+        out += [flag, *map(str, value if isinstance(value, list) else [value])]
+    return out
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cells", type=int, nargs="+", default=[32, 64])
@@ -116,12 +124,12 @@ def main(argv: list[str] | None = None) -> None:
             summary.append(line)
             details += rows
             print(line, flush=True)
-    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout
+    cmd = _provenance.command("convergence_range.py", _options(vars(args)))
     md = [
         "# Convergence over the paper's parameter range (time-parametric method)",
         "",
-        f"Made by `python benchmarks/{Path(__file__).name} {' '.join(sys.argv[1:])}` at commit {commit.strip()}"
-        f" in {time.perf_counter() - t0:.0f} s. Einf/E0 = 11, nu = 0.5, Fn/(R^2 E0*) = 0.014, 64 phases"
+        _provenance.markdown(cmd).rstrip(),
+        f"Run time {time.perf_counter() - t0:.0f} s. Einf/E0 = 11, nu = 0.5, Fn/(R^2 E0*) = 0.014, 64 phases"
         " (32 solved, 32 mirrored), no error estimate.",
         "",
         "`PD flagged` counts the solved flagged phases whose operator on the contact set is positive"

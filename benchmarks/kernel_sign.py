@@ -22,11 +22,10 @@ symmetry, K(theta + pi) = K(theta) mirrored in x, makes the phases in
 from __future__ import annotations
 
 import argparse
-import subprocess
-import sys
 import time
 from pathlib import Path
 
+import _provenance
 import numpy as np
 import scipy.sparse.linalg as spla
 
@@ -79,6 +78,15 @@ def disc_eigenvalues(
     return rows, int(disc.sum())
 
 
+def _options(values: dict) -> list[str]:
+    """Every option with its value, defaults included, for the provenance line."""
+    out: list[str] = []
+    for key, value in values.items():
+        flag = f"-{key}" if len(key) == 1 else f"--{key}"
+        out += [flag, *map(str, value if isinstance(value, list) else [value])]
+    return out
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--Xi", type=float, nargs="+", default=[0.01, 0.03, 0.1, 0.3, 1.0])
@@ -105,12 +113,12 @@ def main(argv: list[str] | None = None) -> None:
                 f"{L / hi:+.2e} | {sum(ok)}/{len(ok)} |"
             )
             print(summary[-1], flush=True)
-    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout
+    cmd = _provenance.command("kernel_sign.py", _options(vars(args)))
     md = [
         "# Kernel sign: least eigenvalue of the assembled block against the continuous bound",
         "",
-        f"Made by `python benchmarks/{Path(__file__).name} {' '.join(sys.argv[1:])}` at commit {commit.strip()}"
-        f" in {time.perf_counter() - t0:.0f} s. Einf/E0 = 11, nu = 0.5, Gamma = 0.22, disc of radius 1.1 a0;"
+        _provenance.markdown(cmd).rstrip(),
+        f"Run time {time.perf_counter() - t0:.0f} s. Einf/E0 = 11, nu = 0.5, Gamma = 0.22, disc of radius 1.1 a0;"
         f" {len(wt)} phases in [-pi/2, pi/2) of a uniform set of {args.phases} (the rest are mirror images).",
         "Eigenvalues relative to the largest, at the phase with the most negative bound L(theta) of the",
         "docstring; `ok` counts the phases with lambda_min >= L - 1e-4 lambda_max (above 1500 disc cells",

@@ -195,7 +195,10 @@ def contact_gaps(contact: NDArray[np.bool_]) -> tuple[int, int, float]:
 def striped(contact: NDArray[np.bool_]) -> bool:
     """The contact is broken into stripes: ``STRIPE_GAPS`` gaps on a line, or two or more gaps on
     at least ``STRIPE_LINES`` lines making ``STRIPE_SHARE`` of those crossing it."""
-    most, lines, share = contact_gaps(contact)
+    return _striped(*contact_gaps(contact))
+
+
+def _striped(most: int, lines: int, share: float) -> bool:
     return most >= STRIPE_GAPS or (lines >= STRIPE_LINES and share >= STRIPE_SHARE)
 
 
@@ -438,8 +441,9 @@ def _finish(
         if failed:
             converged, failed_checks = False, True
             message = "iteration stopped but checks failed: " + ", ".join(failed)
-    odd_even, (holes, _, share) = odd_even_amplitude(p), contact_gaps(contact)
-    oscillatory = converged and (odd_even > ODD_EVEN_LIMIT or striped(contact))
+    odd_even, gaps = odd_even_amplitude(p), contact_gaps(contact)
+    holes, _, share = gaps
+    oscillatory = converged and (odd_even > ODD_EVEN_LIMIT or _striped(*gaps))
     if oscillatory:
         converged = False
         message = (
