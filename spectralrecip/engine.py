@@ -16,7 +16,8 @@ from . import greens, validity
 from .convolution import Convolver
 from .failures import ConvergenceWarning, failed_mask, warn_if_failed
 from .greens import KernelAssembler
-from .motion import Reciprocating
+from .material import Material
+from .motion import Reciprocating, Sliding
 from .results import PhaseRecord, to_dataset
 from .scene import PHASE_TOLERANCE, Scene
 from .solver import PhaseSolution, solve_phase
@@ -131,6 +132,15 @@ def mirror_sources(wt: np.ndarray, enabled: bool) -> np.ndarray:
         else:
             solved.append(j)
     return src
+
+
+def _layer_note(material: Material, motion: Reciprocating | Sliding, wt: float, dx: float) -> str:
+    """The leading-edge relaxation length |v| tau_R (fastest relaxation time) in cells, for a message."""
+    tau_R = material.relaxation_times()
+    if not tau_R:
+        return ""
+    ell = abs(float(motion.velocity(wt))) * min(tau_R)
+    return f" (here |v| tau_R = {ell / dx:.2g} cells, tau_R = {min(tau_R):.3g} the fastest relaxation time)"
 
 
 def _mirrored(record: PhaseRecord, wt_source: float) -> PhaseRecord:
@@ -272,6 +282,8 @@ def solve(
             time_limit=scene.solver.time_limit,
         )
         sol.solve_time = time.perf_counter() - t_phase
+        if sol.status == "under_resolved":
+            sol.message += _layer_note(mat, mot, float(wt[i]), dx)
         touches = sol.contact[[0, -1], :].any() or sol.contact[:, [0, -1]].any()
         if touches and sol.converged:
             raise ContactEdgeError(

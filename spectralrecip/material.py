@@ -151,3 +151,36 @@ class Material:
         for c, tj in zip(self.C, self.tau, strict=True):
             out = out + c * (1.0 - np.exp(-t / tj))
         return out
+
+    def relaxation_times(self) -> tuple[float, ...]:
+        """Times tau_R of the relaxation modulus E(t) = E0 + sum_k E_k exp(-t/tau_R,k), longest first.
+
+        They are the poles s = -1/tau_R of the modulus 1/Jhat(s), i.e. the roots of
+        1/Einf + sum_j C_j/(1 + s tau_j) = 0 (docs/theory.md §7.6): one between each two
+        consecutive poles -1/tau_j of the compliance and one beyond the fastest, found by
+        bracketing. A standard linear solid has tau_R = tau E0/Einf. Empty when elastic.
+        """
+        from scipy.optimize import brentq
+
+        terms: dict[float, float] = {}
+        for c, t in zip(self.C, self.tau, strict=True):
+            if c > 0.0:
+                terms[t] = terms.get(t, 0.0) + c
+        if not terms:
+            return ()
+        tau = np.array(sorted(terms, reverse=True))
+        C = np.array([terms[t] for t in tau])
+
+        def f(s: float) -> float:
+            return 1.0 / self.Einf + float(np.sum(C / (1.0 + s * tau)))
+
+        poles = -1.0 / tau  # closest to 0 first
+        far = poles[-1] * (2.0 + self.Einf * float(np.sum(C)))  # f(far) > 0
+        while f(far) <= 0.0:
+            far *= 2.0
+        ends = [*poles, far]
+        roots = []
+        for right, left in zip(ends[:-1], ends[1:], strict=True):  # f: +inf at left+, -inf at right-
+            eps = 1e-12 * abs(right - left)
+            roots.append(brentq(f, left + eps, right - eps, xtol=1e-14 * abs(left), rtol=1e-13))
+        return tuple(-1.0 / r for r in roots)

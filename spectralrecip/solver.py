@@ -64,6 +64,9 @@ STALL_ITERATIONS = 15
 #: largest contact set whose symmetric part is diagnosed by a dense eigenvalue solve (and
 #: largest region of the Fischer-Burmeister fallback)
 DIAGNOSE_LIMIT = 2500
+#: largest contact set whose operator is tested for definiteness (Cholesky of the dense symmetric
+#: part, 0.8 GB at this size) when a solution alternates (``_definite``)
+DEFINITE_LIMIT = 10000
 #: a least relative eigenvalue below -INDEFINITE_MARGIN counts as indefinite (not round-off)
 INDEFINITE_MARGIN = 1e-10
 #: cells added around the last contact set for the Fischer-Burmeister fallback
@@ -95,8 +98,13 @@ STATUSES = {
     "empty_contact": "the contact set became empty",
     "checks_failed": "the iteration stopped but a check failed (gap, pressure, load, complementarity)",
     "oscillatory": "the discrete equations are solved but the solution alternates cell to cell "
-    f"(odd-even amplitude > {ODD_EVEN_LIMIT:g} of max p inside the contact, or a contact in stripes): "
-    "not a solution of the physics; refine the grid or use the march",
+    f"(odd-even amplitude > {ODD_EVEN_LIMIT:g} of max p inside the contact, or a contact in stripes), "
+    "and the operator on the contact set is not positive definite (or too large to test): a spurious "
+    "grid-scale mode, not a solution of the physics; refine the grid or use the march",
+    "under_resolved": "the solution alternates cell to cell as for 'oscillatory', but the operator on the "
+    "contact set is positive definite: the discrete problem is well posed and the alternation is the "
+    "grid's rendering of a leading-edge pressure layer thinner than a cell (docs/theory.md §7.6); "
+    "not a resolved solution: refine the grid",
     "not_positive_definite": "CG met a direction of non-positive curvature",
     "indefinite": "no solution found, and the operator on the last contact set is not positive "
     "definite, so a solution need not exist or be unique: use the exact march",
@@ -638,14 +646,54 @@ def solve_phase(
         )
     scales = (pressure_scale, length_scale, dA, Fn)
     sol = _finish(p, delta, op, hs, scales, converged, message, (it, linear_total), thresholds, t0, status)
-    if sol.status == "oscillatory" and scaled_block is not None:
-        lam = _symmetric_part_min(scaled_block, sol.contact)
-        if lam is not None:
-            sol.message += (
-                f"; least eigenvalue of the operator's symmetric part on the contact set: {lam:.2g} "
-                "of the largest"
-            )
+    if sol.status == "oscillatory":
+        _classify_alternation(sol, _definite(scaled_block, sol.contact) if scaled_block else (None, None))
     return sol
+
+
+def _definite(
+    block: Callable[[NDArray[np.bool_]], FloatArray], active: NDArray[np.bool_]
+) -> tuple[bool | None, float | None]:
+    """Is the symmetric part of K_II positive definite? (answer or None if too large, least relative
+    eigenvalue where the set is small enough for a dense eigenvalue solve, else None).
+
+    Up to DIAGNOSE_LIMIT cells by the eigenvalues (definite: least >= -INDEFINITE_MARGIN of the
+    largest, as in ``_after_failure``), up to DEFINITE_LIMIT by a Cholesky factorisation of the symmetric
+    part shifted by INDEFINITE_MARGIN times a bound on its largest eigenvalue (the largest row sum).
+    """
+    n = int(active.sum())
+    if n == 0 or n > DEFINITE_LIMIT:
+        return None, None
+    if n <= DIAGNOSE_LIMIT:
+        lam = _symmetric_part_min(block, active)
+        return (lam >= -INDEFINITE_MARGIN, lam) if lam is not None else (None, None)
+    S = block(active)
+    S += S.T.copy()  # twice the symmetric part (the scale does not matter)
+    S[np.diag_indices(n)] += INDEFINITE_MARGIN * float(np.abs(S).sum(axis=1).max())
+    try:
+        np.linalg.cholesky(S)
+    except np.linalg.LinAlgError:
+        return False, None
+    return True, None
+
+
+def _classify_alternation(sol: PhaseSolution, definite: tuple[bool | None, float | None]) -> None:
+    """An alternating solution is 'under_resolved' where the operator on its contact set is positive
+    definite (a unique solution of a well-posed discrete problem that the grid does not resolve), and
+    stays 'oscillatory' (a spurious mode of an indefinite operator) where it is not or cannot be tested.
+    """
+    answer, lam = definite
+    if lam is not None:
+        sol.message += f"; least eigenvalue of the operator's symmetric part on the contact set: {lam:.2g} of the largest"
+    if answer is True:
+        sol.status = "under_resolved"
+        sol.message += (
+            "; that operator is positive definite, so this is the unique solution of the discrete problem: "
+            "a leading-edge pressure layer thinner than a cell, rendered as alternation (docs/theory.md "
+            "§7.6). Refine the grid"
+        )
+    elif answer is None:
+        sol.message += f"; the contact set ({int(sol.contact.sum())} cells) is too large to test the operator"
 
 
 def _after_failure(
@@ -827,4 +875,7 @@ def solve_phase_spd(
     # the CG tolerance bounds the pressure change: the gaps are checked more loosely
     thresholds = (1e3 * tolerance, np.inf, 1e-12, 1e4 * tolerance + 1e-9)
     scales = (pressure_scale, length_scale, dA, Fn)
-    return _finish(p, delta, op, hs, scales, converged, message, (it, it), thresholds, t0, status)
+    sol = _finish(p, delta, op, hs, scales, converged, message, (it, it), thresholds, t0, status)
+    if sol.status == "oscillatory":  # the operator is symmetric positive definite by construction
+        _classify_alternation(sol, (True, None))
+    return sol

@@ -200,6 +200,41 @@ def assert_indefinite_claim(ds, i: int, scene: sr.Scene) -> None:
     assert p.min() < -1e-6 * p.max() or gap[p <= 0].min() < -edge_tol
 
 
+def independent_block(scene: sr.Scene, ds, i: int, cells: np.ndarray) -> np.ndarray:
+    """The operator's dense block on a set of cells (n x n grid), from ``reference.hereditary_kernel``
+    (the hereditary integral by quadrature along the path, x-averaged like the package's kernel):
+    independent of ``greens``. One creep term."""
+    from spectralrecip.reference import hereditary_kernel
+
+    mat, mot = scene.material, scene.motion
+    ix, iy = np.nonzero(cells)
+    sx, sy = int(np.ptp(ix)), int(np.ptp(iy))
+    K = hereditary_kernel(
+        np.arange(-sx, sx + 1), np.arange(sy + 1), float(ds.attrs["dx"]), mat.nu, mat.Einf, mat.C[0],
+        mot.xi0, mot.omega * mat.tau[0], float(ds.wt[i]), panels=PANELS_BLOCK,
+    )
+    return K[ix[:, None] - ix[None, :] + sx, np.abs(iy[:, None] - iy[None, :])]
+
+
+#: quadrature panels of the independent block (16 Gauss points each over the cycle)
+PANELS_BLOCK = 400
+
+
+def assert_under_resolved_claim(ds, i: int, scene: sr.Scene, tolerance: float) -> None:
+    """A phase reported 'under_resolved' is what it says: a contact solution of the discrete problem
+    (``assert_contact_solution``), alternating by the solver's criterion recomputed from the returned
+    field, on a contact set where the operator's symmetric part is positive definite with the
+    independent kernel (``independent_block``)."""
+    from spectralrecip import solver
+
+    assert_contact_solution(ds, i, scene, tolerance)
+    p = ds["pressure"].values[i]
+    assert solver.odd_even_amplitude(p) > solver.ODD_EVEN_LIMIT or solver.striped(p > 0)
+    B = independent_block(scene, ds, i, p > 0)
+    lam = np.linalg.eigvalsh(0.5 * (B + B.T))
+    assert lam[0] > 0.0, lam[:3]
+
+
 def assert_failure_claim(ds, i: int, scene: sr.Scene, tolerance: float) -> None:
     """A phase that did not converge says why, and the claim is checked.
 
@@ -209,13 +244,16 @@ def assert_failure_claim(ds, i: int, scene: sr.Scene, tolerance: float) -> None:
     criterion (a heuristic: the odd-even amplitude inside the contact, or alternating holes), recomputed
     here from the returned field, since no independent measure separates it (a filter of my own,
     (p[i-1] - 3 p[i] + 3 p[i+1] - p[i+2]) / 8 two cells inside the contact, gives up to 0.11 of max p on
-    converged fields and from 0.045 on flagged ones). Any other status fails.
+    converged fields and from 0.045 on flagged ones). 'under_resolved': ``assert_under_resolved_claim``
+    (the same, plus a positive definite operator with an independent kernel). Any other status fails.
     """
     from spectralrecip import solver
 
     status = str(ds["status"].values[i])
     if status == "indefinite":
         assert_indefinite_claim(ds, i, scene)
+    elif status == "under_resolved":
+        assert_under_resolved_claim(ds, i, scene, tolerance)
     elif status == "oscillatory":
         assert_contact_solution(ds, i, scene, tolerance)
         p = ds["pressure"].values[i]

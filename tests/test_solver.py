@@ -195,8 +195,9 @@ def test_stagnating_phase_with_a_positive_definite_operator_is_solved():
         ds = sr.solve(scene)
     assert "Fischer-Burmeister" in str(ds.solver_message.values[0])
     # the unique discrete solution alternates along its glassy front (10101 runs of holes): solved,
-    # but flagged as not resolved (4 cells per reference radius)
-    assert ds.status.values[0] == "oscillatory"
+    # but flagged as not resolved (4 cells per reference radius); the operator being positive
+    # definite (the Fischer-Burmeister fallback ran), the flag is 'under_resolved'
+    assert ds.status.values[0] == "under_resolved"
     runs = 0
     for c in (ds.pressure.values[0] > 0, (ds.pressure.values[0] > 0).T):
         holes = ~c[1:-1] & c[:-2] & c[2:]
