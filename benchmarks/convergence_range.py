@@ -118,22 +118,34 @@ def main(argv: list[str] | None = None) -> None:
     cases = [(Xi, None) for Xi in args.Xi] + [(5.0, G) for G in args.Gamma]
     summary, details = [], []
     t0 = time.perf_counter()
+    cmd = _provenance.command("convergence_range.py", _options(vars(args)))
+    total = len(args.cells) * len(cases)
     for cells in args.cells:
         for Xi, G in cases:
             line, rows = run_case(Xi, G, cells)
             summary.append(line)
             details += rows
             print(line, flush=True)
-    cmd = _provenance.command("convergence_range.py", _options(vars(args)))
+            # written after every case: an interrupted run keeps what it measured
+            write(args.o, cmd, summary, details, time.perf_counter() - t0, len(summary), total)
+
+
+def write(
+    stem: str, cmd: str, summary: list[str], details: list[str], elapsed: float, done: int, total: int
+) -> None:
+    """The Markdown report of the cases measured so far."""
     md = [
         "# Convergence over the paper's parameter range (time-parametric method)",
         "",
         _provenance.markdown(cmd).rstrip(),
-        f"Run time {time.perf_counter() - t0:.0f} s. Einf/E0 = 11, nu = 0.5, Fn/(R^2 E0*) = 0.014, 64 phases"
-        " (32 solved, 32 mirrored), no error estimate.",
+        f"Run time {elapsed:.0f} s ({done} of {total} cases). Einf/E0 = 11, nu = 0.5, Fn/(R^2 E0*) = 0.014,"
+        " 64 phases (32 solved, 32 mirrored), no error estimate.",
         "",
         "`PD flagged` counts the solved flagged phases whose operator on the contact set is positive"
-        " definite (Cholesky; the rule asks for none); `max odd-even` is the largest odd_even over the phases.",
+        " definite (Cholesky; the rule asks for none); `max odd-even` is the largest odd_even over the phases."
+        " The solver itself names such phases `under_resolved` (a well-posed discrete problem whose solution"
+        " alternates: a leading-edge layer thinner than a cell, docs/theory.md §7.6) and the others"
+        " `oscillatory` (a spurious mode of an operator that is not positive definite).",
         "",
         "| Xi | Gamma | cells | converged | flagged (status count) | PD / solved flagged | max odd-even | solve time s |",
         "|---|---|---|---|---|---|---|---|",
@@ -146,7 +158,7 @@ def main(argv: list[str] | None = None) -> None:
         *details,
         "",
     ]
-    Path(args.o + ".md").write_text("\n".join(md))
+    Path(stem + ".md").write_text("\n".join(md))
 
 
 if __name__ == "__main__":

@@ -66,12 +66,15 @@ def refinement(Xi: float, wt_pi: float, cells: tuple[int, ...]) -> list[str]:
         ell = abs(float(sc.motion.velocity(wt_pi * np.pi))) * min(sc.material.relaxation_times())
         runs.append((n, ds, ell / float(ds.attrs["dx"]), elapsed))
         print(f"  Xi = {Xi:g}, wt/pi = {wt_pi:+.4f}, {n} cells: {ds.status.values[0]}", flush=True)
-    ref = runs[-1][1]
+    # the reference: the finest grid whose field solves the discrete problem (converged or under_resolved)
+    solved = [r for r in runs if str(r[1].status.values[0]) in ("converged", "under_resolved")]
+    ref_n, ref = solved[-1][0], solved[-1][1]
     rows = []
     for n, ds, ell_cells, elapsed in runs:
         rel = {k: float(ds[k][0]) / float(ref[k][0]) - 1.0 for k in ("mu", "penetration", "contact_area")}
+        mark = " (reference)" if n == ref_n else ""
         rows.append(
-            f"| {Xi:g} | {wt_pi:+.4f} | {n} | {ds.status.values[0]} | {float(ds.odd_even[0]):.3f} | "
+            f"| {Xi:g} | {wt_pi:+.4f} | {n}{mark} | {ds.status.values[0]} | {float(ds.odd_even[0]):.3f} | "
             f"{ell_cells:.2f} | {float(ds.mu[0]):+.6f} | {rel['mu']:+.2e} | {rel['penetration']:+.1e} | "
             f"{rel['contact_area']:+.1e} | {elapsed:.1f} |"
         )
@@ -214,8 +217,9 @@ def main(argv: list[str] | None = None) -> None:
         "## 1. The package: one phase on finer and finer grids",
         "",
         "Einf/E0 = 11, nu = 0.5, Fn/(R^2 E0*) = 0.014, xi0 = R (Gamma = 0.22), time-parametric method.",
-        "`|v| tau_R / dx` is the relaxation length in cells (tau_R = tau E0/Einf); the last three columns",
-        "are relative to the finest grid.",
+        "`|v| tau_R / dx` is the relaxation length in cells (tau_R = tau E0/Einf). The change columns are",
+        "relative to the finest grid whose field solves the discrete problem (status converged or",
+        "under_resolved), marked (reference); a phase that ran out of time (`time_limit`) is listed, not used.",
         "",
         "| Xi | wt/pi | cells | status | odd-even | abs(v) tau_R / dx | mu | mu change | penetration change |"
         " area change | solve s |",
