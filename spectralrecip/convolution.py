@@ -38,7 +38,28 @@ def _wisdom_file() -> Path:
     return Path(root) / "fftw_wisdom.pickle"
 
 
+def compute_threads(threads: int | None) -> int:
+    """Threads for the FFTs and the dense linear algebra of a run: ``threads``, or pyfftw's default
+    (``pyfftw.config.NUM_THREADS``, env PYFFTW_NUM_THREADS; 1 unless set)."""
+    if threads is not None:
+        return max(1, int(threads))
+    try:
+        import pyfftw
+
+        return max(1, int(pyfftw.config.NUM_THREADS))
+    except ImportError:
+        return 1
+
+
+#: the wisdom as last loaded or saved by this process (None: not loaded yet)
+_wisdom_seen: tuple[bytes, ...] | None = None
+
+
 def _load_wisdom() -> None:
+    """Import the cached FFTW wisdom, once per process."""
+    global _wisdom_seen
+    if _wisdom_seen is not None:
+        return
     import pyfftw
 
     path = _wisdom_file()
@@ -49,17 +70,25 @@ def _load_wisdom() -> None:
         pass
     except Exception as exc:  # noqa: BLE001 - a corrupt cache must not stop a run
         log.warning("ignoring unreadable FFTW wisdom %s: %s", path, exc)
+    _wisdom_seen = tuple(pyfftw.export_wisdom())
 
 
 def _save_wisdom() -> None:
+    """Write the wisdom if planning added to it: to a file of this process, then renamed over the
+    cache (atomic on POSIX), so that parallel workers never read a half-written file."""
+    global _wisdom_seen
     import pyfftw
 
+    wisdom = tuple(pyfftw.export_wisdom())
+    if wisdom == _wisdom_seen:
+        return
+    _wisdom_seen = wisdom
     path = _wisdom_file()
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_suffix(f".{os.getpid()}.tmp")
         with tmp.open("wb") as f:
-            pickle.dump(pyfftw.export_wisdom(), f)
+            pickle.dump(wisdom, f)
         tmp.replace(path)
     except OSError as exc:
         log.info("could not save FFTW wisdom to %s: %s", path, exc)

@@ -2,22 +2,26 @@
 
 from __future__ import annotations
 
+import functools
 import logging
 import math
 import time
 import warnings
 from collections.abc import Callable
 from dataclasses import replace
+from typing import Any
 
 import numpy as np
 import xarray as xr
+from threadpoolctl import threadpool_limits
 
 from . import greens, validity
-from .convolution import Convolver
+from .convolution import Convolver, compute_threads
 from .failures import ConvergenceWarning, failed_mask, warn_if_failed
 from .greens import KernelAssembler
 from .material import Material
 from .motion import Reciprocating, Sliding
+from .nested import flat_start, nested_start
 from .results import PhaseRecord, to_dataset
 from .scene import PHASE_TOLERANCE, Scene
 from .solver import PhaseSolution, solve_phase
@@ -134,6 +138,75 @@ def mirror_sources(wt: np.ndarray, enabled: bool) -> np.ndarray:
     return src
 
 
+def _solve_on(
+    scene: Scene,
+    grid: tuple[Convolver, _Boxes, float],
+    K_half: np.ndarray,
+    reach: int,
+    h: np.ndarray,
+    start: tuple[np.ndarray | None, float | None],
+    tolerance: float,
+    symmetric: bool,
+) -> PhaseSolution:
+    """One phase's contact solve on the n x n grid of ``h`` (cells dx; its convolver and bounding-box
+    convolvers in ``grid`` = (conv, boxes, dx)) with the kernel K_half at offsets up to ``reach``,
+    from ``start`` = (pressure, penetration), or the solver's Hertz-like start for (None, None)."""
+    conv, boxes, dx = grid
+    n = h.shape[0]
+    K_full = _full_kernel(K_half, reach, n)
+    conv.set_kernel(K_full)
+    boxes.set_kernel(K_full)
+    return solve_phase(
+        conv,
+        h,
+        scene.Fn,
+        dx * dx,
+        scene.Fn / (math.pi * scene.a0**2),
+        scene.a0**2 / scene.indenter.R,
+        tolerance=tolerance,
+        max_iterations=scene.solver.max_iterations,
+        p_init=start[0],
+        delta_init=start[1],
+        block=_block(K_full, n),
+        restrict=boxes,
+        symmetric=symmetric,
+        time_limit=scene.solver.time_limit,
+    )
+
+
+def _grid_height(scene: Scene, n: int, dx: float) -> np.ndarray:
+    """The indenter height averaged over each cell of the centred n x n grid of cells dx."""
+    x = (np.arange(n) - (n - 1) // 2) * dx
+    X, Y = np.meshgrid(x, x, indexing="ij")
+    return cell_height(scene.indenter, X, Y, dx)
+
+
+def initial_pressure(
+    scene: Scene, n: int, dx: float, wt: float, backend: str = "pyfftw", threads: int | None = None
+) -> tuple[np.ndarray | None, float | None, list[tuple[int, int, bool]]]:
+    """The start of the first solved phase, by ``[solver] initial`` (docs/theory.md §6.7).
+
+    "nested": the phase solved on grids 2, 4, ... times coarser (``nested.nested_start``), from a
+    flat start on the coarsest; "flat": a uniform pressure over the grid; "hertz": (None, None), the
+    solver's Hertz-like guess from the profile. Returns (pressure, penetration, coarse levels as
+    (cells per side, active-set iterations, converged)).
+    """
+    kind = scene.solver.initial
+    if kind == "hertz":
+        return None, None, []
+    if kind == "flat":
+        return flat_start(n, scene.Fn, dx * dx), None, []
+
+    def solve(n_c: int, dx_c: float, p: np.ndarray, delta: float | None, tol: float):  # noqa: ANN202
+        assembler = KernelAssembler(scene.material, scene.motion, (n_c, n_c), dx_c, np.array([wt]))
+        grid = (Convolver((n_c, n_c), backend=backend, threads=threads), _Boxes(n_c, backend, threads), dx_c)
+        h_c = _grid_height(scene, n_c, dx_c)
+        sol = _solve_on(scene, grid, assembler.kernel(0), n_c - 1, h_c, (p, delta), tol, assembler.symmetric)
+        return sol.pressure, sol.penetration, sol.converged, sol.iterations
+
+    return nested_start(solve, n, dx, 2.0 * scene.a0 / dx, scene.Fn)
+
+
 def _layer_note(material: Material, motion: Reciprocating | Sliding, wt: float, dx: float) -> str:
     """The leading-edge relaxation length |v| tau_R (fastest relaxation time) in cells, for a message."""
     tau_R = material.relaxation_times()
@@ -161,6 +234,21 @@ def _mirrored(record: PhaseRecord, wt_source: float) -> PhaseRecord:
     return PhaseRecord(solution=sol, Ft=-record.Ft, track=track, mirrored=True)
 
 
+def _threads_together(func: Callable[..., xr.Dataset]) -> Callable[..., xr.Dataset]:
+    """Run ``func`` with the BLAS threads (dense LU, eigenvalues, Cholesky) set to the FFT threads
+    (``convolution.compute_threads``): left to itself OpenBLAS starts one thread per core inside every
+    dense solve, which on a machine already busy made a 400-cell LU 100x slower (measured: 0.28 s
+    against 2.8 ms with one thread, 2 cores, load 5)."""
+
+    @functools.wraps(func)
+    def wrapper(*args: Any, threads: int | None = None, **kw: Any) -> xr.Dataset:
+        with threadpool_limits(limits=compute_threads(threads), user_api="blas"):
+            return func(*args, threads=threads, **kw)
+
+    return wrapper
+
+
+@_threads_together
 def solve(
     scene: Scene,
     *,
@@ -183,7 +271,8 @@ def solve(
     backend : {"pyfftw", "numpy"}
         FFT library of the contact convolution.
     threads : int, optional
-        FFTW threads.
+        Threads of the FFTs (FFTW) and of the dense linear algebra (BLAS, set together through
+        threadpoolctl); default pyfftw's (1 unless PYFFTW_NUM_THREADS is set).
     progress : callable, optional
         Called as progress(i, n, solution) after each solved phase (n = phases to solve);
         for the march, progress(k, max_cycles, change) after each cycle k, ``change`` the
@@ -255,31 +344,24 @@ def solve(
     )
     conv = Convolver((n, n), backend=backend, threads=threads)
     boxes = _Boxes(n, backend, threads)
-    pressure_scale = scene.Fn / (math.pi * a0**2)
-    length_scale = a0**2 / ind.R
     records: list[PhaseRecord | None] = [None] * wt.size
-    p_prev, d_prev = None, None
+    t0 = time.perf_counter()
+    p_prev, d_prev, levels = initial_pressure(scene, n, dx, float(wt[to_solve[0]]), backend, threads)
+    t_start_guess = time.perf_counter() - t0
+    if levels:
+        log.info("nested start: %d coarse grids in %.2f s", len(levels), t_start_guess)
     for k, i in enumerate(to_solve):
         t_phase = time.perf_counter()
         K_half = assembler.kernel(k)
-        K_full = _full_kernel(K_half, reach, n)
-        conv.set_kernel(K_full)
-        boxes.set_kernel(K_full)
-        sol = solve_phase(
-            conv,
+        sol = _solve_on(
+            scene,
+            (conv, boxes, dx),
+            K_half,
+            reach,
             h,
-            scene.Fn,
-            dA,
-            pressure_scale,
-            length_scale,
-            tolerance=scene.solver.tolerance,
-            max_iterations=scene.solver.max_iterations,
-            p_init=p_prev,
-            delta_init=d_prev,
-            block=_block(K_full, n),
-            restrict=boxes,
-            symmetric=assembler.symmetric,
-            time_limit=scene.solver.time_limit,
+            (p_prev, d_prev),
+            scene.solver.tolerance,
+            assembler.symmetric,
         )
         sol.solve_time = time.perf_counter() - t_phase
         if sol.status == "under_resolved":
@@ -326,6 +408,13 @@ def solve(
         "phases_solved": int(to_solve.size),
         "phases_mirrored": int(wt.size - to_solve.size),
         "kernel_setup_time": t_setup,
+        "initial": scene.solver.initial,
+        "initial_time": t_start_guess,
+        "initial_levels": "; ".join(
+            f"{n_c} x {n_c}: {it} active-set iterations{'' if ok else ' (not converged)'}"
+            for n_c, it, ok in levels
+        )
+        or "none",
         "backend": backend,
         "tolerance": scene.solver.tolerance,
     }

@@ -93,6 +93,7 @@ class Solver:
     start: str = "periodic"
     error_estimate: bool = True
     time_limit: float = 300.0
+    initial: str = "nested"
 
     def __post_init__(self) -> None:
         check_table("solver", {key: getattr(self, key) for key in self.__dataclass_fields__})
@@ -106,6 +107,8 @@ class Solver:
             raise ValueError(f"solver: error_estimate must be true or false, got {self.error_estimate!r}")
         if self.method not in ("timeparametric", "march"):
             raise ValueError(f"solver: method must be 'timeparametric' or 'march', got {self.method!r}")
+        if self.initial not in ("nested", "hertz", "flat"):
+            raise ValueError(f"solver: initial must be 'nested', 'hertz' or 'flat', got {self.initial!r}")
         if self.start not in ("periodic", "rest"):
             raise ValueError(f"solver: start must be 'periodic' or 'rest', got {self.start!r}")
         if self.steps_per_cycle is not None and (
@@ -359,6 +362,7 @@ class Scene:
                 "start": self.solver.start,
                 "error_estimate": self.solver.error_estimate,
                 "time_limit": self.solver.time_limit,
+                "initial": self.solver.initial,
             },
             output={"fields": list(self.output.fields), "track": self.output.track},
             units={"length": self.units.length, "force": self.units.force, "time": self.units.time},

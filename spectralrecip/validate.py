@@ -42,6 +42,7 @@ SCHEMA: dict[str, dict[str, str]] = {
         "start": "str",
         "error_estimate": "bool",
         "time_limit": "number",
+        "initial": "str",
     },
     "output": {"fields": "strs", "track": "bool", "field_wt": "number|numbers"},
     "units": {"length": "str", "force": "str", "time": "str"},
