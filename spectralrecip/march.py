@@ -36,6 +36,7 @@ from numpy.typing import NDArray
 from .convolution import Convolver
 from .greens import love_influence
 from .motion import Reciprocating, Sliding, Trajectory
+from .nested import flat_start, nested_start
 from .results import PhaseRecord, to_dataset
 from .scene import PHASE_TOLERANCE, Scene
 from .solver import PhaseSolution, solve_phase_spd
@@ -208,7 +209,10 @@ class Marcher:
         ys = self.lab.y[iy0 : iy0 + n] - yc_new
         X, Y = np.meshgrid(xs, ys, indexing="ij")
         h = ind.height(X, Y) + hist[ix0 : ix0 + n, iy0 : iy0 + n]
+        Fn_step = self.scene.Fn if Fn is None else Fn
         p_init = self._shifted_warm_start(ix0, iy0)
+        if p_init is None:  # the first step: no history yet, so an elastic problem of compliance c_eff
+            p_init = self._first_start(c_eff, xs, ys, Fn_step)
         conv = self.window_conv
 
         def apply(p: FloatArray) -> FloatArray:
@@ -217,7 +221,7 @@ class Marcher:
         sol = solve_phase_spd(
             apply,
             h,
-            self.scene.Fn if Fn is None else Fn,
+            Fn_step,
             self.lab.dx**2,
             self.pressure_scale,
             self.length_scale,
@@ -244,6 +248,37 @@ class Marcher:
         Ft = -float(np.sum(sol.pressure * slope) * self.lab.dx**2)
         self.Ft_y = -float(np.sum(sol.pressure * ind.slope_y(X, Y)) * self.lab.dx**2)
         return sol, (ix0, iy0), Ft
+
+    def _first_start(self, c_eff: float, xs: FloatArray, ys: FloatArray, Fn: float) -> FloatArray | None:
+        """The first step's start by ``[solver] initial`` (docs/theory.md §6.7): None for "hertz" (the
+        solver's Hertz-like guess), flat, or nested: the same elastic step (compliance c_eff times
+        Love's operator, the window's height about the current centre) on coarser windows."""
+        kind, n, dx = self.scene.solver.initial, self.lab.n, self.lab.dx
+        if kind == "hertz":
+            return None
+        if kind == "flat":
+            return flat_start(n, Fn, dx * dx)
+        nu, ind = self.scene.material.nu, self.scene.indenter
+        xc, yc = float(xs[n // 2]), float(ys[n // 2])  # the window centre, relative to the indenter
+
+        def solve(n_c: int, dx_c: float, p: FloatArray, delta: float | None, tol: float):  # noqa: ANN202
+            conv = Convolver((n_c, n_c))
+            conv.set_kernel(_love_offsets(n_c, n_c, dx_c, nu))
+            w = (np.arange(n_c) - n_c // 2) * dx_c
+            X, Y = np.meshgrid(w + xc, w + yc, indexing="ij")
+            sol = solve_phase_spd(
+                lambda q: c_eff * conv(q),
+                ind.height(X, Y),
+                Fn,
+                dx_c**2,
+                self.pressure_scale,
+                self.length_scale,
+                tolerance=tol,
+                p_init=p,
+            )
+            return sol.pressure, sol.penetration, sol.converged, sol.iterations
+
+        return nested_start(solve, n, dx, 2.0 * self.scene.a0 / dx, Fn)[0]
 
     def _shifted_warm_start(self, ix0: int, iy0: int) -> FloatArray | None:
         if self.p_window is None:

@@ -108,3 +108,36 @@ def test_dense_solves_use_the_run_threads(monkeypatch):
     monkeypatch.setattr(solver, "_dense_bordered", spy)
     sr.solve(make_scene(wt=[0.0], cells=16, fields=["pressure"]), threads=1)
     assert seen and set(seen) == {1}
+
+
+@pytest.mark.slow
+def test_march_gives_the_same_loop_from_every_start(monkeypatch):
+    """The exact march (Einf/E0 = 11, 16 cells, 8 phases): its first step starts nested (on an 8-cell
+    window first), flat or Hertz-like; every later step is warm-started, so the periodic loop must be
+    the same."""
+    from spectralrecip import march
+
+    from .conftest import with_march
+
+    calls = []
+    original = march.nested_start
+
+    def counted(*args, **kw):  # noqa: ANN002, ANN003, ANN202
+        out = original(*args, **kw)
+        calls.append(out[2])
+        return out
+
+    monkeypatch.setattr(march, "nested_start", counted)
+    runs = {}
+    for start in ("nested", "flat", "hertz"):
+        scene = with_march(make_scene(n_phases=8, cells=16, fields=["pressure"]))
+        scene = dataclasses.replace(scene, solver=dataclasses.replace(scene.solver, initial=start))
+        runs[start] = sr.solve(scene)
+        assert bool(runs[start].converged.all()), runs[start].status.values
+    for start in ("nested", "flat"):
+        np.testing.assert_allclose(
+            runs[start].mu, runs["hertz"].mu, rtol=0, atol=1e-6 * float(np.abs(runs["hertz"].mu).max())
+        )
+        np.testing.assert_allclose(runs[start].penetration, runs["hertz"].penetration, rtol=1e-6)
+    # the scene's own march: one coarse window, converged (the error estimate's 8-cell march has none)
+    assert calls and len(calls[0]) == 1 and calls[0][0][2], calls
