@@ -35,6 +35,8 @@ NU, EINF, LOAD = 0.5, 11.0, 0.014
 #: mid-stroke, one at wt = -0.3125 pi, and the one Xi = 3 phase after a reversal
 CASES = ((0.01, 0.0), (0.03, -0.3125), (3.0, -0.4375))
 CELLS = (24, 32, 48, 64, 96, 128)
+#: fields kept (none: the table needs scalars only)
+FIELDS: list[str] = []
 
 
 # --------------------------------------------------------------------------- part 1: the package
@@ -49,7 +51,7 @@ def scene(Xi: float, wt_pi: float, cells: int) -> sr.Scene:
             "phases": {"wt": [wt_pi * np.pi]},
             "grid": {"cells": cells, "half_width": 1.5},
             "solver": {"error_estimate": False},
-            "output": {"fields": [], "track": False},
+            "output": {"fields": FIELDS, "track": False},
         }
     )
 

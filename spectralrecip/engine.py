@@ -24,7 +24,7 @@ from .motion import Reciprocating, Sliding
 from .nested import flat_start, nested_start
 from .results import PhaseRecord, to_dataset
 from .scene import PHASE_TOLERANCE, Scene
-from .solver import PhaseSolution, solve_phase
+from .solver import SOLVED, PhaseSolution, solve_phase
 from .units import combine
 
 log = logging.getLogger(__name__)
@@ -202,7 +202,7 @@ def initial_pressure(
         grid = (Convolver((n_c, n_c), backend=backend, threads=threads), _Boxes(n_c, backend, threads), dx_c)
         h_c = _grid_height(scene, n_c, dx_c)
         sol = _solve_on(scene, grid, assembler.kernel(0), n_c - 1, h_c, (p, delta), tol, assembler.symmetric)
-        return sol.pressure, sol.penetration, sol.converged, sol.iterations
+        return sol.pressure, sol.penetration, sol.status in SOLVED, sol.iterations
 
     return nested_start(solve, n, dx, 2.0 * scene.a0 / dx, scene.Fn)
 
@@ -411,7 +411,7 @@ def solve(
         "initial": scene.solver.initial,
         "initial_time": t_start_guess,
         "initial_levels": "; ".join(
-            f"{n_c} x {n_c}: {it} active-set iterations{'' if ok else ' (not converged)'}"
+            f"{n_c} x {n_c}: {it} active-set iterations{'' if ok else ' (not solved)'}"
             for n_c, it, ok in levels
         )
         or "none",

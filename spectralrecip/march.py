@@ -39,7 +39,7 @@ from .motion import Reciprocating, Sliding, Trajectory
 from .nested import flat_start, nested_start
 from .results import PhaseRecord, to_dataset
 from .scene import PHASE_TOLERANCE, Scene
-from .solver import PhaseSolution, solve_phase_spd
+from .solver import SOLVED, PhaseSolution, solve_phase_spd
 
 log = logging.getLogger(__name__)
 
@@ -276,7 +276,7 @@ class Marcher:
                 tolerance=tol,
                 p_init=p,
             )
-            return sol.pressure, sol.penetration, sol.converged, sol.iterations
+            return sol.pressure, sol.penetration, sol.status in SOLVED, sol.iterations
 
         return nested_start(solve, n, dx, 2.0 * self.scene.a0 / dx, Fn)[0]
 

@@ -29,8 +29,9 @@ MIN_CELLS = 8
 #: scene's tolerance)
 COARSE_TOLERANCE = 1e-6
 
-#: solve(n, dx, p_init, delta_init, tolerance) -> (pressure, penetration, converged, active-set
-#: iterations) on an n x n grid
+#: solve(n, dx, p_init, delta_init, tolerance) -> (pressure, penetration, solved, active-set
+#: iterations) on an n x n grid; "solved": the field solves the discrete problem (converged, or
+#: under_resolved: a coarse grid resolves less, and its solution is still the best start)
 LevelSolve = Callable[[int, float, FloatArray, float | None, float], tuple[FloatArray, float, bool, int]]
 
 
@@ -71,11 +72,11 @@ def nested_start(
     solve: LevelSolve, n: int, dx: float, cells_across: float, Fn: float
 ) -> tuple[FloatArray, float | None, list[tuple[int, int, bool]]]:
     """The start for the (n, dx) grid: pressure, penetration, and per coarse level (cells per side,
-    active-set iterations, converged).
+    active-set iterations, solved).
 
     ``solve`` is called on each coarse grid, coarsest first, from a flat start there and from the
-    interpolated coarser solution above it. A level whose solve fails passes on its start (the
-    interpolated coarser field) instead of its result. With no coarse grid (too few cells), the
+    interpolated coarser solution above it. A level whose solve fails (no solution of its discrete
+    problem) passes on its start (the interpolated coarser field) instead of its result. With no coarse grid (too few cells), the
     start is flat.
     """
     grids = coarse_grids(n, dx, cells_across)

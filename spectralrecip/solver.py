@@ -112,6 +112,10 @@ STATUSES = {
     "step_failed": "march: a contact solve between the reported phases failed in the last cycle",
 }
 
+#: statuses whose field solves the discrete problem (for a start or a reference, not an answer:
+#: an under_resolved field is still a failed phase)
+SOLVED = ("converged", "under_resolved")
+
 Restrict = Callable[[tuple[int, int]], Callable[[FloatArray], FloatArray]]
 
 

@@ -210,8 +210,16 @@ def independent_block(scene: sr.Scene, ds, i: int, cells: np.ndarray) -> np.ndar
     ix, iy = np.nonzero(cells)
     sx, sy = int(np.ptp(ix)), int(np.ptp(iy))
     K = hereditary_kernel(
-        np.arange(-sx, sx + 1), np.arange(sy + 1), float(ds.attrs["dx"]), mat.nu, mat.Einf, mat.C[0],
-        mot.xi0, mot.omega * mat.tau[0], float(ds.wt[i]), panels=PANELS_BLOCK,
+        np.arange(-sx, sx + 1),
+        np.arange(sy + 1),
+        float(ds.attrs["dx"]),
+        mat.nu,
+        mat.Einf,
+        mat.C[0],
+        mot.xi0,
+        mot.omega * mat.tau[0],
+        float(ds.wt[i]),
+        panels=PANELS_BLOCK,
     )
     return K[ix[:, None] - ix[None, :] + sx, np.abs(iy[:, None] - iy[None, :])]
 

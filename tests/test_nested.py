@@ -141,3 +141,30 @@ def test_march_gives_the_same_loop_from_every_start(monkeypatch):
         np.testing.assert_allclose(runs[start].penetration, runs["hertz"].penetration, rtol=1e-6)
     # the scene's own march: one coarse window, converged (the error estimate's 8-cell march has none)
     assert calls and len(calls[0]) == 1 and calls[0][0][2], calls
+
+
+def test_nested_start_passes_on_under_resolved_coarse_solutions():
+    """Xi = 0.03, wt = -0.3125 pi, 48 cells: every grid of the nested start is under_resolved (the
+    leading-edge layer is thinner than their cells, docs/theory.md §7.6), and their solutions must
+    still start the next grid (a flat start instead stagnates there): the nested and Hertz starts
+    give one field."""
+    runs = {}
+    for start in ("nested", "hertz"):
+        scene = sr.load_scene(
+            {
+                "material": {"E0": 1.0, "Einf": 11.0, "tau": 0.03, "nu": 0.5},
+                "indenter": {"shape": "sphere", "R": 1.0},
+                "motion": {"kind": "reciprocating", "xi0": 1.0, "omega": 1.0},
+                "load": {"Fn": 0.014 / 0.75},
+                "phases": {"wt": [-0.3125 * np.pi]},
+                "grid": {"cells": 48, "half_width": 1.5},
+                "solver": {"error_estimate": False, "initial": start},
+                "output": {"fields": ["pressure"]},
+            }
+        )
+        with pytest.warns(sr.ConvergenceWarning):
+            runs[start] = sr.solve(scene)
+        assert str(runs[start].status.values[0]) == "under_resolved"
+    assert "(not solved)" not in runs["nested"].attrs["initial_levels"]
+    scale = float(runs["hertz"].pressure.max())
+    assert float(np.abs(runs["nested"].pressure - runs["hertz"].pressure).max()) < 1e-6 * scale
