@@ -51,6 +51,8 @@ def compute_threads(threads: int | None) -> int:
         return 1
 
 
+#: (padded shape, threads, planner effort) already planned in this process
+_planned: set[tuple[tuple[int, int], int, str]] = set()
 #: the wisdom as last loaded or saved by this process (None: not loaded yet)
 _wisdom_seen: tuple[bytes, ...] | None = None
 
@@ -147,6 +149,7 @@ class Convolver:
         threads = pyfftw.config.NUM_THREADS if threads is None else int(threads)
         effort = pyfftw.config.PLANNER_EFFORT if planner_effort is None else planner_effort
         _load_wisdom()
+        key = (self.padded_shape, threads, effort)
         nspec = (self.padded_shape[0], self.padded_shape[1] // 2 + 1)
         # planning may clobber the buffers: fill them only afterwards
         real = pyfftw.empty_aligned(self.padded_shape, dtype="float64")
@@ -156,7 +159,9 @@ class Convolver:
             spec, s=self.padded_shape, threads=threads, planner_effort=effort, avoid_copy=True
         )
         self._forward.input_array[...] = 0.0
-        _save_wisdom()
+        if key not in _planned:  # a shape planned before in this process added no wisdom
+            _planned.add(key)
+            _save_wisdom()
 
     def _rfft2(self, a: NDArray[np.float64]) -> NDArray[np.complex128]:
         if self.backend == "numpy":

@@ -36,3 +36,41 @@ def test_bad_kernel_shape_and_backend():
         conv.set_kernel(np.zeros((4, 4)))
     with pytest.raises(ValueError, match="backend"):
         Convolver((4, 4), backend="cupy")
+
+
+def test_fftw_wisdom_is_read_once_and_written_only_when_it_grew(tmp_path, monkeypatch):
+    """Many convolvers in one process (a sweep's worker): the wisdom file is read once, and written
+    (atomically, by rename) only after a plan for a shape new to the process; the file then holds
+    the process's wisdom."""
+    import pickle
+
+    import pyfftw
+
+    from spectralrecip import convolution
+
+    monkeypatch.setenv("SPECTRALRECIP_CACHE", str(tmp_path))
+    path = tmp_path / "fftw_wisdom.pickle"
+
+    def new_process() -> None:
+        monkeypatch.setattr(convolution, "_wisdom_seen", None)
+        monkeypatch.setattr(convolution, "_planned", set())
+
+    new_process()
+    convolution.Convolver((6, 5))  # writes the file
+    assert path.exists()
+    new_process()
+    reads, renames = [], []
+    real_import, real_replace = pyfftw.import_wisdom, type(path).replace
+    monkeypatch.setattr(pyfftw, "import_wisdom", lambda w: reads.append(1) or real_import(w))
+    monkeypatch.setattr(
+        type(path), "replace", lambda self, target: renames.append(1) or real_replace(self, target)
+    )
+    for shape in [(6, 5), (6, 5), (6, 5)]:
+        convolution.Convolver(shape)
+    assert len(reads) == 1 and renames == []  # read once; nothing new to write
+    convolution.Convolver((9, 7))
+    convolution.Convolver((9, 7))
+    assert len(reads) == 1 and len(renames) <= 1  # a new shape: written at most once
+    assert not list(tmp_path.glob("*.tmp"))
+    with path.open("rb") as f:
+        assert tuple(pickle.load(f)) == convolution._wisdom_seen
