@@ -304,7 +304,8 @@ def _track_span(dsl: Sequence[xr.Dataset], ds: xr.Dataset, good: Sequence[int]) 
     ]
     if not vals:
         return 1.0
-    span = float(np.nanmax(vals) - np.nanmin(vals))
+    # the Datasets' lab grids may differ in length (a march covers the path plus its window)
+    span = float(max(np.nanmax(v) for v in vals) - min(np.nanmin(v) for v in vals))
     return span if span > 0 else 1.0
 
 

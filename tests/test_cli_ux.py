@@ -239,3 +239,18 @@ def test_a_huge_file_is_not_read_as_a_scene(tmp_path, capsys):
     assert main(["run", str(path)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "too large for a scene file" in err
+
+
+def test_track_of_datasets_with_lab_grids_of_different_lengths():
+    """The time-parametric and march tracks of one scene have lab grids of different lengths (the
+    march covers its window beyond the path): drawn together, and the vertical range spans both."""
+    ds = sr.solve(_quick(n_phases=4, cells=8, track=True, fields=[]))
+    shorter = ds.isel(X=slice(3, -3))
+    shorter["track_displacement"] = shorter.track_displacement * 2.0  # a larger span, on fewer points
+    fig = plot_track([ds, shorter])
+    lo, hi = fig.axes[0].get_ylim()
+    R = float(ds.attrs["R"])
+    assert (
+        abs(hi - lo)
+        >= 0.99 * float(np.nanmax(shorter.track_displacement) - np.nanmin(ds.track_displacement)) / R
+    )
