@@ -160,8 +160,9 @@ def solve(
 ) -> xr.Dataset:
     """Solve a scene at all its phases and return the results as an xarray.Dataset.
 
-    ``[solver] method = "march"`` selects the exact time march (``march.march``)
-    instead of the time-parametric method. Only what the scene asks for is computed: its phases (with ``[solver] mirror``,
+    ``[solver] method = "march"`` selects the exact time march (``march.march``),
+    ``"periodic"`` the exact periodic state in the indenter frame (``periodic.solve_periodic``,
+    docs/theory.md §11) instead of the time-parametric method. Only what the scene asks for is computed: its phases (with ``[solver] mirror``,
     a phase half a cycle after a solved one is its mirror image, not solved
     again), no harmonics for an elastic material, the track profile only with
     ``[output] track``.
@@ -189,6 +190,8 @@ def solve(
     ConvergenceWarning
         If some phases failed (``status`` other than "converged"), naming them (wt/pi and status).
     """
+    if scene.solver.method == "periodic":
+        return _solve_periodic(scene, backend=backend, threads=threads, progress=progress)
     if scene.solver.method == "march":
         from .march import march
 
@@ -327,6 +330,20 @@ def solve(
     ds.attrs["run_time"] = time.perf_counter() - t_start
     log.info("solved %d phases in %.2f s", wt.size, ds.attrs["run_time"])
     warn_if_failed(ds, "solve", stacklevel=2)
+    return ds
+
+
+def _solve_periodic(scene: Scene, **kw) -> xr.Dataset:  # noqa: ANN003
+    """``[solver] method = "periodic"``: ``periodic.solve_periodic``, then the error estimate."""
+    from .periodic import solve_periodic
+
+    t_start = time.perf_counter()
+    ds = solve_periodic(scene, **kw)
+    if scene.solver.error_estimate:
+        edges = _march_edges(ds)
+        add_error_estimate(ds, scene, edges, backend=kw["backend"], threads=kw["threads"])
+        ds.attrs["run_time"] = time.perf_counter() - t_start
+    warn_if_failed(ds, "solve (periodic)", stacklevel=3)
     return ds
 
 

@@ -30,6 +30,9 @@ DEFAULT_SCENE = "putignano2016.toml"
 #: against the scene's phases, a phase and the one half a cycle earlier (``engine.mirror_sources``),
 #: the march's reported phases against its time steps
 PHASE_TOLERANCE = 1e-9
+#: ``[solver] method``: the time-parametric loop, the exact lab march, the exact periodic state
+#: in the indenter frame (docs/theory.md §11)
+METHODS = ("timeparametric", "march", "periodic")
 
 
 def _same_phase(a: np.ndarray | float, b: np.ndarray | float) -> np.ndarray:
@@ -104,8 +107,10 @@ class Solver:
             )
         if not isinstance(self.error_estimate, bool):
             raise ValueError(f"solver: error_estimate must be true or false, got {self.error_estimate!r}")
-        if self.method not in ("timeparametric", "march"):
-            raise ValueError(f"solver: method must be 'timeparametric' or 'march', got {self.method!r}")
+        if self.method not in METHODS:
+            raise ValueError(
+                f"solver: method must be 'timeparametric', 'march' or 'periodic', got {self.method!r}"
+            )
         if self.start not in ("periodic", "rest"):
             raise ValueError(f"solver: start must be 'periodic' or 'rest', got {self.start!r}")
         if self.steps_per_cycle is not None and (

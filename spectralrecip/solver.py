@@ -100,7 +100,9 @@ STATUSES = {
     "not_positive_definite": "CG met a direction of non-positive curvature",
     "indefinite": "no solution found, and the operator on the last contact set is not positive "
     "definite, so a solution need not exist or be unique: use the exact march",
-    "periodic_not_reached": "march: the periodic state was not reached within [solver] max_cycles",
+    "periodic_not_reached": "march or periodic: the periodic state was not reached within [solver] max_cycles",
+    "history_failed": "periodic: another phase of the coupled cycle failed, so this phase's history "
+    "(the memory of the other phases) is not a solution",
     "step_failed": "march: a contact solve between the reported phases failed in the last cycle",
 }
 

@@ -1,0 +1,425 @@
+"""The exact periodic steady state in the indenter frame, phase-coupled (docs/theory.md §11).
+
+The hereditary law in the indenter frame, with the pressure interpolated in time
+between N uniform phases theta_m by periodic hat functions phi_m, gives at phase n
+(docs/theory.md §11, eqs. (T50)-(T52))
+
+    u_n = K_el * P_n / Einf + sum_m T_nm * P_m,
+    T_nm = K_el * mu_nm,   mu_nm(a) = int_0^{2 pi} w(psi) phi_m(theta_n - psi) delta(a - a_n(psi)) dpsi,
+
+with a_n(psi) = xi0 (sin theta_n - sin(theta_n - psi)) the trail coordinate, w the
+creep memory folded over one period (sum_j C_j exp(-psi/Xi_j) / (Xi_j (1 - exp(-2 pi/Xi_j)))).
+The sum over m of mu_nm is the time-parametric trail of phase n, so with the
+time-parametric kernel K_n (``greens.KernelAssembler``, exact near the trail)
+
+    u_n = K_n * P_n + sum_m T_nm * (P_m - P_n)                                    (T53)
+
+and the second term, acting on the shape differences only, is evaluated in
+wavenumber space on a padded lattice (``History``). The coupled phases are solved by
+block Gauss-Seidel in time order (each phase an active-set solve with K_n and the
+known history), accelerated by Anderson mixing on the vector of all solved phases,
+started from the time-parametric solution; the mirror symmetry halves the unknowns.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from collections.abc import Callable
+
+import numpy as np
+import scipy.fft as sfft
+import xarray as xr
+from numpy.typing import NDArray
+
+from . import greens
+from .convolution import Convolver
+from .engine import ContactEdgeError, _block, _Boxes, _full_kernel, _mirrored, cell_height, mirror_sources
+from .greens import KernelAssembler, cell_influence
+from .march import _anderson
+from .motion import Reciprocating
+from .results import PhaseRecord, to_dataset
+from .scene import PHASE_TOLERANCE, Scene
+from .solver import PhaseSolution, solve_phase
+
+log = logging.getLogger(__name__)
+
+FloatArray = NDArray[np.float64]
+ComplexArray = NDArray[np.complex128]
+
+#: largest move of the trail coordinate per quadrature panel, in cells (Gauss order ``GAUSS_ORDER``)
+PANEL_CELLS = 0.25
+#: Gauss-Legendre points per panel of the history quadrature
+GAUSS_ORDER = 4
+#: depth of the Anderson mixing over the Gauss-Seidel sweeps
+ANDERSON_DEPTH = 5
+
+
+# --------------------------------------------------------------------------- history weights
+def uniform_phases(wt: FloatArray) -> bool:
+    """True when the phases are theta_0 + 2 pi k / N, k = 0..N-1 (N >= 4), within PHASE_TOLERANCE."""
+    wt = np.asarray(wt, dtype=float)
+    if wt.size < 4:
+        return False
+    grid = wt[0] + 2.0 * np.pi * np.arange(wt.size) / wt.size
+    return bool(np.all(np.abs(wt - grid) <= PHASE_TOLERANCE))
+
+
+def _history_nodes(material, motion, nphases: int, dx: float) -> tuple[FloatArray, FloatArray]:  # noqa: ANN001
+    """Gauss nodes psi in (0, 2 pi) and weights w(psi) dpsi of the folded creep memory (eq. (T51)).
+
+    Panels break at the hat nodes psi = k 2 pi / N (where the hats are kinked) and at
+    the memory's geometric breakpoints, and are at most ``PANEL_CELLS`` cells of motion,
+    a quarter of the shortest Xi and one phase interval long. Weights include C_j.
+    """
+    C = np.asarray(material.C)
+    Xi = motion.omega * np.asarray(material.tau)
+    dpsi = 2.0 * np.pi / nphases
+    longest = min(PANEL_CELLS * dx / motion.xi0, dpsi, 0.25 * float(Xi.min()))
+    breaks = np.concatenate([np.arange(nphases + 1) * dpsi, greens._memory_breaks(float(Xi.min()), 2.0 * np.pi)])
+    edges = np.unique(breaks)
+    fine = [
+        np.linspace(a, b, int(np.ceil((b - a) / longest)) + 1) for a, b in zip(edges[:-1], edges[1:], strict=True)
+    ]
+    t, w = np.polynomial.legendre.leggauss(GAUSS_ORDER)
+    e = np.unique(np.concatenate(fine))
+    mid, half = 0.5 * (e[1:] + e[:-1]), 0.5 * (e[1:] - e[:-1])
+    psi = (mid[:, None] + half[:, None] * t).ravel()
+    weight = (half[:, None] * w).ravel()
+    memory = np.exp(-psi[:, None] / Xi[None, :]) / (Xi * -np.expm1(-2.0 * np.pi / Xi))[None, :]
+    return psi, weight * (memory @ C)
+
+
+def history_deposits(
+    material, motion, wt0: float, nphases: int, targets: NDArray[np.int64], dx: float, length: int  # noqa: ANN001
+) -> FloatArray:
+    """Trail pieces mu_nm deposited on the cell lattice: d[t, m, j mod length], dimensionless (eq. (T54)).
+
+    ``d[t, m, j]`` is the weight (compliance units, C_j included) that the past
+    pressure of source phase m (hat phi_m) puts at trail offset a = j dx for target
+    phase ``targets[t]``; phases theta_k = wt0 + 2 pi k / N. Each quadrature node's
+    weight is split linearly between the two lattice points around a (the exact
+    hat-function weights of a point mass: the lattice symbol is then the continuous
+    one summed over all alias zones with the weights sinc^2(q dx / 2)), and
+    between the two hats around theta_n - psi. Offsets wrap modulo ``length``.
+    """
+    psi, W = _history_nodes(material, motion, nphases, dx)
+    dpsi = 2.0 * np.pi / nphases
+    k = np.floor(psi / dpsi).astype(np.int64)
+    f = psi / dpsi - k
+    out = np.zeros((targets.size, nphases * length))
+    for t, n in enumerate(targets):
+        theta = wt0 + n * dpsi
+        s = motion.xi0 * (np.sin(theta) - np.sin(theta - psi)) / dx
+        j = np.floor(s).astype(np.int64)
+        fr = s - j
+        m1, m2 = np.mod(n - k, nphases), np.mod(n - k - 1, nphases)
+        for m, wm in ((m1, 1.0 - f), (m2, f)):
+            for jj, wj in ((j, 1.0 - fr), (j + 1, fr)):
+                out[t] += np.bincount(m * length + np.mod(jj, length), W * wm * wj, minlength=out.shape[1])
+    return out.reshape(targets.size, nphases, length)
+
+
+def _circular_offsets(size: int) -> NDArray[np.int64]:
+    """Offsets 0, 1, ..., then negative ones: index i stands for i (i < size/2) or i - size."""
+    i = np.arange(size)
+    return np.where(i < (size + 1) // 2, i, i - size)
+
+
+class History:
+    """The history term sum_m T_nm * (P_m - P_n) of eq. (T53), in wavenumber space on a padded lattice.
+
+    Parameters
+    ----------
+    deposits : array (targets, N, L)
+        ``history_deposits`` on a circular lattice of L cells along x.
+    n : int
+        Cells of the (square, centred) contact domain per side.
+    dx : float
+        Cell size, length.
+    nu : float
+        Poisson's ratio.
+    ly : int
+        Circular lattice cells along y (>= 2 n - 1).
+
+    Notes
+    -----
+    The product is a linear convolution as long as L >= 2 (n - 1) + (widest trail
+    offset range) + 1 and ly >= 2 n - 1 (no wrap-around of any offset in use).
+    The elastic part is the x-averaged cell coefficient (``greens.cell_influence``)
+    for unit modulus; the deposits carry the compliances C_j. Result in length
+    units per unit pressure times pressure: a displacement.
+    """
+
+    def __init__(self, deposits: FloatArray, n: int, dx: float, nu: float, ly: int) -> None:
+        self.n, self.L, self.ly = n, deposits.shape[-1], ly
+        X = _circular_offsets(self.L)[:, None] * dx
+        Y = _circular_offsets(ly)[None, :] * dx
+        self._Khat = sfft.rfft2(cell_influence(X, Y, dx, dx, nu))
+        # correlation along x: the source is shifted by -a (docs/theory.md §11, eq. (T54))
+        self._D = np.conj(sfft.fft(deposits, axis=-1))
+        self._S = self._D.sum(axis=1)
+
+    def transform(self, p: FloatArray) -> ComplexArray:
+        """rfft2 of a domain field zero-padded on the lattice, shape (L, ly // 2 + 1)."""
+        return sfft.rfft2(p, s=(self.L, self.ly))
+
+    def correction(self, t: int, P_hat: ComplexArray, own: int) -> FloatArray:
+        """sum_m T_nm * (P_m - P_own) on the domain for target row t (eq. (T53)), length units.
+
+        ``P_hat`` holds ``transform`` of every phase's pressure, shape (N, L, ly // 2 + 1).
+        """
+        acc = np.einsum("mk,mkl->kl", self._D[t], P_hat) - self._S[t][:, None] * P_hat[own]
+        return sfft.irfft2(self._Khat * acc, s=(self.L, self.ly))[: self.n, : self.n]
+
+
+def lattice_length(n: int, xi0: float, dx: float) -> int:
+    """Circular lattice cells along x for ``History``: >= 2 (n - 1) + 2 (2 xi0 / dx + 2) + 1, FFT-friendly."""
+    jmax = int(math.ceil(2.0 * xi0 / dx)) + 2
+    return sfft.next_fast_len(2 * (n - 1) + 2 * jmax + 1)
+
+
+# --------------------------------------------------------------------------- the coupled solve
+class _Phases:
+    """The per-phase contact problems: kernels K_n, solver, warm starts, records."""
+
+    def __init__(self, scene: Scene, n: int, dx: float, wt_solved: FloatArray, backend: str, threads) -> None:  # noqa: ANN001
+        self.scene = scene
+        self.n, self.dx = n, dx
+        ic = (n - 1) // 2
+        x = (np.arange(n) - ic) * dx
+        X2, Y2 = np.meshgrid(x, x, indexing="ij")
+        self.x = x
+        self.h = cell_height(scene.indenter, X2, Y2, dx)
+        self.slope = scene.indenter.slope_x(X2, Y2)
+        t0 = time.perf_counter()
+        self.assembler = KernelAssembler(scene.material, scene.motion, (n, n), dx, wt_solved)
+        self.K_full = [_full_kernel(self.assembler.kernel(k), n - 1, n) for k in range(wt_solved.size)]
+        self.kernel_time = time.perf_counter() - t0
+        self.conv = Convolver((n, n), backend=backend, threads=threads)
+        self.boxes = _Boxes(n, backend, threads)
+        self.pressure_scale = scene.Fn / (math.pi * scene.a0**2)
+        self.length_scale = scene.a0**2 / scene.indenter.R
+        self.last: list[PhaseSolution | None] = [None] * wt_solved.size
+        self.solve_time = np.zeros(wt_solved.size)
+
+    def solve(self, k: int, history: FloatArray) -> PhaseSolution:
+        """Solve solved-phase k with the known history displacement added to the height."""
+        t0 = time.perf_counter()
+        K_full = self.K_full[k]
+        self.conv.set_kernel(K_full)
+        self.boxes.set_kernel(K_full)
+        prev = self.last[k]
+        opts = self.scene.solver
+        sol = solve_phase(
+            self.conv,
+            self.h + history,
+            self.scene.Fn,
+            self.dx * self.dx,
+            self.pressure_scale,
+            self.length_scale,
+            tolerance=opts.tolerance,
+            max_iterations=opts.max_iterations,
+            p_init=None if prev is None else prev.pressure,
+            delta_init=None if prev is None else prev.penetration,
+            block=_block(K_full, self.n),
+            restrict=self.boxes,
+            symmetric=self.assembler.symmetric,
+            time_limit=opts.time_limit,
+        )
+        sol.displacement = sol.displacement + history
+        self.solve_time[k] += time.perf_counter() - t0
+        sol.solve_time = float(self.solve_time[k])
+        if sol.converged and (sol.contact[[0, -1], :].any() or sol.contact[:, [0, -1]].any()):
+            raise ContactEdgeError(
+                f"the contact reaches the domain edge at solved phase {k} (half width "
+                f"{self.scene.grid.half_width:g} a0): raise [grid] half_width"
+            )
+        if sol.converged or prev is None:
+            self.last[k] = sol
+        return sol
+
+
+def _check_scene(scene: Scene) -> None:
+    """The periodic method's scope: reciprocating motion, constant load, uniform phases, no track."""
+    if not isinstance(scene.motion, Reciprocating):
+        raise ValueError(f"solver: method = 'periodic' needs reciprocating motion, got {scene.motion.kind!r}")
+    if scene.Fn_values:
+        raise ValueError("solver: method = 'periodic' needs a constant load (use the march for a varying one)")
+    if not uniform_phases(np.asarray(scene.wt)):
+        raise ValueError(
+            "solver: method = 'periodic' needs phases uniform over one cycle ([phases] n = N, N >= 4)"
+        )
+    if scene.output.track:
+        raise ValueError("solver: method = 'periodic' does not compute the track profile yet ([output] track)")
+
+
+class _Cycle:
+    """The coupled phases: the pressures of all N phases (mirrors included) and their transforms."""
+
+    def __init__(self, phases: _Phases, history: History | None, source: NDArray[np.int64]) -> None:
+        self.phases, self.history, self.source = phases, history, source
+        self.solved = np.flatnonzero(source < 0)
+        self.row = {int(i): k for k, i in enumerate(self.solved)}  # phase index -> solved row
+        N, n = source.size, phases.n
+        self.P = np.zeros((N, n, n))
+        self.P_hat = None if history is None else np.zeros((N, history.L, history.ly // 2 + 1), complex)
+
+    def set_pressure(self, k: int, p: FloatArray) -> None:
+        """Pressure of solved row k, and of the phases mirrored from it (x -> -x)."""
+        i = int(self.solved[k])
+        for j, q in [(i, p), *((int(m), p[::-1]) for m in np.flatnonzero(self.source == i))]:
+            self.P[j] = q
+            if self.history is not None:
+                self.P_hat[j] = self.history.transform(q)
+
+    def sweep(self, x: FloatArray | None) -> tuple[list[PhaseSolution], float]:
+        """One Gauss-Seidel sweep in time order from the solved pressures x (None: the
+        time-parametric solve, no history); returns the solutions and the history time (s)."""
+        if x is not None:
+            for k, p in enumerate(x.reshape(self.solved.size, self.phases.n, self.phases.n)):
+                self.set_pressure(k, p)
+        sols, t_hist = [], 0.0
+        for k, i in enumerate(self.solved):
+            t0 = time.perf_counter()
+            corr = np.zeros_like(self.phases.h)
+            if x is not None and self.history is not None:
+                corr = self.history.correction(k, self.P_hat, int(i))
+            t_hist += time.perf_counter() - t0
+            sol = self.phases.solve(k, corr)
+            sols.append(sol)
+            self.set_pressure(k, sol.pressure)
+        return sols, t_hist
+
+
+def _iterate(cycle: _Cycle, opts, progress) -> tuple[list[PhaseSolution], dict]:  # noqa: ANN001
+    """Anderson-accelerated Gauss-Seidel sweeps to the coupled fixed point (docs/theory.md §11.3)."""
+    t0 = time.perf_counter()
+    sols, _ = cycle.sweep(None)
+    stats = {"timeparametric_time": time.perf_counter() - t0, "history_time": 0.0, "sweeps": 0, "change": 0.0}
+    if cycle.history is None:  # elastic: no memory, the phases are independent
+        return sols, stats
+    x = np.concatenate([s.pressure.ravel() for s in sols])
+    hist_x: list = []
+    hist_g: list = []
+    change = math.inf
+    for sweep in range(1, opts.max_cycles + 1):
+        sols, t_hist = cycle.sweep(x)
+        stats["history_time"] += t_hist
+        fx = np.concatenate([s.pressure.ravel() for s in sols])
+        g = fx - x
+        change = float(np.max(np.abs(g))) / max(float(np.max(np.abs(fx))), 1e-300)
+        stats["sweeps"], stats["change"] = sweep, change
+        log.info("periodic sweep %d: change %.3e", sweep, change)
+        if progress is not None:
+            progress(sweep, opts.max_cycles, change)
+        if change < opts.cycle_tolerance:
+            break
+        hist_x.append(x.copy())
+        hist_g.append(g.copy())
+        x = _anderson(hist_x[:-1][-ANDERSON_DEPTH:], hist_g[:-1][-ANDERSON_DEPTH:], x, g)
+    stats["converged"] = change < opts.cycle_tolerance
+    stats["total_time"] = time.perf_counter() - t0
+    return sols, stats
+
+
+def _finalise_status(records: list[PhaseRecord], fixed_point: bool, sweeps: int, change: float) -> None:
+    """Flag the phases: a failed own solve keeps its status; if another phase failed, the
+    history is not a solution ("history_failed"); if the fixed point was not reached,
+    "periodic_not_reached"."""
+    failed = [r for r in records if not r.solution.converged]
+    for r in records:
+        s = r.solution
+        if not s.converged:
+            continue
+        if failed:
+            s.converged, s.status = False, "history_failed"
+            s.message = f"{len(failed)} phases of the cycle failed, so this phase's history is not a solution"
+        elif not fixed_point:
+            s.converged, s.status = False, "periodic_not_reached"
+            s.message = f"periodic fixed point not reached in {sweeps} sweeps (change {change:.2e})"
+
+
+def solve_periodic(
+    scene: Scene,
+    *,
+    backend: str = "pyfftw",
+    threads: int | None = None,
+    progress: Callable[[int, int, float], None] | None = None,
+) -> xr.Dataset:
+    """Exact periodic steady state of a reciprocating scene at its phases (docs/theory.md §11).
+
+    Parameters
+    ----------
+    scene : Scene
+        Reciprocating motion, constant load, phases uniform over one cycle. Uses
+        ``[solver] max_cycles`` (most sweeps) and ``cycle_tolerance`` (stop when the
+        pressures change by less than this, relative to max p, over a sweep).
+    backend, threads :
+        As ``engine.solve``.
+    progress : callable, optional
+        Called as progress(sweep, max_cycles, change) after each sweep.
+
+    Returns
+    -------
+    xarray.Dataset
+        As ``engine.solve``, attrs ``solver_method = "periodic"``, ``sweeps``,
+        ``sweep_change``, ``periodic_converged`` and the times of the parts (s).
+    """
+    _check_scene(scene)
+    t_start = time.perf_counter()
+    mat, mot = scene.material, scene.motion
+    n, dx = scene.grid.resolve(scene.a0)
+    wt = np.asarray(scene.wt, dtype=float)
+    source = mirror_sources(wt, scene.solver.mirror)
+    solved = np.flatnonzero(source < 0)
+    phases = _Phases(scene, n, dx, wt[solved], backend, threads)
+    history, t_dep = None, 0.0
+    if not mat.elastic:
+        t0 = time.perf_counter()
+        L = lattice_length(n, mot.xi0, dx)
+        dep = history_deposits(mat, mot, float(wt[0]), wt.size, solved, dx, L)
+        history = History(dep, n, dx, mat.nu, sfft.next_fast_len(2 * n - 1, real=True))
+        t_dep = time.perf_counter() - t0
+    cycle = _Cycle(phases, history, source)
+    sols, stats = _iterate(cycle, scene.solver, progress)
+    records: list[PhaseRecord | None] = [None] * wt.size
+    for k, i in enumerate(solved):
+        Ft = -float(np.sum(sols[k].pressure * phases.slope) * dx * dx)
+        records[i] = PhaseRecord(solution=sols[k], Ft=Ft)
+    _finalise_status([records[i] for i in solved], stats.get("converged", True), stats["sweeps"], stats["change"])
+    for j in np.flatnonzero(source >= 0):
+        records[j] = _mirrored(records[source[j]], float(wt[source[j]]))
+    extra = _attrs(scene, n, dx, phases, stats, t_dep, solved.size, wt.size, history)
+    x = phases.x
+    ds = to_dataset(scene, x, x.copy(), records, extra_attrs=extra)
+    ds.attrs["method"] = "exact periodic state in the indenter frame, phase-coupled (docs/theory.md §11)"
+    ds.attrs["run_time"] = time.perf_counter() - t_start
+    return ds
+
+
+def _attrs(scene, n, dx, phases, stats, t_dep, nsolved, nwt, history) -> dict:  # noqa: ANN001
+    """The run's numerical settings and the time of its parts (s)."""
+    return {
+        "solver_method": "periodic",
+        "cells": float(2.0 * scene.a0 / dx),
+        "dx": dx,
+        "n": n,
+        "half_width": float(((n - 1) // 2) * dx / scene.a0),
+        "Estar0": scene.material.reduced(scene.material.E0),
+        "subcells": greens.SUBCELLS,
+        "alias_zones": greens.ZONES,
+        "phases_solved": int(nsolved),
+        "phases_mirrored": int(nwt - nsolved),
+        "kernel_setup_time": phases.kernel_time,
+        "history_setup_time": t_dep,
+        "timeparametric_sweep_time": stats["timeparametric_time"],
+        "history_time": stats["history_time"],
+        "sweeps": int(stats["sweeps"]),
+        "sweep_change": float(stats["change"]),
+        "cycle_tolerance": scene.solver.cycle_tolerance,
+        "periodic_converged": int(stats.get("converged", True)),
+        "history_lattice": "none (elastic)" if history is None else f"{history.L} x {history.ly}",
+        "tolerance": scene.solver.tolerance,
+    }
