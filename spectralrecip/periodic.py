@@ -71,13 +71,16 @@ def _history_nodes(material, motion, nphases: int, dx: float) -> tuple[FloatArra
 
     Panels break at the hat nodes psi = k 2 pi / N (where the hats are kinked) and at
     the memory's geometric breakpoints, and are at most ``PANEL_CELLS`` cells of motion,
-    a quarter of the shortest Xi and one phase interval long. Weights include C_j.
+    a quarter of the shortest Xi and one phase interval long; memory older than
+    Xi_max ln(1/MEMORY_TOL) is dropped, as in ``greens``. Weights include C_j.
     """
     C = np.asarray(material.C)
     Xi = motion.omega * np.asarray(material.tau)
     dpsi = 2.0 * np.pi / nphases
+    psi_mem = min(2.0 * np.pi, float(Xi.max()) * np.log(1.0 / greens.MEMORY_TOL))  # older: dropped
     longest = min(PANEL_CELLS * dx / motion.xi0, dpsi, 0.25 * float(Xi.min()))
-    breaks = np.concatenate([np.arange(nphases + 1) * dpsi, greens._memory_breaks(float(Xi.min()), 2.0 * np.pi)])
+    hats = np.arange(nphases + 1) * dpsi
+    breaks = np.concatenate([hats[hats < psi_mem], [psi_mem], greens._memory_breaks(float(Xi.min()), psi_mem)])
     edges = np.unique(breaks)
     fine = [
         np.linspace(a, b, int(np.ceil((b - a) / longest)) + 1) for a, b in zip(edges[:-1], edges[1:], strict=True)

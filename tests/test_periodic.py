@@ -1,0 +1,123 @@
+"""The exact periodic method (``[solver] method = "periodic"``, docs/theory.md §11) against
+independent formulations: the exact lab march, Hertz, the relaxed limit, steady sliding, and the
+hereditary integral for the history weights."""
+
+import dataclasses
+import warnings
+
+import numpy as np
+import pytest
+
+import spectralrecip as sr
+from spectralrecip.periodic import History, history_deposits, lattice_length
+from spectralrecip.reference import hereditary_compliance, hertz
+
+from .conftest import ESTAR0, FN_PAPER, a0_paper, assert_contact_solution, make_scene, solve_checked, with_march
+
+
+def _with(scene: sr.Scene, **solver) -> sr.Scene:
+    return dataclasses.replace(scene, solver=dataclasses.replace(scene.solver, **solver))
+
+
+def _periodic(scene: sr.Scene, **solver) -> sr.Scene:
+    return _with(scene, method="periodic", **solver)
+
+
+def test_method_periodic_is_selected_by_the_scene_file():
+    scene = make_scene(n_phases=8, cells=12)
+    text = scene.to_toml().replace('method = "timeparametric"', 'method = "periodic"')
+    assert 'method = "periodic"' in text
+    loaded = sr.load_scene(__import__("tomllib").loads(text))
+    assert loaded.solver.method == "periodic"
+    ds = solve_checked(_with(loaded, error_estimate=False))
+    assert ds.attrs["solver_method"] == "periodic"
+    assert set(ds["status"].values) == {"converged"}
+    with pytest.raises(ValueError, match="'periodic'"):
+        _with(scene, method="periodical")
+
+
+def test_periodic_scope_is_checked():
+    with pytest.raises(ValueError, match="uniform over one cycle"):
+        sr.solve(_periodic(make_scene(wt=[0.0, 0.3, 1.0, 2.0], cells=12)))
+    with pytest.raises(ValueError, match="reciprocating"):
+        sr.solve(_periodic(make_scene(sliding_v=1.0, cells=12)))
+
+
+@pytest.mark.parametrize(("Xi", "wt"), [(5.0, -0.45 * np.pi), (0.3, 0.2 * np.pi)])
+def test_history_weights_sum_to_the_hereditary_symbol(Xi, wt):
+    """Rows of W sum to M(q_x xi0, theta_n) (docs/theory.md §11, eq. (T52)): the lattice deposits of all
+    source hats, transformed, against the hereditary quadrature of ``reference`` (independent), times the
+    lattice weight sinc^2(q dx / 2) of the deposits, for |q dx| <= 0.5 (where the other alias zones
+    weigh < 1e-3 of the symbol)."""
+    scene = make_scene(Xi=Xi, n_phases=32, cells=16)
+    mat, mot = scene.material, scene.motion
+    n, dx = scene.grid.resolve(scene.a0)
+    N = 32
+    wt0 = wt - 7 * 2.0 * np.pi / N
+    L = lattice_length(n, mot.xi0, dx)
+    d = history_deposits(mat, mot, wt0, N, np.array([7]), dx, L)[0]
+    assert d.sum() == pytest.approx(sum(mat.C), rel=1e-12)  # the memory's total weight: M(0) = 1
+    k = np.arange(1, int(0.5 * L / (2 * np.pi)) + 1)
+    q = 2.0 * np.pi * k / (L * dx)
+    j = np.where(np.arange(L) < L // 2, np.arange(L), np.arange(L) - L)
+    lattice = (d.sum(axis=0)[None, :] * np.exp(-1j * q[:, None] * j[None, :] * dx)).sum(axis=1)
+    Xis = mot.omega * np.asarray(mat.tau)
+    # mu^(q) = M(-q): the trail seen from the indenter (docs/theory.md §3)
+    exact = (hereditary_compliance(-q * mot.xi0, wt, mat.Einf, mat.C, Xis) - 1.0 / mat.Einf) * np.sinc(
+        q * dx / (2.0 * np.pi)
+    ) ** 2
+    err = np.max(np.abs(lattice - exact)) / sum(mat.C)
+    assert err < 2e-3, err
+
+
+def test_history_of_equal_phases_vanishes():
+    """sum_m T_nm * (P_m - P_n) = 0 when every phase has the same pressure (eq. (T53))."""
+    scene = make_scene(n_phases=16, cells=12)
+    mat, mot = scene.material, scene.motion
+    n, dx = scene.grid.resolve(scene.a0)
+    L = lattice_length(n, mot.xi0, dx)
+    hist = History(history_deposits(mat, mot, -np.pi / 2, 16, np.arange(8), dx, L), n, dx, mat.nu, 2 * n)
+    rng = np.random.default_rng(1)
+    p = rng.random((n, n))
+    P_hat = np.repeat(hist.transform(p)[None], 16, axis=0)
+    u = hist.correction(3, P_hat, 3)
+    assert np.max(np.abs(u)) < 1e-12 * np.max(np.abs(p)) * dx
+
+
+@pytest.mark.parametrize("cells", [16, 32])
+def test_periodic_elastic_is_hertz(cells):
+    """Einf = E0: no memory, every phase is the elastic contact (Hertz within the grid error)."""
+    ds = solve_checked(_periodic(make_scene(Einf=1.0, n_phases=8, cells=cells), error_estimate=False))
+    H = hertz(FN_PAPER, 1.0, ESTAR0)
+    tol = {16: 2e-2, 32: 1e-2}[cells]
+    assert np.max(np.abs(ds.penetration.values / H.delta - 1)) < tol
+    assert np.max(np.abs(ds.recip.contact_radius().values / H.a - 1)) < tol
+    assert np.max(np.abs(ds.pressure.max(("x", "y")).values / H.p0 - 1)) < tol
+    assert np.all(np.abs(ds.mu.values) < 10 * ds.attrs["tolerance"] * ds.attrs["a0"] / ds.attrs["R"])
+
+
+def test_periodic_small_Xi_is_relaxed_elastic():
+    """Xi -> 0: the E0-elastic contact at every phase, and a contact solution by the independent kernel.
+
+    Pi = Xi/Gamma = 5e-5: the viscoelastic friction is of order Pi a0/R (steady sliding at small Pi),
+    the bound below allows ten times that."""
+    scene = make_scene(Xi=1e-5, n_phases=16, cells=16)
+    ds = solve_checked(_periodic(scene, error_estimate=False))
+    el = sr.solve(_with(make_scene(Einf=1.0, n_phases=16, cells=16), error_estimate=False))
+    assert np.max(np.abs(ds.penetration.values / el.penetration.values - 1)) < 1e-3
+    Pi = 1e-5 / (a0_paper() / 1.0)
+    assert np.max(np.abs(ds.mu.values)) < 10.0 * Pi * a0_paper()
+    for i in (0, 5):
+        assert_contact_solution(ds, i, scene, ds.attrs["tolerance"])
+
+
+def test_periodic_failed_fixed_point_is_flagged():
+    """One sweep cannot meet the tolerance: every phase says so, and the energy is not computed."""
+    scene = _periodic(make_scene(n_phases=16, cells=12), max_cycles=1, error_estimate=False)
+    with pytest.warns(sr.ConvergenceWarning, match="periodic_not_reached"):
+        ds = sr.solve(scene)
+    assert set(ds["status"].values) == {"periodic_not_reached"}
+    assert not ds["converged"].values.any()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", sr.ConvergenceWarning)
+        assert np.isnan(ds.recip.dissipated_energy())
