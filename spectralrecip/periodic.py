@@ -41,7 +41,7 @@ from .march import _anderson
 from .motion import Reciprocating
 from .results import PhaseRecord, to_dataset
 from .scene import PHASE_TOLERANCE, Scene
-from .solver import PhaseSolution, solve_phase
+from .solver import Factors, PhaseSolution, solve_phase
 
 log = logging.getLogger(__name__)
 
@@ -160,20 +160,29 @@ class History:
         X = _circular_offsets(self.L)[:, None] * dx
         Y = _circular_offsets(ly)[None, :] * dx
         self._Khat = sfft.rfft2(cell_influence(X, Y, dx, dx, nu))
-        # correlation along x: the source is shifted by -a (docs/theory.md §11, eq. (T54))
-        self._D = np.conj(sfft.fft(deposits, axis=-1))
-        self._S = self._D.sum(axis=1)
+        # correlation along x: the source is shifted by -a (docs/theory.md §11, eq. (T54));
+        # laid out (target, q_x, 1, source) for one batched product per target
+        D = np.conj(sfft.fft(deposits, axis=-1))
+        self._D = np.ascontiguousarray(D.transpose(0, 2, 1)[:, :, None, :])
+        self._S = D.sum(axis=1)
+        k = np.arange(self.L)
+        self._flip = np.mod(-k, self.L)  # q_x -> -q_x
+        self._flip_phase = np.exp(-2j * np.pi * k * (n - 1) / self.L)[:, None]
 
     def transform(self, p: FloatArray) -> ComplexArray:
         """rfft2 of a domain field zero-padded on the lattice, shape (L, ly // 2 + 1)."""
         return sfft.rfft2(p, s=(self.L, self.ly))
 
+    def mirrored(self, p_hat: ComplexArray) -> ComplexArray:
+        """``transform`` of the x-mirror p[::-1] from that of p: exp(-i q_x (n - 1) dx) p^(-q_x)."""
+        return self._flip_phase * p_hat[self._flip]
+
     def correction(self, t: int, P_hat: ComplexArray, own: int) -> FloatArray:
         """sum_m T_nm * (P_m - P_own) on the domain for target row t (eq. (T53)), length units.
 
-        ``P_hat`` holds ``transform`` of every phase's pressure, shape (N, L, ly // 2 + 1).
+        ``P_hat`` holds ``transform`` of every phase's pressure laid out (L, N, ly // 2 + 1).
         """
-        acc = np.einsum("mk,mkl->kl", self._D[t], P_hat) - self._S[t][:, None] * P_hat[own]
+        acc = np.matmul(self._D[t], P_hat)[:, 0, :] - self._S[t][:, None] * P_hat[:, own]
         return sfft.irfft2(self._Khat * acc, s=(self.L, self.ly))[: self.n, : self.n]
 
 
@@ -206,6 +215,7 @@ class _Phases:
         self.length_scale = scene.a0**2 / scene.indenter.R
         self.last: list[PhaseSolution | None] = [None] * wt_solved.size
         self.solve_time = np.zeros(wt_solved.size)
+        self.factors = [Factors() for _ in range(wt_solved.size)]  # K_n is fixed over the sweeps
 
     def solve(self, k: int, history: FloatArray) -> PhaseSolution:
         """Solve solved-phase k with the known history displacement added to the height."""
@@ -230,6 +240,7 @@ class _Phases:
             restrict=self.boxes,
             symmetric=self.assembler.symmetric,
             time_limit=opts.time_limit,
+            factors=self.factors[k],
         )
         sol.displacement = sol.displacement + history
         self.solve_time[k] += time.perf_counter() - t0
@@ -267,15 +278,19 @@ class _Cycle:
         self.row = {int(i): k for k, i in enumerate(self.solved)}  # phase index -> solved row
         N, n = source.size, phases.n
         self.P = np.zeros((N, n, n))
-        self.P_hat = None if history is None else np.zeros((N, history.L, history.ly // 2 + 1), complex)
+        self.P_hat = None if history is None else np.zeros((history.L, N, history.ly // 2 + 1), complex)
 
     def set_pressure(self, k: int, p: FloatArray) -> None:
         """Pressure of solved row k, and of the phases mirrored from it (x -> -x)."""
         i = int(self.solved[k])
-        for j, q in [(i, p), *((int(m), p[::-1]) for m in np.flatnonzero(self.source == i))]:
-            self.P[j] = q
-            if self.history is not None:
-                self.P_hat[j] = self.history.transform(q)
+        self.P[i] = p
+        p_hat = None if self.history is None else self.history.transform(p)
+        if p_hat is not None:
+            self.P_hat[:, i] = p_hat
+        for j in np.flatnonzero(self.source == i):
+            self.P[j] = p[::-1]
+            if p_hat is not None:
+                self.P_hat[:, j] = self.history.mirrored(p_hat)
 
     def sweep(self, x: FloatArray | None) -> tuple[list[PhaseSolution], float]:
         """One Gauss-Seidel sweep in time order from the solved pressures x (None: the

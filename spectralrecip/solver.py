@@ -204,20 +204,72 @@ def _striped(most: int, lines: int, share: float) -> bool:
     return most >= STRIPE_GAPS or (lines >= STRIPE_LINES and share >= STRIPE_SHARE)
 
 
-def _dense_bordered(
-    block: FloatArray, h_act: FloatArray, load: float, tolerance: float
-) -> tuple[FloatArray, float, bool]:
-    """Direct (LU) solve of the bordered system given the dense block K_II (scaled units)."""
+#: LU factors kept per operator by a ``Factors`` cache (the most recently used contact sets)
+FACTORS_KEPT = 4
+
+
+class Factors:
+    """LU factors of the bordered matrix on the contact sets met, for one fixed operator.
+
+    A caller that solves the same operator again and again (the periodic method's
+    sweeps, docs/theory.md §11.3) passes one to ``solve_phase``: a contact set met
+    before is then solved by back substitution instead of a new factorisation.
+    The block of a translation-invariant kernel depends only on the set's shape,
+    which is the key.
+    """
+
+    def __init__(self) -> None:
+        self._store: dict[tuple, tuple] = {}
+
+    def solve(self, key: tuple, build: Callable[[], FloatArray], b: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """x with A x = b for the matrix of ``key`` (built by ``build()`` once); returns (x, A)."""
+        import scipy.linalg
+
+        if key not in self._store:
+            A = build()
+            self._store[key] = (A, scipy.linalg.lu_factor(A, check_finite=False))
+            while len(self._store) > FACTORS_KEPT:
+                self._store.pop(next(iter(self._store)))
+        else:
+            self._store[key] = self._store.pop(key)  # most recent last
+        A, lu = self._store[key]
+        return scipy.linalg.lu_solve(lu, b, check_finite=False), A
+
+
+def _bordered_matrix(block: FloatArray, load: float) -> FloatArray:
     n = block.shape[0]
     A = np.zeros((n + 1, n + 1))
     A[:n, :n] = block
     A[:n, n] = -1.0
     A[n, :n] = 1.0 / load
+    return A
+
+
+def _dense_bordered(
+    block: FloatArray | Callable[[], FloatArray],
+    h_act: FloatArray,
+    load: float,
+    tolerance: float,
+    factors: tuple[Factors, tuple] | None = None,
+) -> tuple[FloatArray, float, bool]:
+    """Direct (LU) solve of the bordered system given the dense block K_II (scaled units).
+
+    With ``factors`` = (cache, key), ``block`` is a callable building K_II, called
+    only when the cache does not hold the key's factors.
+    """
+    n = h_act.size
     b = np.concatenate([-h_act, [1.0]])
-    try:
-        x = np.linalg.solve(A, b)
-    except np.linalg.LinAlgError:
-        return np.zeros(n), 0.0, False
+    if factors is not None:
+        cache, key = factors
+        x, A = cache.solve(key, lambda: _bordered_matrix(block(), load), b)
+        if not np.all(np.isfinite(x)):
+            return np.zeros(n), 0.0, False
+    else:
+        A = _bordered_matrix(block, load)
+        try:
+            x = np.linalg.solve(A, b)
+        except np.linalg.LinAlgError:
+            return np.zeros(n), 0.0, False
     ok = bool(np.linalg.norm(A @ x - b) <= max(tolerance, 1e-12) * 10.0 * np.linalg.norm(b))
     return x[:n], float(x[n]), ok
 
@@ -284,6 +336,7 @@ def _bordered_solve(
     block: Callable[[NDArray[np.bool_]], FloatArray] | None = None,
     symmetric: bool = False,
     dense_first: int = DENSE_FIRST,
+    factors: Factors | None = None,
 ) -> _Linear:
     """Solve the bordered system on the active set (scaled units).
 
@@ -294,7 +347,13 @@ def _bordered_solve(
     """
     n = int(active.sum())
     if block is not None and n <= dense_first:
-        p_act, delta, ok = _dense_bordered(block(active), h[active], load, tolerance)
+        if factors is not None:
+            key = (active.shape, np.packbits(active).tobytes())
+            p_act, delta, ok = _dense_bordered(
+                lambda: block(active), h[active], load, tolerance, (factors, key)
+            )
+        else:
+            p_act, delta, ok = _dense_bordered(block(active), h[active], load, tolerance)
         if ok:
             return _Linear(p_act, delta, 0, True)
     full = np.zeros(active.shape)
@@ -501,6 +560,7 @@ def solve_phase(
     restrict: Restrict | None = None,
     symmetric: bool = False,
     time_limit: float | None = None,
+    factors: Factors | None = None,
 ) -> PhaseSolution:
     """Solve the load-controlled contact problem for one compliance operator.
 
@@ -537,6 +597,9 @@ def solve_phase(
         use projected CG instead of GMRES.
     time_limit : float, optional
         Seconds after which the active-set iteration stops (status "time_limit").
+    factors : Factors, optional
+        LU factors of earlier solves with the same operator and ``block``: the small
+        sets solved directly reuse them (the same solution, without refactorising).
 
     Besides ``max_iterations`` the iteration stops on a repeated active set
     ("cycling") and when ``STALL_ITERATIONS`` iterations bring no fewer violating
@@ -582,6 +645,7 @@ def solve_phase(
             scaled_block,
             symmetric,
             dense_first,
+            factors,
         )
         if lin.stalled:  # the Krylov method stalled on this operator: LU for the rest of the phase
             dense_first = DENSE_LIMIT

@@ -79,9 +79,10 @@ def test_history_of_equal_phases_vanishes():
     hist = History(history_deposits(mat, mot, -np.pi / 2, 16, np.arange(8), dx, L), n, dx, mat.nu, 2 * n)
     rng = np.random.default_rng(1)
     p = rng.random((n, n))
-    P_hat = np.repeat(hist.transform(p)[None], 16, axis=0)
+    P_hat = np.repeat(hist.transform(p)[:, None], 16, axis=1)
     u = hist.correction(3, P_hat, 3)
     assert np.max(np.abs(u)) < 1e-12 * np.max(np.abs(p)) * dx
+    assert np.allclose(hist.mirrored(hist.transform(p)), hist.transform(p[::-1]), rtol=0, atol=1e-12 * p.sum())
 
 
 @pytest.mark.parametrize("cells", [16, 32])
