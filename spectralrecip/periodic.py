@@ -41,7 +41,7 @@ from .march import _anderson
 from .motion import Reciprocating
 from .results import PhaseRecord, to_dataset
 from .scene import PHASE_TOLERANCE, Scene
-from .solver import Factors, PhaseSolution, solve_phase
+from .solver import Factors, PhaseSolution, _dense_bordered, solve_phase
 
 log = logging.getLogger(__name__)
 
@@ -80,10 +80,13 @@ def _history_nodes(material, motion, nphases: int, dx: float) -> tuple[FloatArra
     psi_mem = min(2.0 * np.pi, float(Xi.max()) * np.log(1.0 / greens.MEMORY_TOL))  # older: dropped
     longest = min(PANEL_CELLS * dx / motion.xi0, dpsi, 0.25 * float(Xi.min()))
     hats = np.arange(nphases + 1) * dpsi
-    breaks = np.concatenate([hats[hats < psi_mem], [psi_mem], greens._memory_breaks(float(Xi.min()), psi_mem)])
+    breaks = np.concatenate(
+        [hats[hats < psi_mem], [psi_mem], greens._memory_breaks(float(Xi.min()), psi_mem)]
+    )
     edges = np.unique(breaks)
     fine = [
-        np.linspace(a, b, int(np.ceil((b - a) / longest)) + 1) for a, b in zip(edges[:-1], edges[1:], strict=True)
+        np.linspace(a, b, int(np.ceil((b - a) / longest)) + 1)
+        for a, b in zip(edges[:-1], edges[1:], strict=True)
     ]
     t, w = np.polynomial.legendre.leggauss(GAUSS_ORDER)
     e = np.unique(np.concatenate(fine))
@@ -95,7 +98,13 @@ def _history_nodes(material, motion, nphases: int, dx: float) -> tuple[FloatArra
 
 
 def history_deposits(
-    material, motion, wt0: float, nphases: int, targets: NDArray[np.int64], dx: float, length: int  # noqa: ANN001
+    material,
+    motion,
+    wt0: float,
+    nphases: int,
+    targets: NDArray[np.int64],
+    dx: float,
+    length: int,  # noqa: ANN001
 ) -> FloatArray:
     """Trail pieces mu_nm deposited on the cell lattice: d[t, m, j mod length], dimensionless (eq. (T54)).
 
@@ -216,6 +225,47 @@ class _Phases:
         self.last: list[PhaseSolution | None] = [None] * wt_solved.size
         self.solve_time = np.zeros(wt_solved.size)
         self.factors = [Factors() for _ in range(wt_solved.size)]  # K_n is fixed over the sweeps
+        self.quick_factors = [Factors() for _ in range(wt_solved.size)]
+        self.quick_count = 0
+
+    def quick(self, k: int, history: FloatArray) -> FloatArray | None:
+        """The pressure of solved-phase k on its last contact set, if that set is still the solution.
+
+        One direct solve of the bordered system on the last converged set (its LU factors
+        kept over the sweeps), accepted when no cell of it is tensile and no cell outside
+        penetrates (the thresholds of ``solve_phase``); None otherwise. An intermediate
+        sweep's shortcut: the reported phases come from ``solve``.
+        """
+        prev = self.last[k]
+        if prev is None or not prev.converged:
+            return None
+        t0 = time.perf_counter()
+        active = prev.contact
+        ps, ls = self.pressure_scale, self.length_scale
+        hs = (self.h + history) / ls
+        load = self.scene.Fn / (ps * self.dx * self.dx)
+        block = _block(self.K_full[k], self.n)
+        key = (active.shape, np.packbits(active).tobytes())
+        p_act, delta, ok = _dense_bordered(
+            lambda: block(active) * (ps / ls),
+            hs[active],
+            load,
+            self.scene.solver.tolerance,
+            (self.quick_factors[k], key),
+        )
+        self.solve_time[k] += time.perf_counter() - t0
+        if not ok:
+            return None
+        self.conv.set_kernel(self.K_full[k])
+        p = np.zeros(hs.shape)
+        p[active] = p_act
+        gap = hs - delta + self.conv(p * ps) / ls
+        tol = self.scene.solver.tolerance
+        self.solve_time[k] += time.perf_counter() - t0
+        if np.any(p_act < -tol * max(p_act.max(), 1e-300)) or np.any(gap[~active] < -tol):
+            return None
+        self.quick_count += 1
+        return p * ps
 
     def solve(self, k: int, history: FloatArray) -> PhaseSolution:
         """Solve solved-phase k with the known history displacement added to the height."""
@@ -260,13 +310,17 @@ def _check_scene(scene: Scene) -> None:
     if not isinstance(scene.motion, Reciprocating):
         raise ValueError(f"solver: method = 'periodic' needs reciprocating motion, got {scene.motion.kind!r}")
     if scene.Fn_values:
-        raise ValueError("solver: method = 'periodic' needs a constant load (use the march for a varying one)")
+        raise ValueError(
+            "solver: method = 'periodic' needs a constant load (use the march for a varying one)"
+        )
     if not uniform_phases(np.asarray(scene.wt)):
         raise ValueError(
             "solver: method = 'periodic' needs phases uniform over one cycle ([phases] n = N, N >= 4)"
         )
     if scene.output.track:
-        raise ValueError("solver: method = 'periodic' does not compute the track profile yet ([output] track)")
+        raise ValueError(
+            "solver: method = 'periodic' does not compute the track profile yet ([output] track)"
+        )
 
 
 class _Cycle:
@@ -292,9 +346,11 @@ class _Cycle:
             if p_hat is not None:
                 self.P_hat[:, j] = self.history.mirrored(p_hat)
 
-    def sweep(self, x: FloatArray | None) -> tuple[list[PhaseSolution], float]:
+    def sweep(self, x: FloatArray | None, full: bool = True) -> tuple[list, float]:
         """One Gauss-Seidel sweep in time order from the solved pressures x (None: the
-        time-parametric solve, no history); returns the solutions and the history time (s)."""
+        time-parametric solve, no history); returns the pressures (PhaseSolution where
+        solved in full: every phase when ``full``, else where ``_Phases.quick`` declines)
+        and the history time (s)."""
         if x is not None:
             for k, p in enumerate(x.reshape(self.solved.size, self.phases.n, self.phases.n)):
                 self.set_pressure(k, p)
@@ -305,9 +361,10 @@ class _Cycle:
             if x is not None and self.history is not None:
                 corr = self.history.correction(k, self.P_hat, int(i))
             t_hist += time.perf_counter() - t0
-            sol = self.phases.solve(k, corr)
+            p = None if full else self.phases.quick(k, corr)
+            sol = self.phases.solve(k, corr) if p is None else p
             sols.append(sol)
-            self.set_pressure(k, sol.pressure)
+            self.set_pressure(k, sol if p is not None else sol.pressure)
         return sols, t_hist
 
 
@@ -318,28 +375,36 @@ def _iterate(cycle: _Cycle, opts, progress) -> tuple[list[PhaseSolution], dict]:
     stats = {"timeparametric_time": time.perf_counter() - t0, "history_time": 0.0, "sweeps": 0, "change": 0.0}
     if cycle.history is None:  # elastic: no memory, the phases are independent
         return sols, stats
-    x = np.concatenate([s.pressure.ravel() for s in sols])
+    x = _pressures(sols)
     hist_x: list = []
     hist_g: list = []
-    change = math.inf
+    change, full = math.inf, False
     for sweep in range(1, opts.max_cycles + 1):
-        sols, t_hist = cycle.sweep(x)
+        # the last sweep (once the change is below the tolerance, or the last allowed) solves in full
+        full = full or sweep == opts.max_cycles
+        sols, t_hist = cycle.sweep(x, full=full)
         stats["history_time"] += t_hist
-        fx = np.concatenate([s.pressure.ravel() for s in sols])
+        fx = _pressures(sols)
         g = fx - x
         change = float(np.max(np.abs(g))) / max(float(np.max(np.abs(fx))), 1e-300)
         stats["sweeps"], stats["change"] = sweep, change
-        log.info("periodic sweep %d: change %.3e", sweep, change)
+        log.info("periodic sweep %d: change %.3e%s", sweep, change, " (full solves)" if full else "")
         if progress is not None:
             progress(sweep, opts.max_cycles, change)
-        if change < opts.cycle_tolerance:
+        if change < opts.cycle_tolerance and (full or all(isinstance(s, PhaseSolution) for s in sols)):
             break
+        full = change < opts.cycle_tolerance
         hist_x.append(x.copy())
         hist_g.append(g.copy())
         x = _anderson(hist_x[:-1][-ANDERSON_DEPTH:], hist_g[:-1][-ANDERSON_DEPTH:], x, g)
     stats["converged"] = change < opts.cycle_tolerance
     stats["total_time"] = time.perf_counter() - t0
     return sols, stats
+
+
+def _pressures(sols: list) -> FloatArray:
+    """The solved phases' pressures as one vector (from PhaseSolution or plain arrays)."""
+    return np.concatenate([(s.pressure if isinstance(s, PhaseSolution) else s).ravel() for s in sols])
 
 
 def _finalise_status(records: list[PhaseRecord], fixed_point: bool, sweeps: int, change: float) -> None:
@@ -406,7 +471,9 @@ def solve_periodic(
     for k, i in enumerate(solved):
         Ft = -float(np.sum(sols[k].pressure * phases.slope) * dx * dx)
         records[i] = PhaseRecord(solution=sols[k], Ft=Ft)
-    _finalise_status([records[i] for i in solved], stats.get("converged", True), stats["sweeps"], stats["change"])
+    _finalise_status(
+        [records[i] for i in solved], stats.get("converged", True), stats["sweeps"], stats["change"]
+    )
     for j in np.flatnonzero(source >= 0):
         records[j] = _mirrored(records[source[j]], float(wt[source[j]]))
     extra = _attrs(scene, n, dx, phases, stats, t_dep, solved.size, wt.size, history)
@@ -438,6 +505,7 @@ def _attrs(scene, n, dx, phases, stats, t_dep, nsolved, nwt, history) -> dict:  
         "sweep_change": float(stats["change"]),
         "cycle_tolerance": scene.solver.cycle_tolerance,
         "periodic_converged": int(stats.get("converged", True)),
+        "quick_solves": int(phases.quick_count),
         "history_lattice": "none (elastic)" if history is None else f"{history.L} x {history.ly}",
         "tolerance": scene.solver.tolerance,
     }

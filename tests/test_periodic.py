@@ -12,7 +12,14 @@ import spectralrecip as sr
 from spectralrecip.periodic import History, history_deposits, lattice_length
 from spectralrecip.reference import hereditary_compliance, hertz
 
-from .conftest import ESTAR0, FN_PAPER, a0_paper, assert_contact_solution, make_scene, solve_checked, with_march
+from .conftest import (
+    ESTAR0,
+    FN_PAPER,
+    a0_paper,
+    assert_contact_solution,
+    make_scene,
+    solve_checked,
+)
 
 
 def _with(scene: sr.Scene, **solver) -> sr.Scene:
@@ -82,7 +89,9 @@ def test_history_of_equal_phases_vanishes():
     P_hat = np.repeat(hist.transform(p)[:, None], 16, axis=1)
     u = hist.correction(3, P_hat, 3)
     assert np.max(np.abs(u)) < 1e-12 * np.max(np.abs(p)) * dx
-    assert np.allclose(hist.mirrored(hist.transform(p)), hist.transform(p[::-1]), rtol=0, atol=1e-12 * p.sum())
+    assert np.allclose(
+        hist.mirrored(hist.transform(p)), hist.transform(p[::-1]), rtol=0, atol=1e-12 * p.sum()
+    )
 
 
 @pytest.mark.parametrize("cells", [16, 32])

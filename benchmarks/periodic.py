@@ -1,0 +1,202 @@
+"""The exact periodic method against the lab march and the time-parametric method: accuracy and cost.
+
+Run: python benchmarks/periodic.py [--cases 32x64,48x64] [--gammas 0.22] [--Xi 5] [--Einf 11]
+                                   [--out DIR] [--threads 1]
+Each case is CELLSxPHASES (cells across 2 a0, phases per cycle) of the paper's scene
+(cases/putignano2016.toml: Einf/E0 = 11, Xi = 5) at each Gamma. The three methods run side by
+side in one process, one after the other, with the error estimate off (the pure solve), and are
+timed by wall clock. Accuracy: against the march on the same grid at every phase, max |dmu| /
+max |mu_march|, max |d penetration| / penetration, and the contact area (max and mean of |dA| / A).
+Writes benchmarks/periodic.md and .csv (or into DIR), headed by the command and the commit;
+``--threads`` sets OPENBLAS_NUM_THREADS / OMP_NUM_THREADS before numpy loads (recorded).
+Also the periodic run's own parts (s): kernel assembly, the time-parametric start, the history
+products, the sweeps' contact solves, and the number of sweeps. Outside the test suite.
+"""
+
+import argparse
+import os
+import sys
+
+if __name__ == "__main__":  # BLAS threads must be fixed before numpy is imported
+    _t = sys.argv[sys.argv.index("--threads") + 1] if "--threads" in sys.argv else "1"
+    os.environ["OPENBLAS_NUM_THREADS"] = os.environ["OMP_NUM_THREADS"] = _t
+
+import csv  # noqa: E402
+import time  # noqa: E402
+import tomllib  # noqa: E402
+import warnings  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import _provenance  # noqa: E402
+import numpy as np  # noqa: E402
+
+import spectralrecip as sr  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+COLUMNS = (
+    "Gamma", "Xi", "Einf", "cells", "phases", "t_timeparametric", "t_periodic", "t_march",
+    "periodic_over_tp", "march_over_periodic", "sweeps", "tp_dmu", "per_dmu", "tp_pen", "per_pen",
+    "tp_area_max", "per_area_max", "tp_area_mean", "per_area_mean", "kernel_s", "tp_sweep_s",
+    "history_s", "sweep_solves_s", "status",
+)  # fmt: skip
+
+
+def scene(Gamma: float, Xi: float, Einf: float, cells: float, phases: int, method: str) -> sr.Scene:
+    """The default scene with these parameters, solved by ``method``, no error estimate, no fields."""
+    base = sr.load_scene()
+    d = tomllib.loads(base.text)
+    d["motion"]["xi0"] = base.a0 / Gamma
+    d["material"]["tau"] = Xi / d["motion"].get("omega", 1.0)
+    d["material"]["Einf"] = Einf * d["material"]["E0"]
+    d["grid"]["cells"] = cells
+    d["phases"] = {"n": phases}
+    d["output"] = {"fields": [], "track": False}
+    d["solver"].update(method=method, error_estimate=False)
+    return sr.scene_from_dict(d)
+
+
+def errors(ds, ref) -> tuple[float, float, float, float]:
+    """max |dmu| / max|mu_ref|, max relative penetration, max and mean relative area, over the phases."""
+    mu, mu_r = ds.mu.values, ref.mu.values
+    area = np.abs(ds.contact_area.values / ref.contact_area.values - 1)
+    return (
+        float(np.max(np.abs(mu - mu_r)) / np.max(np.abs(mu_r))),
+        float(np.max(np.abs(ds.penetration.values / ref.penetration.values - 1))),
+        float(area.max()),
+        float(area.mean()),
+    )
+
+
+def run_case(Gamma: float, Xi: float, Einf: float, cells: float, phases: int) -> dict:
+    """All three methods on one case, side by side."""
+    out, times = {}, {}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", sr.ValidityWarning)
+        for method in ("timeparametric", "periodic", "march"):
+            t0 = time.perf_counter()
+            out[method] = sr.solve(scene(Gamma, Xi, Einf, cells, phases, method))
+            times[method] = time.perf_counter() - t0
+    tp, per, ref = out["timeparametric"], out["periodic"], out["march"]
+    e_tp, e_per = errors(tp, ref), errors(per, ref)
+    a = per.attrs
+    history = a["history_setup_time"] + a["history_time"]
+    solves = times["periodic"] - a["kernel_setup_time"] - a["timeparametric_sweep_time"] - history
+    status = ",".join(sorted({f"{m}:{s}" for m, d in out.items() for s in np.asarray(d.status.values, str)}))
+    return dict(
+        zip(
+            COLUMNS,
+            (
+                Gamma,
+                Xi,
+                Einf,
+                cells,
+                phases,
+                times["timeparametric"],
+                times["periodic"],
+                times["march"],
+                times["periodic"] / times["timeparametric"],
+                times["march"] / times["periodic"],
+                a["sweeps"],
+                e_tp[0],
+                e_per[0],
+                e_tp[1],
+                e_per[1],
+                e_tp[2],
+                e_per[2],
+                e_tp[3],
+                e_per[3],
+                a["kernel_setup_time"],
+                a["timeparametric_sweep_time"],
+                history,
+                solves,
+                status,
+            ),  # fmt: skip
+            strict=True,
+        )
+    )
+
+
+def _fmt(v: object) -> str:
+    return f"{v:.4g}" if isinstance(v, float) else str(v)
+
+
+def write(rows: list[dict], cmd: str, out_dir: Path) -> None:
+    """benchmarks/periodic.md (a table) and .csv, each headed by the provenance."""
+    with open(out_dir / "periodic.csv", "w", newline="") as f:
+        f.write(_provenance.csv_comment(cmd))
+        w = csv.DictWriter(f, fieldnames=COLUMNS)
+        w.writeheader()
+        w.writerows(rows)
+    threads = os.environ.get("OPENBLAS_NUM_THREADS", "unset")
+    text = _provenance.markdown(cmd) + (
+        f"# Exact periodic method against the lab march (OPENBLAS_NUM_THREADS = {threads})\n\n"
+        "Wall times in s, the three methods side by side in one process, error estimate off. "
+        "Errors against the march on the same grid, at every phase: dmu is max |dmu| / max |mu_march|, "
+        "pen the largest relative penetration difference, area the largest (and mean) relative "
+        "contact-area difference (lattice counts: one cell is ~0.5% of the area at 32 cells).\n\n"
+    )
+    head = (
+        "| Gamma | Xi | Einf/E0 | cells | phases | t tp | t periodic | t march | periodic/tp | march/periodic "
+        "| sweeps | dmu tp | dmu periodic | pen tp | pen periodic | area tp max (mean) "
+        "| area periodic max (mean) |\n" + "|---" * 17 + "|\n"
+    )
+    body = "".join(
+        f"| {r['Gamma']:g} | {r['Xi']:g} | {r['Einf']:g} | {r['cells']:g} | {r['phases']} "
+        f"| {r['t_timeparametric']:.2f} | {r['t_periodic']:.2f} | {r['t_march']:.2f} "
+        f"| {r['periodic_over_tp']:.2f} | {r['march_over_periodic']:.1f} | {r['sweeps']} "
+        f"| {r['tp_dmu']:.4f} | {r['per_dmu']:.4f} | {r['tp_pen']:.5f} | {r['per_pen']:.5f} "
+        f"| {r['tp_area_max']:.4f} ({r['tp_area_mean']:.4f}) | {r['per_area_max']:.4f} ({r['per_area_mean']:.4f}) |\n"
+        for r in rows
+    )
+    parts = "\n## Where the periodic run's time goes (s)\n\n| Gamma | cells | phases | kernel assembly "
+    parts += "| time-parametric start | history weights and products | sweeps' contact solves (and the rest) "
+    parts += "| total |\n" + "|---" * 8 + "|\n"
+    parts += "".join(
+        f"| {r['Gamma']:g} | {r['cells']:g} | {r['phases']} | {r['kernel_s']:.2f} | {r['tp_sweep_s']:.2f} "
+        f"| {r['history_s']:.2f} | {r['sweep_solves_s']:.2f} | {r['t_periodic']:.2f} |\n"
+        for r in rows
+    )
+    status = "\n## Statuses\n\n" + "".join(
+        f"- {r['Gamma']:g}, {r['cells']:g}x{r['phases']}: {r['status']}\n" for r in rows
+    )
+    (out_dir / "periodic.md").write_text(text + head + body + parts + status)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--cases", default="32x64", help="CELLSxPHASES,... (default 32x64)")
+    ap.add_argument("--gammas", default="0.22")
+    ap.add_argument("--Xi", type=float, default=5.0)
+    ap.add_argument("--Einf", type=float, default=11.0, help="Einf/E0")
+    ap.add_argument("--out", type=Path, default=None)
+    ap.add_argument("--threads", default="1", help="BLAS threads (OPENBLAS_NUM_THREADS)")
+    args = ap.parse_args()
+    argv = [
+        "--cases",
+        args.cases,
+        "--gammas",
+        args.gammas,
+        "--Xi",
+        f"{args.Xi:g}",
+        "--Einf",
+        f"{args.Einf:g}",
+    ]
+    argv += ["--threads", args.threads] + (["--out", str(args.out)] if args.out else [])
+    cmd = _provenance.command("periodic.py", argv)
+    out_dir = args.out or ROOT / "benchmarks"
+    out_dir.mkdir(parents=True, exist_ok=True)
+    with warnings.catch_warnings():  # warm-up (imports, FFT plans), not timed
+        warnings.simplefilter("ignore")
+        for method in ("timeparametric", "periodic", "march"):
+            sr.solve(scene(0.22, args.Xi, args.Einf, 8, 8, method))
+    rows = []
+    for Gamma in (float(g) for g in args.gammas.split(",")):
+        for case in args.cases.split(","):
+            cells, phases = case.split("x")
+            rows.append(run_case(Gamma, args.Xi, args.Einf, float(cells), int(phases)))
+            print({k: _fmt(v) for k, v in rows[-1].items()}, flush=True)
+            write(rows, cmd, out_dir)
+
+
+if __name__ == "__main__":
+    main()
