@@ -2,7 +2,7 @@
 
 The hereditary law in the indenter frame, with the pressure interpolated in time
 between N uniform phases theta_m by periodic hat functions phi_m, gives at phase n
-(docs/theory.md §11, eqs. (T50)-(T52))
+(docs/theory.md §11, eqs. (T46)-(T47))
 
     u_n = K_el * P_n / Einf + sum_m T_nm * P_m,
     T_nm = K_el * mu_nm,   mu_nm(a) = int_0^{2 pi} w(psi) phi_m(theta_n - psi) delta(a - a_n(psi)) dpsi,
@@ -12,7 +12,7 @@ creep memory folded over one period (sum_j C_j exp(-psi/Xi_j) / (Xi_j (1 - exp(-
 The sum over m of mu_nm is the time-parametric trail of phase n, so with the
 time-parametric kernel K_n (``greens.KernelAssembler``, exact near the trail)
 
-    u_n = K_n * P_n + sum_m T_nm * (P_m - P_n)                                    (T53)
+    u_n = K_n * P_n + sum_m T_nm * (P_m - P_n)                                    (T48)
 
 and the second term, acting on the shape differences only, is evaluated in
 wavenumber space on a padded lattice (``History``). The coupled phases are solved by
@@ -67,7 +67,7 @@ def uniform_phases(wt: FloatArray) -> bool:
 
 
 def _history_nodes(material, motion, nphases: int, dx: float) -> tuple[FloatArray, FloatArray]:  # noqa: ANN001
-    """Gauss nodes psi in (0, 2 pi) and weights w(psi) dpsi of the folded creep memory (eq. (T51)).
+    """Gauss nodes psi in (0, 2 pi) and weights w(psi) dpsi of the folded creep memory (eq. (T47)).
 
     Panels break at the hat nodes psi = k 2 pi / N (where the hats are kinked) and at
     the memory's geometric breakpoints, and are at most ``PANEL_CELLS`` cells of motion,
@@ -106,9 +106,9 @@ def history_deposits(
     dx: float,
     length: int,  # noqa: ANN001
 ) -> FloatArray:
-    """Trail pieces mu_nm deposited on the cell lattice: d[t, m, j mod length], dimensionless (eq. (T54)).
+    """Trail pieces mu_nm deposited on the cell lattice: d[t, m, j mod length], 1/pressure (eq. (T49)).
 
-    ``d[t, m, j]`` is the weight (compliance units, C_j included) that the past
+    ``d[t, m, j]`` is the weight (compliance, 1/pressure: C_j included) that the past
     pressure of source phase m (hat phi_m) puts at trail offset a = j dx for target
     phase ``targets[t]``; phases theta_k = wt0 + 2 pi k / N. Each quadrature node's
     weight is split linearly between the two lattice points around a (the exact
@@ -140,7 +140,7 @@ def _circular_offsets(size: int) -> NDArray[np.int64]:
 
 
 class History:
-    """The history term sum_m T_nm * (P_m - P_n) of eq. (T53), in wavenumber space on a padded lattice.
+    """The history term sum_m T_nm * (P_m - P_n) of eq. (T48), in wavenumber space on a padded lattice.
 
     Parameters
     ----------
@@ -169,7 +169,7 @@ class History:
         X = _circular_offsets(self.L)[:, None] * dx
         Y = _circular_offsets(ly)[None, :] * dx
         self._Khat = sfft.rfft2(cell_influence(X, Y, dx, dx, nu))
-        # correlation along x: the source is shifted by -a (docs/theory.md §11, eq. (T54));
+        # correlation along x: the source is shifted by -a (docs/theory.md §11, eq. (T49));
         # laid out (target, q_x, 1, source) for one batched product per target
         D = np.conj(sfft.fft(deposits, axis=-1))
         self._D = np.ascontiguousarray(D.transpose(0, 2, 1)[:, :, None, :])
@@ -187,7 +187,7 @@ class History:
         return self._flip_phase * p_hat[self._flip]
 
     def correction(self, t: int, P_hat: ComplexArray, own: int) -> FloatArray:
-        """sum_m T_nm * (P_m - P_own) on the domain for target row t (eq. (T53)), length units.
+        """sum_m T_nm * (P_m - P_own) on the domain for target row t (eq. (T48)), length units.
 
         ``P_hat`` holds ``transform`` of every phase's pressure laid out (L, N, ly // 2 + 1).
         """
@@ -369,7 +369,7 @@ class _Cycle:
 
 
 def _iterate(cycle: _Cycle, opts, progress) -> tuple[list[PhaseSolution], dict]:  # noqa: ANN001
-    """Anderson-accelerated Gauss-Seidel sweeps to the coupled fixed point (docs/theory.md §11.3)."""
+    """Anderson-accelerated Gauss-Seidel sweeps to the coupled fixed point (docs/theory.md §11.3, eq. (T50))."""
     t0 = time.perf_counter()
     sols, _ = cycle.sweep(None)
     stats = {"timeparametric_time": time.perf_counter() - t0, "history_time": 0.0, "sweeps": 0, "change": 0.0}

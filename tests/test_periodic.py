@@ -52,7 +52,7 @@ def test_periodic_scope_is_checked():
 
 @pytest.mark.parametrize(("Xi", "wt"), [(5.0, -0.45 * np.pi), (0.3, 0.2 * np.pi)])
 def test_history_weights_sum_to_the_hereditary_symbol(Xi, wt):
-    """Rows of W sum to M(q_x xi0, theta_n) (docs/theory.md §11, eq. (T52)): the lattice deposits of all
+    """Rows of W sum to M(q_x xi0, theta_n) (docs/theory.md §11, eq. (T48)): the lattice deposits of all
     source hats, transformed, against the hereditary quadrature of ``reference`` (independent), times the
     lattice weight sinc^2(q dx / 2) of the deposits, for |q dx| <= 0.5 (where the other alias zones
     weigh < 1e-3 of the symbol)."""
@@ -78,7 +78,7 @@ def test_history_weights_sum_to_the_hereditary_symbol(Xi, wt):
 
 
 def test_history_of_equal_phases_vanishes():
-    """sum_m T_nm * (P_m - P_n) = 0 when every phase has the same pressure (eq. (T53))."""
+    """sum_m T_nm * (P_m - P_n) = 0 when every phase has the same pressure (eq. (T48))."""
     scene = make_scene(n_phases=16, cells=12)
     mat, mot = scene.material, scene.motion
     n, dx = scene.grid.resolve(scene.a0)
