@@ -187,12 +187,24 @@ class History:
         return self._flip_phase * p_hat[self._flip]
 
     def correction(self, t: int, P_hat: ComplexArray, own: int) -> FloatArray:
-        """sum_m T_nm * (P_m - P_own) on the domain for target row t (eq. (T48)), length units.
+        """sum_{m != own} T_nm * P_m on the domain for target row t (eq. (T50)), length units.
 
         ``P_hat`` holds ``transform`` of every phase's pressure laid out (L, N, ly // 2 + 1).
+        With ``self_kernel``, K_n * P_n - self_kernel * P_n + this is eq. (T48).
         """
-        acc = np.matmul(self._D[t], P_hat)[:, 0, :] - self._S[t][:, None] * P_hat[:, own]
+        acc = np.matmul(self._D[t], P_hat)[:, 0, :] - self._D[t][:, 0, own][:, None] * P_hat[:, own]
         return sfft.irfft2(self._Khat * acc, s=(self.L, self.ly))[: self.n, : self.n]
+
+    def self_kernel(self, t: int, own: int) -> FloatArray:
+        """sum_{m != own} T_nm as a kernel on the offsets |i|, |j| <= n - 1, shape (2n - 1, 2n - 1).
+
+        K_n minus this is the phase's own response, the instant one and that of the hat
+        phi_n's intervals (docs/theory.md §11.3): the implicit part of a sweep.
+        """
+        spec = self._S[t] - self._D[t][:, 0, own]
+        k = sfft.irfft2(self._Khat * spec[:, None], s=(self.L, self.ly))
+        off = np.arange(-(self.n - 1), self.n)
+        return k[np.ix_(np.mod(off, self.L), np.mod(off, self.ly))]
 
 
 def lattice_length(n: int, xi0: float, dx: float) -> int:
@@ -227,6 +239,12 @@ class _Phases:
         self.factors = [Factors() for _ in range(wt_solved.size)]  # K_n is fixed over the sweeps
         self.quick_factors = [Factors() for _ in range(wt_solved.size)]
         self.quick_count = 0
+
+    def use_kernels(self, kernels: list[FloatArray]) -> None:
+        """Solve with these kernels from now on (the sweeps' own-phase kernels), new LU factors."""
+        self.K_full = kernels
+        self.factors = [Factors() for _ in kernels]
+        self.quick_factors = [Factors() for _ in kernels]
 
     def quick(self, k: int, history: FloatArray) -> FloatArray | None:
         """The pressure of solved-phase k on its last contact set, if that set is still the solution.
@@ -375,6 +393,15 @@ def _iterate(cycle: _Cycle, opts, progress) -> tuple[list[PhaseSolution], dict]:
     stats = {"timeparametric_time": time.perf_counter() - t0, "history_time": 0.0, "sweeps": 0, "change": 0.0}
     if cycle.history is None:  # elastic: no memory, the phases are independent
         return sols, stats
+    t0 = time.perf_counter()
+    ph, hist = cycle.phases, cycle.history
+    ph.use_kernels(
+        [
+            K - hist.self_kernel(k, int(i))
+            for k, (K, i) in enumerate(zip(ph.K_full, cycle.solved, strict=True))
+        ]
+    )
+    stats["history_time"] += time.perf_counter() - t0
     x = _pressures(sols)
     hist_x: list = []
     hist_g: list = []

@@ -77,8 +77,12 @@ def test_history_weights_sum_to_the_hereditary_symbol(Xi, wt):
     assert err < 2e-3, err
 
 
-def test_history_of_equal_phases_vanishes():
-    """sum_m T_nm * (P_m - P_n) = 0 when every phase has the same pressure (eq. (T48))."""
+def test_history_of_equal_phases_is_the_self_kernel():
+    """With every phase's pressure equal, the history of the other phases is their kernel's product
+    (eq. (T48): the splitting K_n = own part + others keeps the coupled problem unchanged), computed
+    here by a direct convolution; and the mirrored transform is that of the mirrored field."""
+    import scipy.signal
+
     scene = make_scene(n_phases=16, cells=12)
     mat, mot = scene.material, scene.motion
     n, dx = scene.grid.resolve(scene.a0)
@@ -88,7 +92,9 @@ def test_history_of_equal_phases_vanishes():
     p = rng.random((n, n))
     P_hat = np.repeat(hist.transform(p)[:, None], 16, axis=1)
     u = hist.correction(3, P_hat, 3)
-    assert np.max(np.abs(u)) < 1e-12 * np.max(np.abs(p)) * dx
+    direct = scipy.signal.fftconvolve(p, hist.self_kernel(3, 3))[n - 1 : 2 * n - 1, n - 1 : 2 * n - 1]
+    assert np.max(np.abs(u - direct)) < 1e-10 * np.max(np.abs(u))
+    assert np.max(np.abs(u)) > 0.1 * sum(mat.C) * dx * p.sum() / n  # not trivially zero
     assert np.allclose(
         hist.mirrored(hist.transform(p)), hist.transform(p[::-1]), rtol=0, atol=1e-12 * p.sum()
     )
