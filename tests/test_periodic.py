@@ -19,6 +19,7 @@ from .conftest import (
     assert_contact_solution,
     make_scene,
     solve_checked,
+    with_march,
 )
 
 
@@ -137,3 +138,84 @@ def test_periodic_failed_fixed_point_is_flagged():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", sr.ConvergenceWarning)
         assert np.isnan(ds.recip.dissipated_energy())
+
+
+def _errors(ds, ref):
+    """max |dmu| / max |mu_ref|, max relative penetration, mean and max relative contact area."""
+    mu, mu_r = ds.mu.values, ref.mu.values
+    area = np.abs(ds.contact_area.values / ref.contact_area.values - 1)
+    pen = np.abs(ds.penetration.values / ref.penetration.values - 1)
+    return (
+        float(np.max(np.abs(mu - mu_r)) / np.max(np.abs(mu_r))),
+        float(pen.max()),
+        float(area.mean()),
+        area.max(),
+    )
+
+
+@pytest.mark.slow
+def test_periodic_against_the_march_shrinks_with_the_phase_spacing(paper_loops):
+    """Paper case at 16 cells: the periodic loop is far closer to the exact lab march than the
+    time-parametric loop (at most a quarter of its error), and closer with 32 phases than with 16."""
+    tp, march16 = paper_loops
+    scene16 = make_scene(n_phases=16, cells=16, fields=())
+    per16 = solve_checked(_periodic(scene16, error_estimate=False))
+    scene32 = make_scene(n_phases=32, cells=16, fields=())
+    per32 = solve_checked(_periodic(scene32, error_estimate=False))
+    march32 = solve_checked(_with(with_march(scene32), error_estimate=False))
+    assert per16["converged"].all() and per32["converged"].all()
+    e_tp = _errors(tp, march16)[0]
+    e16, e32 = _errors(per16, march16)[0], _errors(per32, march32)[0]
+    assert e16 < 0.25 * e_tp, (e16, e_tp)
+    assert e32 < e16, (e32, e16)
+    assert per32.attrs["sweeps"] <= 10
+
+
+@pytest.mark.slow
+def test_periodic_paper_case_32_cells_64_phases_against_the_march():
+    """The paper's case on the paper's grid (issue 11): mu within 1% of max|mu| at every phase,
+    penetration within 0.2%, contact area within 2% on average over the phases (a lattice count:
+    the indenter-frame and lab cells differ by a few cells of ~200, see docs/theory.md §11.3)."""
+    scene = make_scene(n_phases=64, cells=32, fields=())
+    per = solve_checked(_periodic(scene, error_estimate=False))
+    march = solve_checked(_with(with_march(scene), error_estimate=False))
+    assert per["converged"].all()
+    dmu, pen, area_mean, _ = _errors(per, march)
+    assert dmu < 0.01, dmu
+    assert pen < 2e-3, pen
+    assert area_mean < 0.02, area_mean
+
+
+@pytest.mark.parametrize("Xi", [1.0, pytest.param(20.0, marks=pytest.mark.slow)])
+def test_periodic_against_the_march_at_other_memories(Xi):
+    """Xi = 1 (the time-parametric loop's worst case) and Xi = 20, 16 cells, 32 phases: at most a
+    quarter of the time-parametric error against the march."""
+    scene = make_scene(Xi=Xi, n_phases=32, cells=16, fields=())
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the time-parametric loop's validity and odd-even warnings
+        tp = sr.solve(_with(scene, error_estimate=False))
+    per = solve_checked(_periodic(scene, error_estimate=False))
+    march = solve_checked(_with(with_march(scene), error_estimate=False))
+    assert per["converged"].all()
+    ok = ~tp.recip.failed_phases().values
+    e_tp = _errors(tp.isel(wt=ok), march.isel(wt=ok))[0]
+    e_per = _errors(per, march)[0]
+    assert e_per < 0.25 * e_tp, (e_per, e_tp)
+
+
+def test_periodic_mid_stroke_is_steady_sliding():
+    """Gamma = 0.02 at mid-stroke (Pi = 1) equals steady sliding at v = xi0 omega, as for the
+    time-parametric method (tests/test_physics.py::test_steady_sliding_limit, the same tolerances)."""
+    Gamma, Pi = 0.02, 1.0
+    xi0 = a0_paper() / Gamma
+    Xi = Pi * Gamma
+    recip = solve_checked(
+        _periodic(make_scene(Xi=Xi, Gamma=Gamma, n_phases=16, cells=16), error_estimate=False)
+    )
+    slide = sr.solve(_with(make_scene(tau=Xi, sliding_v=xi0 * 1.0, cells=16), error_estimate=False))
+    i = int(np.argmin(np.abs(recip.wt.values)))
+    assert recip.wt.values[i] == pytest.approx(0.0, abs=1e-12)
+    mu_r, mu_s = float(recip.mu[i]), float(slide.mu[0])
+    assert mu_s < -0.01
+    assert abs(mu_r / mu_s - 1) < 0.02
+    assert abs(float(recip.contact_area[i] / slide.contact_area[0]) - 1) < 0.02
