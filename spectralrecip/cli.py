@@ -233,8 +233,8 @@ class _Progress:
     """Progress of one scene: a tqdm bar on a terminal (off the terminal, the march prints a
     line per cycle on stderr), and the phase solutions so far (kept for an interrupted run)."""
 
-    def __init__(self, label: str, march: bool) -> None:
-        self.label, self.march = label, march
+    def __init__(self, label: str, march: bool, what: str = "march cycle") -> None:
+        self.label, self.march, self.what = label, march, what
         self.solved: list = []  # PhaseSolution, in the order solved
         self.done, self.total = 0, 0
         self._bar = None
@@ -252,7 +252,7 @@ class _Progress:
                 bar.set_postfix(change=f"{info:.1e}")
                 if bar.disable:
                     print(
-                        f"{self.label}: march cycle {i} (of at most {n}): change {info:.2e}", file=sys.stderr
+                        f"{self.label}: {self.what} {i} (of at most {n}): change {info:.2e}", file=sys.stderr
                     )
         else:
             bar.set_postfix(it=info.iterations, status=info.status)
@@ -289,8 +289,9 @@ def _interrupted(scene, progress: _Progress) -> None:  # noqa: ANN001
     progress.close()
     if progress.march:
         print(
-            f"spectralrecip: {progress.label}: interrupted after {progress.done} cycles of the march "
-            "(no phase is reported before the last cycle); nothing written",
+            f"spectralrecip: {progress.label}: interrupted after {progress.done} "
+            + ("cycles of the march" if progress.what == "march cycle" else "periodic sweeps")
+            + " (no phase is reported before the last cycle); nothing written",
             file=sys.stderr,
         )
         return
@@ -359,7 +360,9 @@ def _run(args: argparse.Namespace) -> int:
     outs = _outputs(scene_paths, args.output)
     status, written = 0, []
     for scene, out in zip(scenes, outs, strict=True):
-        progress = _Progress(out.stem, scene.solver.method == "march")
+        method = scene.solver.method
+        what = "periodic sweep" if method == "periodic" else "march cycle"
+        progress = _Progress(out.stem, method in ("march", "periodic"), what)
         try:
             ds = _solve(scene, args, progress)
         except ContactEdgeError as exc:

@@ -219,3 +219,22 @@ def test_periodic_mid_stroke_is_steady_sliding():
     assert mu_s < -0.01
     assert abs(mu_r / mu_s - 1) < 0.02
     assert abs(float(recip.contact_area[i] / slide.contact_area[0]) - 1) < 0.02
+
+
+def test_the_cli_runs_a_periodic_scene_and_shows_its_sweeps(tmp_path, capsys):
+    import tomllib
+
+    from spectralrecip.cli import main
+
+    d = tomllib.loads(make_scene(n_phases=8, cells=10, fields=[]).text)
+    d["solver"].update(method="periodic", error_estimate=False)
+    path = tmp_path / "p.toml"
+    path.write_text(sr.scene.to_toml(d))
+    assert main(["run", str(path), "-o", str(tmp_path / "p.nc")]) == 0
+    _, err = capsys.readouterr()
+    assert "p: periodic sweep 1 (of at most 30): change" in err
+    import xarray as xr
+
+    with xr.open_dataset(tmp_path / "p.nc") as ds:
+        assert ds.attrs["solver_method"] == "periodic"
+        assert set(np.asarray(ds["status"].values, str)) == {"converged"}
