@@ -1,13 +1,13 @@
 """The exact periodic method against the lab march and the time-parametric method: accuracy and cost.
 
 Run: python benchmarks/periodic.py [--cases 32x64,48x64] [--gammas 0.22] [--Xi 5] [--Einf 11]
-                                   [--out DIR] [--threads 1]
+                                   [--out DIR] [--threads 1] [--name periodic]
 Each case is CELLSxPHASES (cells across 2 a0, phases per cycle) of the paper's scene
 (cases/putignano2016.toml: Einf/E0 = 11, Xi = 5) at each Gamma. The three methods run side by
 side in one process, one after the other, with the error estimate off (the pure solve), and are
 timed by wall clock. Accuracy: against the march on the same grid at every phase, max |dmu| /
 max |mu_march|, max |d penetration| / penetration, and the contact area (max and mean of |dA| / A).
-Writes benchmarks/periodic.md and .csv (or into DIR), headed by the command and the commit;
+Writes benchmarks/NAME.md and .csv (NAME = periodic; or into DIR), headed by the command and the commit;
 ``--threads`` sets OPENBLAS_NUM_THREADS / OMP_NUM_THREADS before numpy loads (recorded).
 Also the periodic run's own parts (s): kernel assembly, the time-parametric start, the history
 products, the sweeps' contact solves, and the number of sweeps. Outside the test suite.
@@ -120,9 +120,9 @@ def _fmt(v: object) -> str:
     return f"{v:.4g}" if isinstance(v, float) else str(v)
 
 
-def write(rows: list[dict], cmd: str, out_dir: Path) -> None:
-    """benchmarks/periodic.md (a table) and .csv, each headed by the provenance."""
-    with open(out_dir / "periodic.csv", "w", newline="") as f:
+def write(rows: list[dict], cmd: str, out_dir: Path, name: str = "periodic") -> None:
+    """benchmarks/NAME.md (a table) and .csv, each headed by the provenance."""
+    with open(out_dir / f"{name}.csv", "w", newline="") as f:
         f.write(_provenance.csv_comment(cmd))
         w = csv.DictWriter(f, fieldnames=COLUMNS)
         w.writeheader()
@@ -159,7 +159,7 @@ def write(rows: list[dict], cmd: str, out_dir: Path) -> None:
     status = "\n## Statuses\n\n" + "".join(
         f"- {r['Gamma']:g}, {r['cells']:g}x{r['phases']}: {r['status']}\n" for r in rows
     )
-    (out_dir / "periodic.md").write_text(text + head + body + parts + status)
+    (out_dir / f"{name}.md").write_text(text + head + body + parts + status)
 
 
 def main() -> None:
@@ -170,6 +170,7 @@ def main() -> None:
     ap.add_argument("--Einf", type=float, default=11.0, help="Einf/E0")
     ap.add_argument("--out", type=Path, default=None)
     ap.add_argument("--threads", default="1", help="BLAS threads (OPENBLAS_NUM_THREADS)")
+    ap.add_argument("--name", default="periodic", help="output file stem (NAME.md, NAME.csv)")
     args = ap.parse_args()
     argv = [
         "--cases",
@@ -181,7 +182,7 @@ def main() -> None:
         "--Einf",
         f"{args.Einf:g}",
     ]
-    argv += ["--threads", args.threads] + (["--out", str(args.out)] if args.out else [])
+    argv += ["--threads", args.threads, "--name", args.name] + (["--out", str(args.out)] if args.out else [])
     cmd = _provenance.command("periodic.py", argv)
     out_dir = args.out or ROOT / "benchmarks"
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -195,7 +196,7 @@ def main() -> None:
             cells, phases = case.split("x")
             rows.append(run_case(Gamma, args.Xi, args.Einf, float(cells), int(phases)))
             print({k: _fmt(v) for k, v in rows[-1].items()}, flush=True)
-            write(rows, cmd, out_dir)
+            write(rows, cmd, out_dir, args.name)
 
 
 if __name__ == "__main__":
