@@ -87,7 +87,7 @@ def main() -> None:
         lines.append(
             f"| {N} | {N2} | {dmu:.3e} | {o_mu} | {dpen:.3e} | {o_pen} | {ds.attrs['sweeps']} | {t:.2f} |"
         )
-    status = {N: sorted(set(np.asarray(r[0].status.values, str))) for N, r in runs.items()}
+    status = {N: sorted(str(s) for s in set(np.asarray(r[0].status.values, str))) for N, r in runs.items()}
     lines += ["", f"Statuses: {status}", ""]
     (out_dir / "periodic_order.md").write_text(_provenance.markdown(cmd) + "\n".join(lines))
     print("\n".join(lines))
