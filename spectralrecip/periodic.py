@@ -285,8 +285,13 @@ class _Phases:
         self.quick_count += 1
         return p * ps
 
-    def solve(self, k: int, history: FloatArray) -> PhaseSolution:
-        """Solve solved-phase k with the known history displacement added to the height."""
+    def solve(self, k: int, history: FloatArray, final: bool = True) -> PhaseSolution:
+        """Solve solved-phase k with the known history displacement added to the height.
+
+        A converged contact that reaches the domain edge raises ``ContactEdgeError`` in a
+        ``final`` solve; in an intermediate sweep (a history not yet converged) the phase
+        is marked not converged instead and the sweeps go on.
+        """
         t0 = time.perf_counter()
         K_full = self.K_full[k]
         self.conv.set_kernel(K_full)
@@ -313,7 +318,11 @@ class _Phases:
         sol.displacement = sol.displacement + history
         self.solve_time[k] += time.perf_counter() - t0
         sol.solve_time = float(self.solve_time[k])
-        if sol.converged and (sol.contact[[0, -1], :].any() or sol.contact[:, [0, -1]].any()):
+        touches = sol.contact[[0, -1], :].any() or sol.contact[:, [0, -1]].any()
+        if sol.converged and touches and not final:
+            sol.converged, sol.status = False, "checks_failed"
+            sol.message = "the contact reached the domain edge in an intermediate sweep"
+        if sol.converged and touches:
             raise ContactEdgeError(
                 f"the contact reaches the domain edge at solved phase {k} (half width "
                 f"{self.scene.grid.half_width:g} a0): raise [grid] half_width"
@@ -380,7 +389,7 @@ class _Cycle:
                 corr = self.history.correction(k, self.P_hat, int(i))
             t_hist += time.perf_counter() - t0
             p = None if full else self.phases.quick(k, corr)
-            sol = self.phases.solve(k, corr) if p is None else p
+            sol = self.phases.solve(k, corr, final=full) if p is None else p
             sols.append(sol)
             self.set_pressure(k, sol if p is not None else sol.pressure)
         return sols, t_hist
@@ -402,7 +411,7 @@ def _iterate(cycle: _Cycle, opts, progress) -> tuple[list[PhaseSolution], dict]:
         ]
     )
     stats["history_time"] += time.perf_counter() - t0
-    x = _pressures(sols)
+    x = _pressures(_start(sols))
     hist_x: list = []
     hist_g: list = []
     change, full = math.inf, False
@@ -427,6 +436,18 @@ def _iterate(cycle: _Cycle, opts, progress) -> tuple[list[PhaseSolution], dict]:
     stats["converged"] = change < opts.cycle_tolerance
     stats["total_time"] = time.perf_counter() - t0
     return sols, stats
+
+
+def _start(sols: list[PhaseSolution]) -> list[FloatArray]:
+    """The starting pressures: the time-parametric ones, a failed phase's replaced by the
+    nearest converged phase's (in time order; unchanged if none converged)."""
+    ok = [k for k, s in enumerate(sols) if s.converged]
+    if not ok:
+        return [s.pressure for s in sols]
+    return [
+        s.pressure if s.converged else sols[min(ok, key=lambda j: abs(j - k))].pressure
+        for k, s in enumerate(sols)
+    ]
 
 
 def _pressures(sols: list) -> FloatArray:
