@@ -238,3 +238,11 @@ def test_the_cli_runs_a_periodic_scene_and_shows_its_sweeps(tmp_path, capsys):
     with xr.open_dataset(tmp_path / "p.nc") as ds:
         assert ds.attrs["solver_method"] == "periodic"
         assert set(np.asarray(ds["status"].values, str)) == {"converged"}
+
+
+def test_periodic_carries_the_grid_error_estimate():
+    """The default error estimate (grid halving) runs the coarse grid by the same method."""
+    ds = solve_checked(_periodic(make_scene(n_phases=8, cells=16, fields=())))
+    assert ds.attrs["solver_method"] == "periodic"
+    for name in ("mu_error", "penetration_error", "contact_area_error"):
+        assert np.all(np.isfinite(ds[name].values)) and np.all(ds[name].values > 0)
