@@ -41,7 +41,7 @@ from .march import _anderson
 from .motion import Reciprocating
 from .results import PhaseRecord, to_dataset
 from .scene import PHASE_TOLERANCE, Scene
-from .solver import Factors, PhaseSolution, _dense_bordered, solve_phase
+from .solver import LOCAL_FRACTION, Factors, PhaseSolution, _bounding_box, _dense_bordered, solve_phase
 
 log = logging.getLogger(__name__)
 
@@ -237,14 +237,12 @@ class _Phases:
         self.last: list[PhaseSolution | None] = [None] * wt_solved.size
         self.solve_time = np.zeros(wt_solved.size)
         self.factors = [Factors() for _ in range(wt_solved.size)]  # K_n is fixed over the sweeps
-        self.quick_factors = [Factors() for _ in range(wt_solved.size)]
         self.quick_count = 0
 
     def use_kernels(self, kernels: list[FloatArray]) -> None:
         """Solve with these kernels from now on (the sweeps' own-phase kernels), new LU factors."""
         self.K_full = kernels
         self.factors = [Factors() for _ in kernels]
-        self.quick_factors = [Factors() for _ in kernels]
 
     def quick(self, k: int, history: FloatArray) -> FloatArray | None:
         """The pressure of solved-phase k on its last contact set, if that set is still the solution.
@@ -263,13 +261,19 @@ class _Phases:
         hs = (self.h + history) / ls
         load = self.scene.Fn / (ps * self.dx * self.dx)
         block = _block(self.K_full[k], self.n)
-        key = (active.shape, np.packbits(active).tobytes())
+        # the key of solve_phase's own direct solves (the set on its bounding box), so that the
+        # final sweep's full solve finds these factors
+        box = _bounding_box(active)
+        if (box[0].stop - box[0].start) * (box[1].stop - box[1].start) > LOCAL_FRACTION * active.size:
+            box = (slice(None), slice(None))
+        act = active[box]
+        key = (act.shape, np.packbits(act).tobytes())
         p_act, delta, ok = _dense_bordered(
-            lambda: block(active) * (ps / ls),
+            lambda: block(act) * (ps / ls),
             hs[active],
             load,
             self.scene.solver.tolerance,
-            (self.quick_factors[k], key),
+            (self.factors[k], key),
         )
         self.solve_time[k] += time.perf_counter() - t0
         if not ok:
@@ -297,6 +301,8 @@ class _Phases:
         self.conv.set_kernel(K_full)
         self.boxes.set_kernel(K_full)
         prev = self.last[k]
+        if prev is None and k > 0 and self.last[k - 1] is not None and self.last[k - 1].converged:
+            prev = self.last[k - 1]  # the first sweep: warm start from the phase before, as engine.solve
         opts = self.scene.solver
         sol = solve_phase(
             self.conv,
@@ -327,7 +333,7 @@ class _Phases:
                 f"the contact reaches the domain edge at solved phase {k} (half width "
                 f"{self.scene.grid.half_width:g} a0): raise [grid] half_width"
             )
-        if sol.converged or prev is None:
+        if sol.converged or self.last[k] is None:
             self.last[k] = sol
         return sol
 
