@@ -27,6 +27,7 @@ import logging
 import math
 import time
 from collections.abc import Callable
+from typing import NamedTuple
 
 import numpy as np
 import scipy.fft as sfft
@@ -41,7 +42,15 @@ from .march import _anderson
 from .motion import Reciprocating
 from .results import PhaseRecord, to_dataset
 from .scene import PHASE_TOLERANCE, Scene
-from .solver import LOCAL_FRACTION, Factors, PhaseSolution, _bounding_box, _dense_bordered, solve_phase
+from .solver import (
+    LOCAL_FRACTION,
+    Factors,
+    PhaseSolution,
+    _bounding_box,
+    _dense_bordered,
+    _finish,
+    solve_phase,
+)
 
 log = logging.getLogger(__name__)
 
@@ -214,6 +223,14 @@ def lattice_length(n: int, xi0: float, dx: float) -> int:
 
 
 # --------------------------------------------------------------------------- the coupled solve
+class _Direct(NamedTuple):
+    """A phase solved directly on its last contact set (``_Phases.quick``), checks still to come."""
+
+    pressure: FloatArray  # pressure units
+    delta: float  # scaled (length_scale)
+    history: FloatArray  # the history displacement it was solved with, length
+
+
 class _Phases:
     """The per-phase contact problems: kernels K_n, solver, warm starts, records."""
 
@@ -238,19 +255,20 @@ class _Phases:
         self.solve_time = np.zeros(wt_solved.size)
         self.factors = [Factors() for _ in range(wt_solved.size)]  # K_n is fixed over the sweeps
         self.quick_count = 0
+        self.touched = [False] * wt_solved.size
 
     def use_kernels(self, kernels: list[FloatArray]) -> None:
         """Solve with these kernels from now on (the sweeps' own-phase kernels), new LU factors."""
         self.K_full = kernels
         self.factors = [Factors() for _ in kernels]
 
-    def quick(self, k: int, history: FloatArray) -> FloatArray | None:
-        """The pressure of solved-phase k on its last contact set, if that set is still the solution.
+    def quick(self, k: int, history: FloatArray) -> _Direct | None:
+        """Solved-phase k on its last contact set, if that set is still the solution.
 
         One direct solve of the bordered system on the last converged set (its LU factors
-        kept over the sweeps), accepted when no cell of it is tensile and no cell outside
-        penetrates (the thresholds of ``solve_phase``); None otherwise. An intermediate
-        sweep's shortcut: the reported phases come from ``solve``.
+        kept over the sweeps, shared with ``solve``), accepted when no cell of it is
+        tensile and no cell outside penetrates (the thresholds of ``solve_phase``); None
+        otherwise. ``finish`` adds the checks of ``solve_phase``.
         """
         prev = self.last[k]
         if prev is None or not prev.converged:
@@ -261,8 +279,7 @@ class _Phases:
         hs = (self.h + history) / ls
         load = self.scene.Fn / (ps * self.dx * self.dx)
         block = _block(self.K_full[k], self.n)
-        # the key of solve_phase's own direct solves (the set on its bounding box), so that the
-        # final sweep's full solve finds these factors
+        # the key of solve_phase's own direct solves (the set on its bounding box): shared factors
         box = _bounding_box(active)
         if (box[0].stop - box[0].start) * (box[1].stop - box[1].start) > LOCAL_FRACTION * active.size:
             box = (slice(None), slice(None))
@@ -278,6 +295,7 @@ class _Phases:
         self.solve_time[k] += time.perf_counter() - t0
         if not ok:
             return None
+        t0 = time.perf_counter()
         self.conv.set_kernel(self.K_full[k])
         p = np.zeros(hs.shape)
         p[active] = p_act
@@ -287,7 +305,45 @@ class _Phases:
         if np.any(p_act < -tol * max(p_act.max(), 1e-300)) or np.any(gap[~active] < -tol):
             return None
         self.quick_count += 1
-        return p * ps
+        return _Direct(p * ps, float(delta), history)
+
+    def finish(self, k: int, d: _Direct) -> PhaseSolution:
+        """The checks of ``solve_phase`` on a direct solution (load, pressure, gaps,
+        complementarity, odd-even), as a PhaseSolution with the total displacement."""
+        t0 = time.perf_counter()
+        ps, ls, tol = self.pressure_scale, self.length_scale, self.scene.solver.tolerance
+        self.conv.set_kernel(self.K_full[k])
+
+        def op(p_scaled: FloatArray) -> FloatArray:
+            return self.conv(p_scaled * ps) / ls
+
+        thresholds = (10.0 * tol, 10.0 * tol, max(100.0 * tol, 1e-12), max(1e3 * tol, 1e-9))
+        sol = _finish(
+            d.pressure / ps,
+            d.delta,
+            op,
+            (self.h + d.history) / ls,
+            (ps, ls, self.dx * self.dx, self.scene.Fn),
+            True,
+            "contact set stable (direct solve on the contact set of the sweep before)",
+            (1, 0),
+            thresholds,
+            t0,
+            "converged",
+        )
+        sol.displacement = sol.displacement + d.history
+        self.solve_time[k] += time.perf_counter() - t0
+        sol.solve_time = float(self.solve_time[k])
+        self._edge(k, sol)
+        return sol
+
+    def _edge(self, k: int, sol: PhaseSolution) -> None:
+        """ContactEdgeError if a converged contact reaches the domain edge."""
+        if sol.converged and (sol.contact[[0, -1], :].any() or sol.contact[:, [0, -1]].any()):
+            raise ContactEdgeError(
+                f"the contact reaches the domain edge at solved phase {k} (half width "
+                f"{self.scene.grid.half_width:g} a0): raise [grid] half_width"
+            )
 
     def solve(self, k: int, history: FloatArray, final: bool = True) -> PhaseSolution:
         """Solve solved-phase k with the known history displacement added to the height.
@@ -325,14 +381,12 @@ class _Phases:
         self.solve_time[k] += time.perf_counter() - t0
         sol.solve_time = float(self.solve_time[k])
         touches = sol.contact[[0, -1], :].any() or sol.contact[:, [0, -1]].any()
-        if sol.converged and touches and not final:
+        self.touched[k] = bool(sol.converged and touches)
+        if final:
+            self._edge(k, sol)
+        elif self.touched[k]:  # not yet the answer: the sweeps go on; ``_final`` raises if it is
             sol.converged, sol.status = False, "checks_failed"
             sol.message = "the contact reached the domain edge in an intermediate sweep"
-        if sol.converged and touches:
-            raise ContactEdgeError(
-                f"the contact reaches the domain edge at solved phase {k} (half width "
-                f"{self.scene.grid.half_width:g} a0): raise [grid] half_width"
-            )
         if sol.converged or self.last[k] is None:
             self.last[k] = sol
         return sol
@@ -379,11 +433,10 @@ class _Cycle:
             if p_hat is not None:
                 self.P_hat[:, j] = self.history.mirrored(p_hat)
 
-    def sweep(self, x: FloatArray | None, full: bool = True) -> tuple[list, float]:
+    def sweep(self, x: FloatArray | None) -> tuple[list, float]:
         """One Gauss-Seidel sweep in time order from the solved pressures x (None: the
-        time-parametric solve, no history); returns the pressures (PhaseSolution where
-        solved in full: every phase when ``full``, else where ``_Phases.quick`` declines)
-        and the history time (s)."""
+        time-parametric solve, no history); returns per phase a PhaseSolution (solved by
+        ``solve_phase``) or a ``_Direct`` (``_Phases.quick``), and the history time (s)."""
         if x is not None:
             for k, p in enumerate(x.reshape(self.solved.size, self.phases.n, self.phases.n)):
                 self.set_pressure(k, p)
@@ -394,10 +447,11 @@ class _Cycle:
             if x is not None and self.history is not None:
                 corr = self.history.correction(k, self.P_hat, int(i))
             t_hist += time.perf_counter() - t0
-            p = None if full else self.phases.quick(k, corr)
-            sol = self.phases.solve(k, corr, final=full) if p is None else p
+            sol = None if x is None else self.phases.quick(k, corr)
+            if sol is None:
+                sol = self.phases.solve(k, corr, final=x is None)
             sols.append(sol)
-            self.set_pressure(k, sol if p is not None else sol.pressure)
+            self.set_pressure(k, sol.pressure)
         return sols, t_hist
 
 
@@ -417,31 +471,40 @@ def _iterate(cycle: _Cycle, opts, progress) -> tuple[list[PhaseSolution], dict]:
         ]
     )
     stats["history_time"] += time.perf_counter() - t0
-    x = _pressures(_start(sols))
+    x = np.concatenate([p.ravel() for p in _start(sols)])
     hist_x: list = []
     hist_g: list = []
-    change, full = math.inf, False
+    change = math.inf
     for sweep in range(1, opts.max_cycles + 1):
-        # the last sweep (once the change is below the tolerance, or the last allowed) solves in full
-        full = full or sweep == opts.max_cycles
-        sols, t_hist = cycle.sweep(x, full=full)
+        sols, t_hist = cycle.sweep(x)
         stats["history_time"] += t_hist
         fx = _pressures(sols)
         g = fx - x
         change = float(np.max(np.abs(g))) / max(float(np.max(np.abs(fx))), 1e-300)
         stats["sweeps"], stats["change"] = sweep, change
-        log.info("periodic sweep %d: change %.3e%s", sweep, change, " (full solves)" if full else "")
+        log.info("periodic sweep %d: change %.3e", sweep, change)
         if progress is not None:
             progress(sweep, opts.max_cycles, change)
-        if change < opts.cycle_tolerance and (full or all(isinstance(s, PhaseSolution) for s in sols)):
+        if change < opts.cycle_tolerance:
             break
-        full = change < opts.cycle_tolerance
         hist_x.append(x.copy())
         hist_g.append(g.copy())
         x = _anderson(hist_x[:-1][-ANDERSON_DEPTH:], hist_g[:-1][-ANDERSON_DEPTH:], x, g)
     stats["converged"] = change < opts.cycle_tolerance
+    sols = [_final(ph, k, s) for k, s in enumerate(sols)]
     stats["total_time"] = time.perf_counter() - t0
     return sols, stats
+
+
+def _final(phases: _Phases, k: int, sol: PhaseSolution | _Direct) -> PhaseSolution:
+    """The reported solution of the last sweep: a direct one checked (``_Phases.finish``), a
+    contact at the domain edge raised (``ContactEdgeError``)."""
+    if isinstance(sol, _Direct):
+        return phases.finish(k, sol)
+    if phases.touched[k]:
+        sol.converged = True
+        phases._edge(k, sol)
+    return sol
 
 
 def _start(sols: list[PhaseSolution]) -> list[FloatArray]:
@@ -457,8 +520,8 @@ def _start(sols: list[PhaseSolution]) -> list[FloatArray]:
 
 
 def _pressures(sols: list) -> FloatArray:
-    """The solved phases' pressures as one vector (from PhaseSolution or plain arrays)."""
-    return np.concatenate([(s.pressure if isinstance(s, PhaseSolution) else s).ravel() for s in sols])
+    """The solved phases' pressures as one vector (PhaseSolution or _Direct)."""
+    return np.concatenate([s.pressure.ravel() for s in sols])
 
 
 def _finalise_status(records: list[PhaseRecord], fixed_point: bool, sweeps: int, change: float) -> None:
