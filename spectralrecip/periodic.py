@@ -153,8 +153,10 @@ class History:
 
     Parameters
     ----------
-    deposits : array (targets, N, L)
-        ``history_deposits`` on a circular lattice of L cells along x.
+    deposits : array (T, N, L)
+        ``history_deposits`` for the target phases ``targets`` on a circular lattice of L cells along x.
+    targets : array of int (T,)
+        The target phases (indices among the N).
     n : int
         Cells of the (square, centred) contact domain per side.
     dx : float
@@ -163,6 +165,10 @@ class History:
         Poisson's ratio.
     ly : int
         Circular lattice cells along y (>= 2 n - 1).
+    source : array of int (N,), optional
+        ``engine.mirror_sources``: -1 for a solved phase, else the solved phase whose x-mirror
+        it is (default: every phase solved). Only the solved phases' pressures are then
+        needed: a mirror's transform is exp(-i q_x (n - 1) dx) P^(-q_x) of its source's.
 
     Notes
     -----
@@ -173,19 +179,41 @@ class History:
     units per unit pressure times pressure: a displacement.
     """
 
-    def __init__(self, deposits: FloatArray, n: int, dx: float, nu: float, ly: int) -> None:
-        self.n, self.L, self.ly = n, deposits.shape[-1], ly
-        X = _circular_offsets(self.L)[:, None] * dx
+    def __init__(
+        self,
+        deposits: FloatArray,
+        targets: NDArray[np.int64],
+        n: int,
+        dx: float,
+        nu: float,
+        ly: int,
+        source: NDArray[np.int64] | None = None,
+    ) -> None:
+        T, N, L = deposits.shape
+        self.n, self.L, self.ly = n, L, ly
+        source = np.full(N, -1) if source is None else np.asarray(source)
+        solved = np.flatnonzero(source < 0)
+        self.column = {int(i): c for c, i in enumerate(solved)}  # phase -> column of P_hat
+        X = _circular_offsets(L)[:, None] * dx
         Y = _circular_offsets(ly)[None, :] * dx
         self._Khat = sfft.rfft2(cell_influence(X, Y, dx, dx, nu))
-        # correlation along x: the source is shifted by -a (docs/theory.md §11, eq. (T49));
-        # laid out (target, q_x, 1, source) for one batched product per target
-        D = np.conj(sfft.fft(deposits, axis=-1))
-        self._D = np.ascontiguousarray(D.transpose(0, 2, 1)[:, :, None, :])
+        k = np.arange(L)
+        self._flip = np.mod(-k, L)  # q_x -> -q_x
+        self._flip_phase = np.exp(-2j * np.pi * k * (n - 1) / L)
+        # correlation along x: the source is shifted by -a (docs/theory.md §11, eq. (T49))
+        D = np.conj(sfft.fft(deposits, axis=-1))  # (T, N, L)
+        for t, own in enumerate(targets):
+            D[t, own] = 0.0  # the target's own hat: implicit (``self_kernel``)
         self._S = D.sum(axis=1)
-        k = np.arange(self.L)
-        self._flip = np.mod(-k, self.L)  # q_x -> -q_x
-        self._flip_phase = np.exp(-2j * np.pi * k * (n - 1) / self.L)[:, None]
+        # (target, q_x, row, solved source): row 0 the solved phases at q_x, row 1 their
+        # mirrors, evaluated at -q_x and flipped back after the product
+        coef = np.zeros((T, L, 2, solved.size), complex)
+        for c, i in enumerate(solved):
+            coef[:, :, 0, c] = D[:, i]
+            for j in np.flatnonzero(source == i):
+                coef[:, :, 1, c] += (D[:, j] * self._flip_phase)[:, self._flip]
+        self._mirrors = bool(np.any(source >= 0))
+        self._coef = coef if self._mirrors else np.ascontiguousarray(coef[:, :, :1])
 
     def transform(self, p: FloatArray) -> ComplexArray:
         """rfft2 of a domain field zero-padded on the lattice, shape (L, ly // 2 + 1)."""
@@ -193,25 +221,26 @@ class History:
 
     def mirrored(self, p_hat: ComplexArray) -> ComplexArray:
         """``transform`` of the x-mirror p[::-1] from that of p: exp(-i q_x (n - 1) dx) p^(-q_x)."""
-        return self._flip_phase * p_hat[self._flip]
+        return self._flip_phase[:, None] * p_hat[self._flip]
 
-    def correction(self, t: int, P_hat: ComplexArray, own: int) -> FloatArray:
-        """sum_{m != own} T_nm * P_m on the domain for target row t (eq. (T50)), length units.
+    def correction(self, t: int, P_hat: ComplexArray) -> FloatArray:
+        """sum_{m != n} T_nm * P_m on the domain for target row t (phase n; eq. (T50)), length units.
 
-        ``P_hat`` holds ``transform`` of every phase's pressure laid out (L, N, ly // 2 + 1).
-        With ``self_kernel``, K_n * P_n - self_kernel * P_n + this is eq. (T48).
+        ``P_hat`` holds ``transform`` of the solved phases' pressures, laid out
+        (L, solved, ly // 2 + 1) in the order of ``source``'s solved phases. With
+        ``self_kernel``, K_n * P_n - self_kernel * P_n + this is eq. (T48).
         """
-        acc = np.matmul(self._D[t], P_hat)[:, 0, :] - self._D[t][:, 0, own][:, None] * P_hat[:, own]
+        r = np.matmul(self._coef[t], P_hat)
+        acc = r[:, 0] + r[self._flip, 1] if self._mirrors else r[:, 0]
         return sfft.irfft2(self._Khat * acc, s=(self.L, self.ly))[: self.n, : self.n]
 
-    def self_kernel(self, t: int, own: int) -> FloatArray:
-        """sum_{m != own} T_nm as a kernel on the offsets |i|, |j| <= n - 1, shape (2n - 1, 2n - 1).
+    def self_kernel(self, t: int) -> FloatArray:
+        """sum_{m != n} T_nm as a kernel on the offsets |i|, |j| <= n - 1, shape (2n - 1, 2n - 1).
 
         K_n minus this is the phase's own response, the instant one and that of the hat
         phi_n's intervals (docs/theory.md §11.3): the implicit part of a sweep.
         """
-        spec = self._S[t] - self._D[t][:, 0, own]
-        k = sfft.irfft2(self._Khat * spec[:, None], s=(self.L, self.ly))
+        k = sfft.irfft2(self._Khat * self._S[t][:, None], s=(self.L, self.ly))
         off = np.arange(-(self.n - 1), self.n)
         return k[np.ix_(np.mod(off, self.L), np.mod(off, self.ly))]
 
@@ -416,22 +445,20 @@ class _Cycle:
     def __init__(self, phases: _Phases, history: History | None, source: NDArray[np.int64]) -> None:
         self.phases, self.history, self.source = phases, history, source
         self.solved = np.flatnonzero(source < 0)
-        self.row = {int(i): k for k, i in enumerate(self.solved)}  # phase index -> solved row
         N, n = source.size, phases.n
         self.P = np.zeros((N, n, n))
-        self.P_hat = None if history is None else np.zeros((history.L, N, history.ly // 2 + 1), complex)
+        self.P_hat = (
+            None if history is None else np.zeros((history.L, self.solved.size, history.ly // 2 + 1), complex)
+        )
 
     def set_pressure(self, k: int, p: FloatArray) -> None:
         """Pressure of solved row k, and of the phases mirrored from it (x -> -x)."""
         i = int(self.solved[k])
         self.P[i] = p
-        p_hat = None if self.history is None else self.history.transform(p)
-        if p_hat is not None:
-            self.P_hat[:, i] = p_hat
+        if self.history is not None:
+            self.P_hat[:, k] = self.history.transform(p)
         for j in np.flatnonzero(self.source == i):
             self.P[j] = p[::-1]
-            if p_hat is not None:
-                self.P_hat[:, j] = self.history.mirrored(p_hat)
 
     def sweep(self, x: FloatArray | None) -> tuple[list, float]:
         """One Gauss-Seidel sweep in time order from the solved pressures x (None: the
@@ -441,11 +468,11 @@ class _Cycle:
             for k, p in enumerate(x.reshape(self.solved.size, self.phases.n, self.phases.n)):
                 self.set_pressure(k, p)
         sols, t_hist = [], 0.0
-        for k, i in enumerate(self.solved):
+        for k in range(self.solved.size):
             t0 = time.perf_counter()
             corr = np.zeros_like(self.phases.h)
             if x is not None and self.history is not None:
-                corr = self.history.correction(k, self.P_hat, int(i))
+                corr = self.history.correction(k, self.P_hat)
             t_hist += time.perf_counter() - t0
             sol = None if x is None else self.phases.quick(k, corr)
             if sol is None:
@@ -464,12 +491,7 @@ def _iterate(cycle: _Cycle, opts, progress) -> tuple[list[PhaseSolution], dict]:
         return sols, stats
     t0 = time.perf_counter()
     ph, hist = cycle.phases, cycle.history
-    ph.use_kernels(
-        [
-            K - hist.self_kernel(k, int(i))
-            for k, (K, i) in enumerate(zip(ph.K_full, cycle.solved, strict=True))
-        ]
-    )
+    ph.use_kernels([K - hist.self_kernel(k) for k, K in enumerate(ph.K_full)])
     stats["history_time"] += time.perf_counter() - t0
     x = np.concatenate([p.ravel() for p in _start(sols)])
     hist_x: list = []
@@ -580,7 +602,7 @@ def solve_periodic(
         t0 = time.perf_counter()
         L = lattice_length(n, mot.xi0, dx)
         dep = history_deposits(mat, mot, float(wt[0]), wt.size, solved, dx, L)
-        history = History(dep, n, dx, mat.nu, sfft.next_fast_len(2 * n - 1, real=True))
+        history = History(dep, solved, n, dx, mat.nu, sfft.next_fast_len(2 * n - 1, real=True), source)
         t_dep = time.perf_counter() - t0
     cycle = _Cycle(phases, history, source)
     sols, stats = _iterate(cycle, scene.solver, progress)

@@ -78,27 +78,48 @@ def test_history_weights_sum_to_the_hereditary_symbol(Xi, wt):
     assert err < 2e-3, err
 
 
+def _history(mirror: bool):
+    scene = make_scene(n_phases=16, cells=12)
+    mat, mot = scene.material, scene.motion
+    n, dx = scene.grid.resolve(scene.a0)
+    L = lattice_length(n, mot.xi0, dx)
+    targets = np.arange(8)
+    source = np.concatenate([np.full(8, -1), np.arange(8)]) if mirror else None
+    dep = history_deposits(mat, mot, -np.pi / 2, 16, targets, dx, L)
+    return History(dep, targets, n, dx, mat.nu, 2 * n, source), n, dx, sum(mat.C)
+
+
 def test_history_of_equal_phases_is_the_self_kernel():
     """With every phase's pressure equal, the history of the other phases is their kernel's product
     (eq. (T48): the splitting K_n = own part + others keeps the coupled problem unchanged), computed
     here by a direct convolution; and the mirrored transform is that of the mirrored field."""
     import scipy.signal
 
-    scene = make_scene(n_phases=16, cells=12)
-    mat, mot = scene.material, scene.motion
-    n, dx = scene.grid.resolve(scene.a0)
-    L = lattice_length(n, mot.xi0, dx)
-    hist = History(history_deposits(mat, mot, -np.pi / 2, 16, np.arange(8), dx, L), n, dx, mat.nu, 2 * n)
+    hist, n, dx, C = _history(mirror=False)
     rng = np.random.default_rng(1)
     p = rng.random((n, n))
     P_hat = np.repeat(hist.transform(p)[:, None], 16, axis=1)
-    u = hist.correction(3, P_hat, 3)
-    direct = scipy.signal.fftconvolve(p, hist.self_kernel(3, 3))[n - 1 : 2 * n - 1, n - 1 : 2 * n - 1]
+    u = hist.correction(3, P_hat)
+    direct = scipy.signal.fftconvolve(p, hist.self_kernel(3))[n - 1 : 2 * n - 1, n - 1 : 2 * n - 1]
     assert np.max(np.abs(u - direct)) < 1e-10 * np.max(np.abs(u))
-    assert np.max(np.abs(u)) > 0.1 * sum(mat.C) * dx * p.sum() / n  # not trivially zero
+    assert np.max(np.abs(u)) > 0.1 * C * dx * p.sum() / n  # not trivially zero
     assert np.allclose(
         hist.mirrored(hist.transform(p)), hist.transform(p[::-1]), rtol=0, atol=1e-12 * p.sum()
     )
+
+
+def test_history_with_mirrored_phases_is_that_of_the_mirrored_fields():
+    """Phases 8..15 the x-mirrors of 0..7: the history from the solved phases' transforms alone
+    equals the one from all 16 fields given explicitly."""
+    full, n, _, _ = _history(mirror=False)
+    half, _, _, _ = _history(mirror=True)
+    rng = np.random.default_rng(2)
+    p = rng.random((8, n, n))
+    P_full = np.stack([full.transform(q) for q in [*p, *p[:, ::-1]]], axis=1)
+    P_half = np.stack([half.transform(q) for q in p], axis=1)
+    for t in (0, 5):
+        a, b = full.correction(t, P_full), half.correction(t, P_half)
+        assert np.max(np.abs(a - b)) < 1e-12 * np.max(np.abs(a))
 
 
 @pytest.mark.parametrize("cells", [16, 32])
