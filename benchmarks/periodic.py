@@ -1,7 +1,7 @@
 """The exact periodic method against the lab march and the time-parametric method: accuracy and cost.
 
 Run: python benchmarks/periodic.py [--cases 32x64,48x64] [--gammas 0.22] [--Xi 5] [--Einf 11]
-                                   [--out DIR] [--threads 1] [--name periodic]
+                                   [--out DIR] [--threads 1] [--name periodic] [--repeat 1]
 Each case is CELLSxPHASES (cells across 2 a0, phases per cycle) of the paper's scene
 (cases/putignano2016.toml: Einf/E0 = 11, Xi = 5) at each Gamma. The three methods run side by
 side in one process, one after the other, with the error estimate off (the pure solve), and are
@@ -67,15 +67,18 @@ def errors(ds, ref) -> tuple[float, float, float, float]:
     )
 
 
-def run_case(Gamma: float, Xi: float, Einf: float, cells: float, phases: int) -> dict:
-    """All three methods on one case, side by side."""
-    out, times = {}, {}
+def run_case(Gamma: float, Xi: float, Einf: float, cells: float, phases: int, repeat: int = 1) -> dict:
+    """All three methods on one case, side by side; the time-parametric and periodic runs
+    ``repeat`` times, alternating, their median times (the march once)."""
+    out, runs = {}, {"timeparametric": [], "periodic": [], "march": []}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", sr.ValidityWarning)
-        for method in ("timeparametric", "periodic", "march"):
-            t0 = time.perf_counter()
-            out[method] = sr.solve(scene(Gamma, Xi, Einf, cells, phases, method))
-            times[method] = time.perf_counter() - t0
+        for r in range(repeat):
+            for method in ("timeparametric", "periodic", "march")[: 3 if r == 0 else 2]:
+                t0 = time.perf_counter()
+                out[method] = sr.solve(scene(Gamma, Xi, Einf, cells, phases, method))
+                runs[method].append(time.perf_counter() - t0)
+    times = {m: float(np.median(v)) for m, v in runs.items()}
     tp, per, ref = out["timeparametric"], out["periodic"], out["march"]
     e_tp, e_per = errors(tp, ref), errors(per, ref)
     a = per.attrs
@@ -130,7 +133,8 @@ def write(rows: list[dict], cmd: str, out_dir: Path, name: str = "periodic") -> 
     threads = os.environ.get("OPENBLAS_NUM_THREADS", "unset")
     text = _provenance.markdown(cmd) + (
         f"# Exact periodic method against the lab march (OPENBLAS_NUM_THREADS = {threads})\n\n"
-        "Wall times in s, the three methods side by side in one process, error estimate off. "
+        "Wall times in s, the three methods side by side in one process, error estimate off "
+        "(time-parametric and periodic: the median of the repeats, alternating; the march once). "
         "Errors against the march on the same grid, at every phase: dmu is max |dmu| / max |mu_march|, "
         "pen the largest relative penetration difference, area the largest (and mean) relative "
         "contact-area difference (lattice counts: one cell is ~0.5% of the area at 32 cells).\n\n"
@@ -171,6 +175,9 @@ def main() -> None:
     ap.add_argument("--out", type=Path, default=None)
     ap.add_argument("--threads", default="1", help="BLAS threads (OPENBLAS_NUM_THREADS)")
     ap.add_argument("--name", default="periodic", help="output file stem (NAME.md, NAME.csv)")
+    ap.add_argument(
+        "--repeat", type=int, default=1, help="time-parametric and periodic runs per case (median)"
+    )
     args = ap.parse_args()
     argv = [
         "--cases",
@@ -182,7 +189,9 @@ def main() -> None:
         "--Einf",
         f"{args.Einf:g}",
     ]
-    argv += ["--threads", args.threads, "--name", args.name] + (["--out", str(args.out)] if args.out else [])
+    argv += ["--threads", args.threads, "--name", args.name, "--repeat", str(args.repeat)] + (
+        ["--out", str(args.out)] if args.out else []
+    )
     cmd = _provenance.command("periodic.py", argv)
     out_dir = args.out or ROOT / "benchmarks"
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -194,7 +203,7 @@ def main() -> None:
     for Gamma in (float(g) for g in args.gammas.split(",")):
         for case in args.cases.split(","):
             cells, phases = case.split("x")
-            rows.append(run_case(Gamma, args.Xi, args.Einf, float(cells), int(phases)))
+            rows.append(run_case(Gamma, args.Xi, args.Einf, float(cells), int(phases), args.repeat))
             print({k: _fmt(v) for k, v in rows[-1].items()}, flush=True)
             write(rows, cmd, out_dir, args.name)
 
