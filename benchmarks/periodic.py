@@ -37,7 +37,7 @@ COLUMNS = (
     "Gamma", "Xi", "Einf", "cells", "phases", "t_timeparametric", "t_periodic", "t_march",
     "periodic_over_tp", "march_over_periodic", "sweeps", "tp_dmu", "per_dmu", "tp_pen", "per_pen",
     "tp_area_max", "per_area_max", "tp_area_mean", "per_area_mean", "kernel_s", "tp_sweep_s",
-    "history_s", "sweep_solves_s", "status",
+    "history_s", "sweep_solves_s", "periodic_run_s", "status",
 )  # fmt: skip
 
 
@@ -83,7 +83,8 @@ def run_case(Gamma: float, Xi: float, Einf: float, cells: float, phases: int, re
     e_tp, e_per = errors(tp, ref), errors(per, ref)
     a = per.attrs
     history = a["history_setup_time"] + a["history_time"]
-    solves = times["periodic"] - a["kernel_setup_time"] - a["timeparametric_sweep_time"] - history
+    # the parts of the last periodic run, against its own total (run_time)
+    solves = a["run_time"] - a["kernel_setup_time"] - a["timeparametric_sweep_time"] - history
     status = ",".join(sorted({f"{m}:{s}" for m, d in out.items() for s in np.asarray(d.status.values, str)}))
     return dict(
         zip(
@@ -152,12 +153,14 @@ def write(rows: list[dict], cmd: str, out_dir: Path, name: str = "periodic") -> 
         f"| {r['tp_area_max']:.4f} ({r['tp_area_mean']:.4f}) | {r['per_area_max']:.4f} ({r['per_area_mean']:.4f}) |\n"
         for r in rows
     )
-    parts = "\n## Where the periodic run's time goes (s)\n\n| Gamma | cells | phases | kernel assembly "
+    parts = (
+        "\n## Where the (last) periodic run's time goes (s)\n\n| Gamma | cells | phases | kernel assembly "
+    )
     parts += "| time-parametric start | history weights and products | sweeps' contact solves (and the rest) "
     parts += "| total |\n" + "|---" * 8 + "|\n"
     parts += "".join(
         f"| {r['Gamma']:g} | {r['cells']:g} | {r['phases']} | {r['kernel_s']:.2f} | {r['tp_sweep_s']:.2f} "
-        f"| {r['history_s']:.2f} | {r['sweep_solves_s']:.2f} | {r['t_periodic']:.2f} |\n"
+        f"| {r['history_s']:.2f} | {r['sweep_solves_s']:.2f} | {r['periodic_run_s']:.2f} |\n"
         for r in rows
     )
     status = "\n## Statuses\n\n" + "".join(
