@@ -113,6 +113,7 @@ def run_case(Gamma: float, Xi: float, Einf: float, cells: float, phases: int, re
                 a["timeparametric_sweep_time"],
                 history,
                 solves,
+                a["run_time"],
                 status,
             ),  # fmt: skip
             strict=True,
