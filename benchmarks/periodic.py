@@ -5,7 +5,7 @@ Run: python benchmarks/periodic.py [--cases 32x64,48x64] [--gammas 0.22] [--Xi 5
 Each case is CELLSxPHASES (cells across 2 a0, phases per cycle) of the paper's scene
 (cases/putignano2016.toml: Einf/E0 = 11, Xi = 5) at each Gamma. The three methods run side by
 side in one process, one after the other, with the error estimate off (the pure solve), and are
-timed by wall clock. Accuracy: against the march on the same grid at every phase, max |dmu| /
+timed by wall clock. Accuracy: against the march on the same grid at every phase where both converged, max |dmu| /
 max |mu_march|, max |d penetration| / penetration, and the contact area (max and mean of |dA| / A).
 Writes benchmarks/NAME.md and .csv (NAME = periodic; or into DIR), headed by the command and the commit;
 ``--threads`` sets OPENBLAS_NUM_THREADS / OMP_NUM_THREADS before numpy loads (recorded).
@@ -56,12 +56,18 @@ def scene(Gamma: float, Xi: float, Einf: float, cells: float, phases: int, metho
 
 
 def errors(ds, ref) -> tuple[float, float, float, float]:
-    """max |dmu| / max|mu_ref|, max relative penetration, max and mean relative area, over the phases."""
-    mu, mu_r = ds.mu.values, ref.mu.values
-    area = np.abs(ds.contact_area.values / ref.contact_area.values - 1)
+    """max |dmu| / max|mu_ref|, max relative penetration, max and mean relative area, over the
+    phases where both runs converged (failed phases are no answer: NaN if none is left)."""
+    from spectralrecip.failures import failed_mask
+
+    ok = ~failed_mask(ds) & ~failed_mask(ref)
+    if not ok.any():
+        return (float("nan"),) * 4
+    mu, mu_r = ds.mu.values[ok], ref.mu.values[ok]
+    area = np.abs(ds.contact_area.values[ok] / ref.contact_area.values[ok] - 1)
     return (
-        float(np.max(np.abs(mu - mu_r)) / np.max(np.abs(mu_r))),
-        float(np.max(np.abs(ds.penetration.values / ref.penetration.values - 1))),
+        float(np.max(np.abs(mu - mu_r)) / np.max(np.abs(ref.mu.values))),
+        float(np.max(np.abs(ds.penetration.values[ok] / ref.penetration.values[ok] - 1))),
         float(area.max()),
         float(area.mean()),
     )
@@ -137,7 +143,8 @@ def write(rows: list[dict], cmd: str, out_dir: Path, name: str = "periodic") -> 
         f"# Exact periodic method against the lab march (OPENBLAS_NUM_THREADS = {threads})\n\n"
         "Wall times in s, the three methods side by side in one process, error estimate off "
         "(time-parametric and periodic: the median of the repeats, alternating; the march once). "
-        "Errors against the march on the same grid, at every phase: dmu is max |dmu| / max |mu_march|, "
+        "Errors against the march on the same grid, at every phase where both converged (the statuses "
+        "below: failed phases are left out): dmu is max |dmu| / max |mu_march|, "
         "pen the largest relative penetration difference, area the largest (and mean) relative "
         "contact-area difference (lattice counts: one cell is ~0.5% of the area at 32 cells).\n\n"
     )
