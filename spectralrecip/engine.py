@@ -186,8 +186,8 @@ def initial_pressure(
 ) -> tuple[np.ndarray | None, float | None, list[tuple[int, int, bool]]]:
     """The start of the first solved phase, by ``[solver] initial`` (docs/theory.md §6.7).
 
-    "nested": the phase solved on grids 2, 4, ... times coarser (``nested.nested_start``), from a
-    flat start on the coarsest; "flat": a uniform pressure over the grid; "hertz": (None, None), the
+    "nested": the phase solved on grids 2, 4, ... times coarser (``nested.nested_start``), the
+    coarsest started by the elastic contact with the relaxed modulus E0 there (itself from flat); "flat": a uniform pressure over the grid; "hertz": (None, None), the
     solver's Hertz-like guess from the profile. Returns (pressure, penetration, coarse levels as
     (cells per side, active-set iterations, converged)).
     """
@@ -197,14 +197,25 @@ def initial_pressure(
     if kind == "flat":
         return flat_start(n, scene.Fn, dx * dx), None, []
 
-    def solve(n_c: int, dx_c: float, p: np.ndarray, delta: float | None, tol: float):  # noqa: ANN202
-        assembler = KernelAssembler(scene.material, scene.motion, (n_c, n_c), dx_c, np.array([wt]))
-        grid = (Convolver((n_c, n_c), backend=backend, threads=threads), _Boxes(n_c, backend, threads), dx_c)
-        h_c = _grid_height(scene, n_c, dx_c)
-        sol = _solve_on(scene, grid, assembler.kernel(0), n_c - 1, h_c, (p, delta), tol, assembler.symmetric)
-        return sol.pressure, sol.penetration, sol.status in SOLVED, sol.iterations
+    def level(material: Material):  # noqa: ANN202
+        def solve(n_c: int, dx_c: float, p: np.ndarray, delta: float | None, tol: float):  # noqa: ANN202
+            assembler = KernelAssembler(material, scene.motion, (n_c, n_c), dx_c, np.array([wt]))
+            grid = (
+                Convolver((n_c, n_c), backend=backend, threads=threads),
+                _Boxes(n_c, backend, threads),
+                dx_c,
+            )
+            h_c = _grid_height(scene, n_c, dx_c)
+            sol = _solve_on(
+                scene, grid, assembler.kernel(0), n_c - 1, h_c, (p, delta), tol, assembler.symmetric
+            )
+            return sol.pressure, sol.penetration, sol.status in SOLVED, sol.iterations
 
-    return nested_start(solve, n, dx, 2.0 * scene.a0 / dx, scene.Fn)
+        return solve
+
+    mat = scene.material
+    relaxed = None if mat.elastic else level(Material(Einf=mat.E0, nu=mat.nu))
+    return nested_start(level(mat), n, dx, 2.0 * scene.a0 / dx, scene.Fn, relaxed=relaxed)
 
 
 def _layer_note(material: Material, motion: Reciprocating | Sliding, wt: float, dx: float) -> str:
@@ -258,8 +269,9 @@ def solve(
 ) -> xr.Dataset:
     """Solve a scene at all its phases and return the results as an xarray.Dataset.
 
-    ``[solver] method = "march"`` selects the exact time march (``march.march``)
-    instead of the time-parametric method. Only what the scene asks for is computed: its phases (with ``[solver] mirror``,
+    ``[solver] method = "march"`` selects the exact time march (``march.march``),
+    ``"periodic"`` the exact periodic state in the indenter frame (``periodic.solve_periodic``,
+    docs/theory.md §11) instead of the time-parametric method. Only what the scene asks for is computed: its phases (with ``[solver] mirror``,
     a phase half a cycle after a solved one is its mirror image, not solved
     again), no harmonics for an elastic material, the track profile only with
     ``[output] track``.
@@ -288,6 +300,8 @@ def solve(
     ConvergenceWarning
         If some phases failed (``status`` other than "converged"), naming them (wt/pi and status).
     """
+    if scene.solver.method == "periodic":
+        return _solve_periodic(scene, backend=backend, threads=threads, progress=progress)
     if scene.solver.method == "march":
         from .march import march
 
@@ -345,23 +359,19 @@ def solve(
     conv = Convolver((n, n), backend=backend, threads=threads)
     boxes = _Boxes(n, backend, threads)
     records: list[PhaseRecord | None] = [None] * wt.size
-    t0 = time.perf_counter()
-    p_prev, d_prev, levels = initial_pressure(scene, n, dx, float(wt[to_solve[0]]), backend, threads)
-    t_start_guess = time.perf_counter() - t0
-    if levels:
-        log.info("nested start: %d coarse grids in %.2f s", len(levels), t_start_guess)
+    p_prev, d_prev = None, None
+    t_start_guess, levels = 0.0, []
     for k, i in enumerate(to_solve):
         t_phase = time.perf_counter()
+        start = (p_prev, d_prev)
+        if p_prev is None:  # no converged phase yet: this phase's own start by [solver] initial
+            p0, d0, levels = initial_pressure(scene, n, dx, float(wt[i]), backend, threads)
+            start, t_start_guess = (p0, d0), t_start_guess + time.perf_counter() - t_phase
+            if levels:
+                log.info("nested start at wt/pi = %.4f: %d coarse grids", wt[i] / np.pi, len(levels))
         K_half = assembler.kernel(k)
         sol = _solve_on(
-            scene,
-            (conv, boxes, dx),
-            K_half,
-            reach,
-            h,
-            (p_prev, d_prev),
-            scene.solver.tolerance,
-            assembler.symmetric,
+            scene, (conv, boxes, dx), K_half, reach, h, start, scene.solver.tolerance, assembler.symmetric
         )
         sol.solve_time = time.perf_counter() - t_phase
         if sol.status == "under_resolved":
@@ -428,6 +438,20 @@ def solve(
     ds.attrs["run_time"] = time.perf_counter() - t_start
     log.info("solved %d phases in %.2f s", wt.size, ds.attrs["run_time"])
     warn_if_failed(ds, "solve", stacklevel=2)
+    return ds
+
+
+def _solve_periodic(scene: Scene, **kw) -> xr.Dataset:  # noqa: ANN003
+    """``[solver] method = "periodic"``: ``periodic.solve_periodic``, then the error estimate."""
+    from .periodic import solve_periodic
+
+    t_start = time.perf_counter()
+    ds = solve_periodic(scene, **kw)
+    if scene.solver.error_estimate:
+        edges = _march_edges(ds)
+        add_error_estimate(ds, scene, edges, backend=kw["backend"], threads=kw["threads"])
+        ds.attrs["run_time"] = time.perf_counter() - t_start
+    warn_if_failed(ds, "solve (periodic)", stacklevel=3)
     return ds
 
 

@@ -69,13 +69,22 @@ def flat_start(n: int, Fn: float, dA: float) -> FloatArray:
 
 
 def nested_start(
-    solve: LevelSolve, n: int, dx: float, cells_across: float, Fn: float
+    solve: LevelSolve,
+    n: int,
+    dx: float,
+    cells_across: float,
+    Fn: float,
+    relaxed: LevelSolve | None = None,
 ) -> tuple[FloatArray, float | None, list[tuple[int, int, bool]]]:
     """The start for the (n, dx) grid: pressure, penetration, and per coarse level (cells per side,
     active-set iterations, solved).
 
     ``solve`` is called on each coarse grid, coarsest first, from a flat start there and from the
-    interpolated coarser solution above it. A level whose solve fails (no solution of its discrete
+    interpolated coarser solution above it. With ``relaxed`` (a solve of a symmetric positive
+    definite problem, e.g. the elastic contact with the relaxed modulus), the coarsest grid is
+    solved by it first, from flat, and its solution starts ``solve`` there: an indefinite
+    time-parametric operator (docs/theory.md §7.3) can stall from a flat start where a start near
+    the contact converges. A level whose solve fails (no solution of its discrete
     problem) passes on its start (the interpolated coarser field) instead of its result. With no coarse grid (too few cells), the
     start is flat.
     """
@@ -85,6 +94,11 @@ def nested_start(
     p = flat_start(grids[0][0], Fn, grids[0][1] ** 2)
     delta: float | None = None
     levels: list[tuple[int, int, bool]] = []
+    if relaxed is not None:
+        solved, d, ok, iterations = relaxed(grids[0][0], grids[0][1], p, None, COARSE_TOLERANCE)
+        levels.append((grids[0][0], iterations, ok))
+        if ok:
+            p, delta = solved, d
     for k, (n_c, dx_c) in enumerate(grids):
         if k > 0:
             p = np.clip(prolong(p, n_c), 0.0, None)

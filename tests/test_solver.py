@@ -175,34 +175,36 @@ def test_inexact_active_set_search_gives_the_exact_answer(monkeypatch):
 
 
 def test_stagnating_phase_with_a_positive_definite_operator_is_solved():
-    """Einf/E0 = 1000, Xi = 0.1, Gamma = 0.02, mid-stroke: the active-set iteration stagnates although
-    the operator on the set is positive definite (a unique solution); Fischer-Burmeister Newton finds it."""
+    """Einf/E0 = 1000, Xi = 0.1, Gamma = 0.02, mid-stroke: from the Hertz-like start the active-set
+    iteration stagnates although the operator on the set is positive definite (a unique solution);
+    Fischer-Burmeister Newton finds it. The same solution is reached by the active-set iteration
+    alone from the nested start (another route), and it is a clean contact: the FB pressures of the
+    order of the tolerance outside it are not reported as contact cells (they used to scatter
+    holes around the front, which the stripe check then flagged)."""
     a0 = sr.hertz(8 * FN_PAPER, 1.0, 1.0 / 0.75).a
     a_ref = sr.hertz(FN_PAPER, 1.0, 1.0 / 0.75).a
-    scene = sr.load_scene(
-        {
-            "material": {"E0": 1.0, "Einf": 1000.0, "tau": 0.1, "nu": 0.5},
-            "indenter": {"shape": "sphere", "R": 1.0},
-            "motion": {"kind": "reciprocating", "xi0": a0 / 0.02, "omega": 1.0},
-            "load": {"Fn": 8 * FN_PAPER},
-            "phases": {"wt": [0.0]},
-            "grid": {"n": 33, "dx": a_ref / 4},
-            "solver": {"tolerance": 1e-8, "error_estimate": False},
-            "output": {"fields": ["pressure"]},
-        }
-    )
-    with pytest.warns(sr.ConvergenceWarning):
-        ds = sr.solve(scene)
+    runs = {}
+    for start in ("hertz", "nested"):
+        scene = sr.load_scene(
+            {
+                "material": {"E0": 1.0, "Einf": 1000.0, "tau": 0.1, "nu": 0.5},
+                "indenter": {"shape": "sphere", "R": 1.0},
+                "motion": {"kind": "reciprocating", "xi0": a0 / 0.02, "omega": 1.0},
+                "load": {"Fn": 8 * FN_PAPER},
+                "phases": {"wt": [0.0]},
+                "grid": {"n": 33, "dx": a_ref / 4},
+                "solver": {"tolerance": 1e-8, "error_estimate": False, "initial": start},
+                "output": {"fields": ["pressure"]},
+            }
+        )
+        runs[start] = sr.solve(scene)
+        assert runs[start].status.values[0] == "converged", runs[start].solver_message.values[0]
+    ds = runs["hertz"]
     assert "Fischer-Burmeister" in str(ds.solver_message.values[0])
-    # the unique discrete solution alternates along its glassy front (10101 runs of holes): solved,
-    # but flagged as not resolved (4 cells per reference radius); the operator being positive
-    # definite (the Fischer-Burmeister fallback ran), the flag is 'under_resolved'
-    assert ds.status.values[0] == "under_resolved"
-    runs = 0
-    for c in (ds.pressure.values[0] > 0, (ds.pressure.values[0] > 0).T):
-        holes = ~c[1:-1] & c[:-2] & c[2:]
-        runs += int(np.sum(holes[:-2] & holes[2:]))
-    assert runs >= 2
+    assert "Fischer-Burmeister" not in str(runs["nested"].solver_message.values[0])
     p = ds.pressure.values[0]
+    scale = float(p.max())
+    assert float(np.abs(runs["nested"].pressure.values[0] - p).max()) < 1e-9 * scale
+    np.testing.assert_array_equal(p > 0, runs["nested"].pressure.values[0] > 0)
     assert p.min() >= 0 and abs(p.sum() * ds.attrs["dx"] ** 2 / (8 * FN_PAPER) - 1) < 1e-8
     assert float(ds.min_gap[0]) > -1e-7 and float(ds.complementarity[0]) < 1e-5
