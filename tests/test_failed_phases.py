@@ -100,8 +100,10 @@ def test_error_estimate_is_per_phase_where_both_runs_converged(repro):
 
 def test_one_failed_coarse_phase_leaves_the_others_estimated(monkeypatch):
     """A status other than "converged" (here the lead's new "oscillatory", with converged still
-    True) at one coarse phase: only that phase and its mirror lose their estimate."""
+    True) at one coarse phase: only that phase and its mirror lose their estimate. (Hertz-like start,
+    so that the only solves on a coarser grid are the error estimate's, which the spy counts.)"""
     scene = make_scene(n_phases=8, cells=16, fields=[])
+    scene = dataclasses.replace(scene, solver=dataclasses.replace(scene.solver, initial="hertz"))
     n_fine = scene.grid.resolve(scene.a0)[0]
     real, calls = engine.solve_phase, []
 
