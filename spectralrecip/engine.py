@@ -251,7 +251,7 @@ def _threads_together(func: Callable[..., xr.Dataset]) -> Callable[..., xr.Datas
     dense solve, which on a machine already busy made a 400-cell LU 100x slower (measured: 0.28 s
     against 2.8 ms with one thread, 2 cores, load 5)."""
 
-    @functools.wraps(func)
+    @functools.wraps(func)  # one frame more between the caller and the warnings: their stacklevels count it
     def wrapper(*args: Any, threads: int | None = None, **kw: Any) -> xr.Dataset:
         with threadpool_limits(limits=compute_threads(threads), user_api="blas"):
             return func(*args, threads=threads, **kw)
@@ -318,7 +318,7 @@ def solve(
         if opts.error_estimate:
             add_error_estimate(ds, scene, _march_edges(ds), backend=backend, threads=threads)
             ds.attrs["run_time"] = time.perf_counter() - t_start
-        warn_if_failed(ds, "solve (march)", stacklevel=2)
+        warn_if_failed(ds, "solve (march)", stacklevel=3)
         return ds
     t_start = time.perf_counter()
     mat, mot, ind = scene.material, scene.motion, scene.indenter
@@ -437,7 +437,7 @@ def solve(
         add_error_estimate(ds, scene, edges, backend=backend, threads=threads)
     ds.attrs["run_time"] = time.perf_counter() - t_start
     log.info("solved %d phases in %.2f s", wt.size, ds.attrs["run_time"])
-    warn_if_failed(ds, "solve", stacklevel=2)
+    warn_if_failed(ds, "solve", stacklevel=3)
     return ds
 
 
@@ -451,7 +451,7 @@ def _solve_periodic(scene: Scene, **kw) -> xr.Dataset:  # noqa: ANN003
         edges = _march_edges(ds)
         add_error_estimate(ds, scene, edges, backend=kw["backend"], threads=kw["threads"])
         ds.attrs["run_time"] = time.perf_counter() - t_start
-    warn_if_failed(ds, "solve (periodic)", stacklevel=3)
+    warn_if_failed(ds, "solve (periodic)", stacklevel=4)
     return ds
 
 
@@ -479,7 +479,7 @@ def _add_validity(ds: xr.Dataset, scene: Scene, records: list, dx: float) -> Non
     ds.attrs["validity_method"] = method
     ds.attrs["validity_doubtful"] = int(validity.doubtful(ratio))
     if ds.attrs["validity_doubtful"]:
-        warnings.warn(validity.warning_text(ratio, Gamma), validity.ValidityWarning, stacklevel=3)
+        warnings.warn(validity.warning_text(ratio, Gamma), validity.ValidityWarning, stacklevel=4)
 
 
 def add_error_estimate(ds: xr.Dataset, scene: Scene, edges: np.ndarray, **kw) -> None:  # noqa: ANN003

@@ -209,3 +209,18 @@ def test_plots_mark_failed_phases_and_keep_them_out_of_scales(repro):
     lo, hi = sorted(ax.get_ylim())
     assert hi < 2 * float(ds.track_displacement.values[~bad].max())
     assert any("failed" in t.get_text() for t in ax.get_legend().get_texts())
+
+
+def test_warnings_point_at_the_callers_line():
+    """The ConvergenceWarning and the ValidityWarning of sr.solve are attributed to the line that
+    called it (here), not to a line inside the package (a decorator in between once shifted them
+    onto engine.py, where the suite's error filter for the package then raised them)."""
+    d = tomllib.loads(make_scene(wt=[-0.45 * np.pi, 0.0], cells=8).text)
+    d["solver"].update(max_iterations=1, error_estimate=False)
+    scene = sr.scene_from_dict(d)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        sr.solve(scene)
+    kinds = {type(w.message).__name__: w.filename for w in caught}
+    assert "ConvergenceWarning" in kinds
+    assert all(name == __file__ for name in kinds.values()), kinds
