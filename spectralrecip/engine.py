@@ -184,12 +184,13 @@ def _grid_height(scene: Scene, n: int, dx: float) -> np.ndarray:
 def initial_pressure(
     scene: Scene, n: int, dx: float, wt: float, backend: str = "pyfftw", threads: int | None = None
 ) -> tuple[np.ndarray | None, float | None, list[tuple[int, int, bool]]]:
-    """The start of the first solved phase, by ``[solver] initial`` (docs/theory.md §6.7).
+    """The start of a phase solved before any phase converged, by ``[solver] initial`` (theory §6.7).
 
     "nested": the phase solved on grids 2, 4, ... times coarser (``nested.nested_start``), the
-    coarsest started by the elastic contact with the relaxed modulus E0 there (itself from flat); "flat": a uniform pressure over the grid; "hertz": (None, None), the
-    solver's Hertz-like guess from the profile. Returns (pressure, penetration, coarse levels as
-    (cells per side, active-set iterations, converged)).
+    coarsest started by the elastic contact with the relaxed modulus E0 there (itself from flat);
+    "flat": a uniform pressure over the grid; "hertz": (None, None), the solver's Hertz-like guess
+    from the profile. Returns (pressure, penetration, coarse levels as (cells per side, active-set
+    iterations, solved)).
     """
     kind = scene.solver.initial
     if kind == "hertz":
