@@ -51,7 +51,8 @@ def test_fftw_wisdom_is_read_once_and_written_only_when_it_grew(tmp_path, monkey
     monkeypatch.setenv("SPECTRALRECIP_CACHE", str(tmp_path))
     path = tmp_path / "fftw_wisdom.pickle"
 
-    def new_process() -> None:
+    def new_process() -> None:  # FFTW's own wisdom lives in the process: forget it too
+        pyfftw.forget_wisdom()
         monkeypatch.setattr(convolution, "_wisdom_seen", None)
         monkeypatch.setattr(convolution, "_planned", set())
 
