@@ -1,8 +1,8 @@
 """Nested (coarse-to-fine) start of a contact solve: no prior on the pressure's shape.
 
 The phase is solved first on a grid 2^L times coarser, from a flat start (a uniform pressure
-over the whole grid), and each solution, interpolated to the next finer grid, starts the
-solve there; the finest grid's start is the interpolated solution of the grid twice as
+over the whole grid; for a viscoelastic scene, from the relaxed elastic contact solved there
+from flat), and each solution, interpolated to the next finer grid, starts the solve there; the finest grid's start is the interpolated solution of the grid twice as
 coarse (docs/theory.md §6.7). Nothing here knows the indenter's shape: the coarse problems are
 the same scene on coarser cells, so the start works for any profile.
 
@@ -84,13 +84,17 @@ def nested_start(
     definite problem, e.g. the elastic contact with the relaxed modulus), the coarsest grid is
     solved by it first, from flat, and its solution starts ``solve`` there: an indefinite
     time-parametric operator (docs/theory.md §7.3) can stall from a flat start where a start near
-    the contact converges. A level whose solve fails (no solution of its discrete
-    problem) passes on its start (the interpolated coarser field) instead of its result. With no coarse grid (too few cells), the
-    start is flat.
+    the contact converges. A level whose solve fails (no solution of its discrete problem) passes
+    on its start (the interpolated coarser field) instead of its result. With no coarse grid (too
+    few cells), the start is the ``relaxed`` solution on the grid itself, or flat without one.
     """
     grids = coarse_grids(n, dx, cells_across)
     if not grids:
-        return flat_start(n, Fn, dx * dx), None, []
+        p = flat_start(n, Fn, dx * dx)
+        if relaxed is None:
+            return p, None, []
+        solved, d, ok, iterations = relaxed(n, dx, p, None, COARSE_TOLERANCE)
+        return (solved, d, [(n, iterations, ok)]) if ok else (p, None, [(n, iterations, ok)])
     p = flat_start(grids[0][0], Fn, grids[0][1] ** 2)
     delta: float | None = None
     levels: list[tuple[int, int, bool]] = []
