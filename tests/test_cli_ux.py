@@ -82,7 +82,10 @@ def test_units_are_simplified():
 
 
 def test_ctrl_c_keeps_the_solved_phases_and_exits_130(tmp_path, capsys, monkeypatch):
-    scene = _quick(n_phases=8, cells=12, fields=[])
+    # the Hertz-like start: the spy counts contact solves, and a nested start adds its own
+    d = tomllib.loads(_quick(n_phases=8, cells=12, fields=[]).text)
+    d["solver"]["initial"] = "hertz"
+    scene = sr.scene_from_dict(d)
     full = sr.solve(scene)  # the same phases, not interrupted
     real, calls = engine.solve_phase, []
 
