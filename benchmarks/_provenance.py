@@ -42,6 +42,16 @@ def command(script: str, args: list[str]) -> str:
     return "python " + shlex.join([f"benchmarks/{script}", *args])
 
 
+def options(values: dict) -> list[str]:
+    """Every option of an argparse namespace (``vars(args)``) with its value, defaults included, as
+    command-line words for ``command``: a key of one letter is ``-k``, longer ones ``--key``."""
+    out: list[str] = []
+    for key, value in values.items():
+        flag = f"-{key}" if len(key) == 1 else f"--{key}"
+        out += [flag, *map(str, value if isinstance(value, list) else [value])]
+    return out
+
+
 def lines(cmd: str) -> list[str]:
     """Three lines: the command, the commit and the start time (both taken when the script started)."""
     import spectralrecip

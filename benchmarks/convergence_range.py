@@ -97,15 +97,6 @@ def run_case(Xi: float, Gamma: float | None, cells: int) -> tuple[str, list[str]
     return line, rows
 
 
-def _options(values: dict) -> list[str]:
-    """Every option with its value, defaults included, for the provenance line."""
-    out: list[str] = []
-    for key, value in values.items():
-        flag = f"-{key}" if len(key) == 1 else f"--{key}"
-        out += [flag, *map(str, value if isinstance(value, list) else [value])]
-    return out
-
-
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cells", type=int, nargs="+", default=[32, 64])
@@ -118,7 +109,7 @@ def main(argv: list[str] | None = None) -> None:
     cases = [(Xi, None) for Xi in args.Xi] + [(5.0, G) for G in args.Gamma]
     summary, details = [], []
     t0 = time.perf_counter()
-    cmd = _provenance.command("convergence_range.py", _options(vars(args)))
+    cmd = _provenance.command("convergence_range.py", _provenance.options(vars(args)))
     total = len(args.cells) * len(cases)
     for cells in args.cells:
         for Xi, G in cases:

@@ -78,15 +78,6 @@ def disc_eigenvalues(
     return rows, int(disc.sum())
 
 
-def _options(values: dict) -> list[str]:
-    """Every option with its value, defaults included, for the provenance line."""
-    out: list[str] = []
-    for key, value in values.items():
-        flag = f"-{key}" if len(key) == 1 else f"--{key}"
-        out += [flag, *map(str, value if isinstance(value, list) else [value])]
-    return out
-
-
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--Xi", type=float, nargs="+", default=[0.01, 0.03, 0.1, 0.3, 1.0])
@@ -113,7 +104,7 @@ def main(argv: list[str] | None = None) -> None:
                 f"{L / hi:+.2e} | {sum(ok)}/{len(ok)} |"
             )
             print(summary[-1], flush=True)
-    cmd = _provenance.command("kernel_sign.py", _options(vars(args)))
+    cmd = _provenance.command("kernel_sign.py", _provenance.options(vars(args)))
     md = [
         "# Kernel sign: least eigenvalue of the assembled block against the continuous bound",
         "",

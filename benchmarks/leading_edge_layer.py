@@ -202,9 +202,7 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--fine", type=int, default=1600, help="cells of the fine 1D reference across 3a")
     ap.add_argument("-o", default=str(HERE / "leading_edge_layer"), help="output stem (.md)")
     args = ap.parse_args(argv)
-    cmd = _provenance.command(
-        "leading_edge_layer.py", ["--cells", *map(str, args.cells), "--fine", str(args.fine), "-o", args.o]
-    )
+    cmd = _provenance.command("leading_edge_layer.py", _provenance.options(vars(args)))
     header = _provenance.markdown(cmd)
     t0 = time.perf_counter()
     rows = [row for Xi, wt_pi in CASES for row in refinement(Xi, wt_pi, tuple(args.cells))]

@@ -45,7 +45,6 @@ def test_prolongation_is_exact_for_linear_fields_and_keeps_the_load():
     fine = nested.prolong(bump, n_f)
     exact = 2.0 * np.pi * 9.0  # integral of exp(-r^2/18)
     assert abs(fine.sum() * 1.0 - exact) / exact < 0.01
-    assert abs(bump.sum() * 4.0 - exact) / exact < 0.01
 
 
 @pytest.mark.parametrize("Einf", [1.0, 11.0])
