@@ -109,19 +109,51 @@ def _table(ds) -> list[str]:  # noqa: ANN001 - an xarray.Dataset
     return lines
 
 
+#: the modelling error of each method, in the words of the summary
+_METHOD_WORDS = {
+    "timeparametric": "time-parametric approximation",
+    "periodic": "phase interpolation",
+    "march": "time step (in the grid part)",
+}
+
+
 def _error_line(ds) -> str | None:  # noqa: ANN001
+    """The estimated errors, max over the phases: the total and its two parts, in words."""
     if "mu_error" not in ds:
         return None
-    mu_err = ds["mu_error"].values
-    have = np.isfinite(mu_err)
+    have = np.isfinite(ds["mu_error"].values)
     if not have.any():
-        return f"mu error not available ({ds.attrs.get('error_estimate', 'no estimate')})"
-    line = (
-        f"mu error ~ {np.nanmax(mu_err):.1e} (penetration ~ {np.nanmax(ds.penetration_error.values):.1e}, "
-        f"contact area ~ {np.nanmax(ds.contact_area_error.values):.1e})"
-    )
+        why = ds.attrs.get("error_estimate_method", "") if "mu_error_method" in ds else ""
+        why = why if why.startswith("not available") else ds.attrs.get("error_estimate_grid", "")
+        return f"mu error not available ({why or ds.attrs.get('error_estimate', 'no estimate')})"
+    lines = [_quantity_error(ds, name) for name in ("mu", "penetration", "contact_area")]
     if not have.all():
-        line += f", no estimate at {int((~have).sum())} of {have.size} phases (failed)"
+        lines[-1] += (
+            f"; no estimate at {int((~have).sum())} of {have.size} phases (failed here or in an estimate's run)"
+        )
+    return "\n".join(lines)
+
+
+def _quantity_error(ds, name: str) -> str:  # noqa: ANN001
+    """'mu error ~ T: grid ~ G + time-parametric approximation ~ M (x% of max|mu|)[: use ...]'."""
+    label = name.replace("_", " ")
+    total = float(np.nanmax(ds[f"{name}_error"].values))
+    line = f"{label} error ~ {total:.1e}"
+    if f"{name}_error_grid" not in ds:  # a file of an older version: the grid part only
+        return line
+    method = str(ds.attrs.get("solver_method", "timeparametric"))
+    grid = float(np.nanmax(ds[f"{name}_error_grid"].values))
+    part = ds[f"{name}_error_method"].values
+    words = _METHOD_WORDS.get(method, "method")
+    if not np.isfinite(part).any():
+        return f"{line}: grid ~ {grid:.1e}, {words} not available"
+    model = float(np.nanmax(part))
+    scale = float(np.nanmax(np.abs(ds[name].values)))
+    share = f" ({model / scale:.0%} of max|{label}|)" if scale > 0 and model > 0 else ""
+    exact = " (exact here)" if model == 0.0 and method != "march" else ""
+    line = f"{line}: grid ~ {grid:.1e} + {words} ~ {model:.1e}{share}{exact}"
+    if method == "timeparametric" and model > grid:
+        line += ': use [solver] method = "periodic"'
     return line
 
 

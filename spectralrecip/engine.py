@@ -17,7 +17,8 @@ from threadpoolctl import threadpool_limits
 
 from . import greens, validity
 from .convolution import Convolver, compute_threads
-from .failures import ConvergenceWarning, failed_mask, warn_if_failed
+from .error_estimate import add_error_estimate
+from .failures import ContactEdgeError, warn_if_failed
 from .greens import KernelAssembler
 from .material import Material
 from .motion import Reciprocating, Sliding
@@ -25,13 +26,8 @@ from .nested import flat_start, nested_start
 from .results import PhaseRecord, to_dataset
 from .scene import PHASE_TOLERANCE, Scene
 from .solver import SOLVED, PhaseSolution, solve_phase
-from .units import combine
 
 log = logging.getLogger(__name__)
-
-
-class ContactEdgeError(RuntimeError):
-    """The contact reached the edge of the computational domain: enlarge [grid] half_width."""
 
 
 def _full_kernel(K_half: np.ndarray, reach: int, nx: int) -> np.ndarray:
@@ -317,7 +313,7 @@ def solve(
             progress=progress,
         )
         if opts.error_estimate:
-            add_error_estimate(ds, scene, _march_edges(ds), backend=backend, threads=threads)
+            add_error_estimate(ds, scene, _march_edges(ds), _rerun(backend, threads))
             ds.attrs["run_time"] = time.perf_counter() - t_start
         warn_if_failed(ds, "solve (march)", stacklevel=3)
         return ds
@@ -435,7 +431,7 @@ def solve(
     _add_validity(ds, scene, records, dx)
     if scene.solver.error_estimate:
         edges = np.array([_edge_cells(r.solution.contact[None])[0] for r in records])
-        add_error_estimate(ds, scene, edges, backend=backend, threads=threads)
+        add_error_estimate(ds, scene, edges, _rerun(backend, threads))
     ds.attrs["run_time"] = time.perf_counter() - t_start
     log.info("solved %d phases in %.2f s", wt.size, ds.attrs["run_time"])
     warn_if_failed(ds, "solve", stacklevel=3)
@@ -450,7 +446,7 @@ def _solve_periodic(scene: Scene, **kw) -> xr.Dataset:  # noqa: ANN003
     ds = solve_periodic(scene, **kw)
     if scene.solver.error_estimate:
         edges = _march_edges(ds)
-        add_error_estimate(ds, scene, edges, backend=kw["backend"], threads=kw["threads"])
+        add_error_estimate(ds, scene, edges, _rerun(kw["backend"], kw["threads"]))
         ds.attrs["run_time"] = time.perf_counter() - t_start
     warn_if_failed(ds, "solve (periodic)", stacklevel=4)
     return ds
@@ -483,77 +479,9 @@ def _add_validity(ds: xr.Dataset, scene: Scene, records: list, dx: float) -> Non
         warnings.warn(validity.warning_text(ratio, Gamma), validity.ValidityWarning, stacklevel=4)
 
 
-def add_error_estimate(ds: xr.Dataset, scene: Scene, edges: np.ndarray, **kw) -> None:  # noqa: ANN003
-    """Add mu_error, penetration_error and contact_area_error (per phase) to a Dataset of ``solve``.
-
-    The estimate is the difference against the same scene on a grid of cells
-    twice as large (Richardson's estimate for a first-order method, so an upper
-    bound when the convergence is faster: measured orders are 1 to 2; for the
-    march the coarse run also takes time steps twice as long unless
-    ``steps_per_cycle`` is fixed), plus half
-    its rms over the phases (where the two grids happen to cross), plus round-off
-    (1e-14 of a0/R for mu, of the value otherwise), plus the
-    solver's residual (the load error times the quantity) and, for the contact
-    area, half a cell for each cell on the contact edge (the lattice count). The
-    harmonic truncation (|J_k| < 1e-16) adds nothing visible.
-
-    Estimated per phase wherever both runs converged (the rms over those phases);
-    NaN at a phase that failed in either run, and everywhere when the coarse run
-    is impossible (attr ``error_estimate`` says how many phases have no estimate, or why).
-    Units: those of the quantity (1 for mu, length, length^2).
-    """
-    coarse, note = _coarse_run(scene, **kw)
-    ok = ~failed_mask(ds) & ~failed_mask(coarse) if coarse is not None else np.zeros(ds.sizes["wt"], bool)
-    resid = ds["load_error"].values
-    dA = float(ds.attrs["dx"]) ** 2
-    units = {"mu": "1", "penetration": scene.units.length, "contact_area": combine((scene.units.length, 2))}
-    for name in ("mu", "penetration", "contact_area"):
-        fine = ds[name].values
-        diff = np.full(fine.shape, np.nan)
-        if coarse is not None:
-            diff[ok] = np.abs(fine - coarse[name].values)[ok]
-        # a phase where the two grids happen to agree still has an error: add half the rms over the phases
-        rms = np.sqrt(np.mean(diff[ok] ** 2)) if ok.any() else np.nan
-        est = diff + 0.5 * rms + np.abs(fine) * resid
-        # round-off: 1e-14 of the quantity's natural scale (a0/R for mu: the contact-edge slope)
-        est = est + 1e-14 * (float(ds.attrs["a0"]) / float(ds.attrs["R"]) if name == "mu" else np.abs(fine))
-        if name == "contact_area":
-            est = est + 0.5 * dA * edges
-        ds[f"{name}_error"] = (
-            ("wt",),
-            est,
-            {
-                "units": units[name],
-                "long_name": f"a posteriori error estimate of {name} (grid halving + residual)",
-            },
-        )
-    missing = int((~ok).sum())
-    if coarse is not None and missing:
-        note += (
-            f"; {missing} of {ok.size} phases have no estimate (NaN: the phase failed in the fine "
-            "or the coarse-grid run)"
-        )
-    ds.attrs["error_estimate"] = note
-    log.info("error estimate: %s", note)
-
-
-def _coarse_run(scene: Scene, **kw) -> tuple[xr.Dataset | None, str]:  # noqa: ANN003
-    """The same scene on cells twice as large (no fields, no estimate), or None and why not."""
-    note = "difference against cells twice as large + residual (+ edge cells for the area)"
-    try:
-        coarse_scene = replace(
-            scene,
-            grid=scene.grid.coarsened(),
-            solver=replace(scene.solver, error_estimate=False),
-            output=replace(scene.output, fields=(), track=False, field_wt=None),
-            text="",
-        )
-        with warnings.catch_warnings():  # the fine run has warned already; failed phases: the note
-            warnings.simplefilter("ignore", validity.ValidityWarning)
-            warnings.simplefilter("ignore", ConvergenceWarning)
-            return solve(coarse_scene, **kw), note
-    except (ContactEdgeError, ValueError) as exc:  # e.g. too few cells to halve
-        return None, f"not available: {exc}"
+def _rerun(backend: str, threads: int | None) -> Callable[[Scene], xr.Dataset]:
+    """``solve`` with this run's backend and threads (the error estimate's runs)."""
+    return functools.partial(solve, backend=backend, threads=threads)
 
 
 def _march_edges(ds: xr.Dataset) -> np.ndarray:

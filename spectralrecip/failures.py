@@ -19,6 +19,10 @@ from numpy.typing import NDArray
 LISTED = 8
 
 
+class ContactEdgeError(RuntimeError):
+    """The contact reached the edge of the computational domain: enlarge [grid] half_width."""
+
+
 class ConvergenceWarning(UserWarning):
     """Some phases did not converge: their values are not a solution (see ``status``)."""
 

@@ -34,6 +34,7 @@ import xarray as xr
 from numpy.typing import NDArray
 
 from .convolution import Convolver
+from .failures import ContactEdgeError
 from .greens import love_influence
 from .motion import Reciprocating, Sliding, Trajectory
 from .nested import flat_start, nested_start
@@ -229,8 +230,6 @@ class Marcher:
             p_init=p_init,
         )
         if sol.converged and (sol.contact[[0, -1], :].any() or sol.contact[:, [0, -1]].any()):
-            from .engine import ContactEdgeError
-
             raise ContactEdgeError(
                 f"the contact reaches the edge of the march window at x_c = {xc_new:.4g}: raise [grid] half_width"
             )
@@ -537,6 +536,7 @@ def _record(
         message=sol.message,
         status=_step_status(sol),
         odd_even=sol.odd_even,
+        linear_residual=sol.linear_residual,
     )
     track = None
     if marcher.scene.output.track:

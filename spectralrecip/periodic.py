@@ -40,8 +40,9 @@ from .engine import ContactEdgeError, _block, _Boxes, _full_kernel, _mirrored, c
 from .greens import KernelAssembler, cell_influence
 from .march import _anderson
 from .motion import Reciprocating
+from .phases import phase_lattice
 from .results import PhaseRecord, to_dataset
-from .scene import PHASE_TOLERANCE, Scene
+from .scene import Scene
 from .solver import (
     LOCAL_FRACTION,
     Factors,
@@ -66,15 +67,6 @@ ANDERSON_DEPTH = 5
 
 
 # --------------------------------------------------------------------------- history weights
-def uniform_phases(wt: FloatArray) -> bool:
-    """True when the phases are theta_0 + 2 pi k / N, k = 0..N-1 (N >= 4), within PHASE_TOLERANCE."""
-    wt = np.asarray(wt, dtype=float)
-    if wt.size < 4:
-        return False
-    grid = wt[0] + 2.0 * np.pi * np.arange(wt.size) / wt.size
-    return bool(np.all(np.abs(wt - grid) <= PHASE_TOLERANCE))
-
-
 def _history_nodes(material, motion, nphases: int, dx: float) -> tuple[FloatArray, FloatArray]:  # noqa: ANN001
     """Gauss nodes psi in (0, 2 pi) and weights w(psi) dpsi of the folded creep memory (eq. (T47)).
 
@@ -429,10 +421,7 @@ def _check_scene(scene: Scene) -> None:
         raise ValueError(
             "solver: method = 'periodic' needs a constant load (use the march for a varying one)"
         )
-    if not uniform_phases(np.asarray(scene.wt)):
-        raise ValueError(
-            "solver: method = 'periodic' needs phases uniform over one cycle ([phases] n = N, N >= 4)"
-        )
+    phase_lattice(np.asarray(scene.wt), scene.solver.periodic_phases)  # raises when there is none
     if scene.output.track:
         raise ValueError(
             "solver: method = 'periodic' does not compute the track profile yet ([output] track)"
@@ -593,7 +582,7 @@ def solve_periodic(
     t_start = time.perf_counter()
     mat, mot = scene.material, scene.motion
     n, dx = scene.grid.resolve(scene.a0)
-    wt = np.asarray(scene.wt, dtype=float)
+    wt, report = phase_lattice(np.asarray(scene.wt, dtype=float), scene.solver.periodic_phases)
     source = mirror_sources(wt, scene.solver.mirror)
     solved = np.flatnonzero(source < 0)
     phases = _Phases(scene, n, dx, wt[solved], backend, threads)
@@ -617,7 +606,7 @@ def solve_periodic(
         records[j] = _mirrored(records[source[j]], float(wt[source[j]]))
     extra = _attrs(scene, n, dx, phases, stats, t_dep, solved.size, wt.size, history)
     x = phases.x
-    ds = to_dataset(scene, x, x.copy(), records, extra_attrs=extra)
+    ds = to_dataset(scene, x, x.copy(), [records[i] for i in report], extra_attrs=extra)
     ds.attrs["method"] = "exact periodic state in the indenter frame, phase-coupled (docs/theory.md §11)"
     ds.attrs["run_time"] = time.perf_counter() - t_start
     return ds
@@ -636,6 +625,7 @@ def _attrs(scene, n, dx, phases, stats, t_dep, nsolved, nwt, history) -> dict:  
         "alias_zones": greens.ZONES,
         "phases_solved": int(nsolved),
         "phases_mirrored": int(nwt - nsolved),
+        "periodic_phases": int(nwt),
         "kernel_setup_time": phases.kernel_time,
         "history_setup_time": t_dep,
         "timeparametric_sweep_time": stats["timeparametric_time"],

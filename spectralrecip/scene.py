@@ -97,6 +97,7 @@ class Solver:
     error_estimate: bool = True
     time_limit: float = 300.0
     initial: str = "nested"
+    periodic_phases: int | None = None
 
     def __post_init__(self) -> None:
         check_table("solver", {key: getattr(self, key) for key in self.__dataclass_fields__})
@@ -120,6 +121,10 @@ class Solver:
             int(self.steps_per_cycle) != self.steps_per_cycle or self.steps_per_cycle < 4
         ):
             raise ValueError(f"solver: steps_per_cycle must be an integer >= 4, got {self.steps_per_cycle!r}")
+        if self.periodic_phases is not None and (
+            int(self.periodic_phases) != self.periodic_phases or self.periodic_phases < 4
+        ):
+            raise ValueError(f"solver: periodic_phases must be an integer >= 4, got {self.periodic_phases!r}")
         if int(self.max_cycles) != self.max_cycles or self.max_cycles < 1:
             raise ValueError(f"solver: max_cycles must be a positive integer, got {self.max_cycles!r}")
         if not (0 < self.cycle_tolerance < 1):
@@ -376,6 +381,8 @@ class Scene:
             d["output"]["field_wt"] = list(self.output.field_wt)
         if self.solver.steps_per_cycle is not None:
             d["solver"]["steps_per_cycle"] = self.solver.steps_per_cycle
+        if self.solver.periodic_phases is not None:
+            d["solver"]["periodic_phases"] = self.solver.periodic_phases
         return d
 
     def kept_fields(self) -> np.ndarray:

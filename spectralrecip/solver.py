@@ -129,7 +129,9 @@ class PhaseSolution:
     ``load_error`` is |sum p dA - Fn| / Fn; ``min_pressure`` is in units of the
     mean Hertz pressure Fn/(pi a0^2); ``min_gap`` (over the cells out of
     contact) and ``complementarity`` (sum p |g| dA / (Fn a0^2/R)) in units of
-    the Hertz penetration scale a0^2/R.
+    the Hertz penetration scale a0^2/R, as is ``linear_residual``, max |gap| over
+    the contact cells: the residual of the linear equations u = delta - h there,
+    from a fresh operator application (``_finish``).
     """
 
     pressure: FloatArray
@@ -148,6 +150,7 @@ class PhaseSolution:
     message: str
     status: str = "converged"
     odd_even: float = 0.0
+    linear_residual: float = 0.0
 
 
 def _alternation(P: FloatArray) -> FloatArray:
@@ -501,6 +504,7 @@ def _finish(
     min_p = float(p.min())
     load_error = float(abs(pressure.sum() * dA - Fn) / Fn)
     comp = float(np.sum(np.abs(p) * np.abs(gap)) / load)
+    residual = float(np.abs(gap[contact]).max()) if contact.any() else 0.0
     failed_checks = False
     if converged:
         gap_tol, p_tol, load_tol, comp_tol = thresholds
@@ -545,6 +549,7 @@ def _finish(
         message=message,
         status=_status(converged, failed_checks, oscillatory, status),
         odd_even=odd_even,
+        linear_residual=residual,
     )
 
 

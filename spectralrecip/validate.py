@@ -43,6 +43,7 @@ SCHEMA: dict[str, dict[str, str]] = {
         "error_estimate": "bool",
         "time_limit": "number",
         "initial": "str",
+        "periodic_phases": "int",
     },
     "output": {"fields": "strs", "track": "bool", "field_wt": "number|numbers"},
     "units": {"length": "str", "force": "str", "time": "str"},

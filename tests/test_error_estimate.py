@@ -37,10 +37,12 @@ def paper_grids():
 
 
 def _bracket(ds, ref, name):
-    """The estimate brackets the true error wherever it is given: per phase where both its runs
-    converged (engine.add_error_estimate); a phase of this run that failed has none."""
+    """The grid part of the estimate brackets the difference from a finer run of the same method
+    wherever it is given: per phase where both its runs converged (error_estimate.add_error_estimate);
+    a phase of this run that failed has none. (The method part, which a finer run of the same method
+    does not see, is tested against the march in tests/test_total_error.py.)"""
     true = np.abs(ds[name] - ref[name]).values
-    est = ds[f"{name}_error"].values
+    est = ds[f"{name}_error_grid"].values
     given = np.isfinite(est)
     assert not np.any(given & ~ds.converged.values), name
     assert given.sum() >= 0.5 * est.size, (name, ds.attrs["error_estimate"])  # not a vacuous check
@@ -54,7 +56,7 @@ def test_estimate_brackets_a_finer_run_of_the_paper_case(paper_grids, cells):
     ds, ref = paper_grids[cells], paper_grids[64]
     for name in ("mu", "penetration", "contact_area"):
         _bracket(ds, ref, name)
-    assert float(np.nanmax(ds.mu_error)) < 20 * float(np.abs(ds.mu - ref.mu).max())
+    assert float(np.nanmax(ds.mu_error_grid)) < 20 * float(np.abs(ds.mu - ref.mu).max())
 
 
 def test_grid_convergence_order_of_the_paper_case(paper_grids):

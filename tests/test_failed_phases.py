@@ -92,10 +92,14 @@ def test_error_estimate_is_per_phase_where_both_runs_converged(repro):
     ok = ~_failed(ds) & ~_failed(coarse)
     assert ok.any() and not ok.all()
     for name in ("mu", "penetration", "contact_area"):
-        est = ds[f"{name}_error"].values
+        est = ds[f"{name}_error_grid"].values  # the grid part: this run against the coarse one
         assert np.array_equal(np.isfinite(est), ok), name
+        total = ds[f"{name}_error"].values  # also NaN where the method part's run failed
+        assert not np.any(np.isfinite(total) & ~ok), name
         assert np.all(est[ok] >= np.abs(ds[name].values - coarse[name].values)[ok]), name
-    assert f"{int((~ok).sum())} of 16 phases have no estimate" in ds.attrs["error_estimate"]
+    lost = int((~np.isfinite(ds.mu_error.values)).sum())
+    assert lost >= int((~ok).sum())
+    assert f"{lost} of 16 phases have no estimate" in ds.attrs["error_estimate"]
 
 
 def test_one_failed_coarse_phase_leaves_the_others_estimated(monkeypatch):

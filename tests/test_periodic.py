@@ -45,7 +45,7 @@ def test_method_periodic_is_selected_by_the_scene_file():
 
 
 def test_periodic_scope_is_checked():
-    with pytest.raises(ValueError, match="uniform over one cycle"):
+    with pytest.raises(ValueError, match="uniform lattice"):
         sr.solve(_periodic(make_scene(wt=[0.0, 0.3, 1.0, 2.0], cells=12)))
     with pytest.raises(ValueError, match="reciprocating"):
         sr.solve(_periodic(make_scene(sliding_v=1.0, cells=12)))

@@ -1,0 +1,208 @@
+"""The total a posteriori error of a result: its discretisation part and its method's modelling part.
+
+Every solve (``[solver] error_estimate = true``, the default) gets, per phase, for
+mu, the penetration and the contact area (docs/theory.md §12):
+
+- ``<name>_error_grid``, the discretisation error: the difference against the same
+  scene by the same method on cells twice as large (time steps twice as long for the
+  march), half its rms over the phases where the two grids happen to cross, the
+  solver's residual and round-off, and half a cell per contact-edge cell for the area;
+- ``<name>_error_method``, the method's modelling error:
+
+  * time-parametric (constant shape at each phase): the difference between the
+    time-parametric and the exact periodic solution (``method = "periodic"``) on the
+    coarse grid, where both solved (the difference is set by the memory, not the
+    grid: its largest value changes by 0.5% from 16 to 32 cells in the paper's case);
+    zero where the method is exact (an elastic solid, steady sliding);
+  * periodic: the phase-interpolation error, the difference against twice as many
+    phases on the coarse grid;
+
+  both taken at each phase as the largest of the phase and its two neighbours in
+  phase (a difference that changes sign between two phases still has an error there);
+  * march: none beyond the grid part, whose coarse run also halves the steps
+    (unless ``steps_per_cycle`` is fixed: then the time-step error is not covered);
+
+- ``<name>_error``, the total: the sum of the two parts.
+
+A part that cannot be estimated (the coarse grid too coarse, a scene outside the
+periodic method's scope, a phase failed in either run) is NaN, and so is the total
+there: the attrs ``error_estimate_grid`` and ``error_estimate_method`` say why.
+"""
+
+from __future__ import annotations
+
+import logging
+import warnings
+from collections.abc import Callable
+from dataclasses import replace
+
+import numpy as np
+import xarray as xr
+
+from . import validity
+from .failures import ContactEdgeError, ConvergenceWarning, failed_mask
+from .motion import Sliding
+from .phases import uniform_phases
+from .scene import Scene
+from .units import combine
+
+log = logging.getLogger(__name__)
+
+#: the quantities that carry an error estimate
+NAMES = ("mu", "penetration", "contact_area")
+#: what each method's modelling error is called in the words of the CLI and the long names
+METHOD_ERROR = {
+    "timeparametric": "time-parametric approximation error",
+    "periodic": "phase-interpolation error",
+    "march": "time-step error (in the grid part)",
+}
+
+Rerun = Callable[[Scene], xr.Dataset]
+
+
+def add_error_estimate(ds: xr.Dataset, scene: Scene, edges: np.ndarray, rerun: Rerun) -> None:
+    """Add ``<name>_error`` (total), ``<name>_error_grid`` and ``<name>_error_method`` to ``ds``.
+
+    ``edges`` are the contact-edge cells per phase; ``rerun`` solves a scene (the same
+    backend and threads as ``ds``). Units: those of the quantity (1, length, length^2).
+    """
+    method = str(ds.attrs.get("solver_method", scene.solver.method))
+    coarse_scene = _coarse(scene)
+    coarse, grid_note = _run(coarse_scene, rerun)
+    grid = _grid_part(ds, coarse, edges)
+    model, model_note = _method_part(ds, scene, (coarse_scene, coarse), method, rerun)
+    units = {"mu": "1", "penetration": scene.units.length, "contact_area": combine((scene.units.length, 2))}
+    what = METHOD_ERROR.get(method, "modelling error")
+    for name in NAMES:
+        total = grid[name] + model[name]
+        ds[f"{name}_error_grid"] = (
+            ("wt",),
+            grid[name],
+            {"units": units[name], "long_name": f"discretisation error of {name} (grid halving + residual)"},
+        )
+        ds[f"{name}_error_method"] = (
+            ("wt",),
+            model[name],
+            {"units": units[name], "long_name": f"{what} of {name} ({method} method)"},
+        )
+        ds[f"{name}_error"] = (
+            ("wt",),
+            total,
+            {"units": units[name], "long_name": f"total estimated error of {name} (grid + {what})"},
+        )
+    given = np.isfinite(ds["mu_error"].values)
+    note = "total = grid + method"
+    if not given.all():
+        note += (
+            f"; {int((~given).sum())} of {given.size} phases have no estimate (NaN: the phase failed in "
+            "this run or in a run of the estimate)"
+        )
+    ds.attrs["error_estimate"] = f"{note} (grid: {grid_note}; method: {model_note})"
+    ds.attrs["error_estimate_grid"] = grid_note
+    ds.attrs["error_estimate_method"] = model_note
+    log.info("error estimate: %s; grid: %s; method: %s", note, grid_note, model_note)
+
+
+def _coarse(scene: Scene) -> Scene | str:
+    """The same scene on cells twice as large, with no fields or estimate (or why there is none)."""
+    try:
+        return replace(
+            scene,
+            grid=scene.grid.coarsened(),
+            solver=replace(scene.solver, error_estimate=False),
+            output=replace(scene.output, fields=(), track=False, field_wt=None),
+            text="",
+        )
+    except ValueError as exc:  # e.g. too few cells to halve
+        return f"not available: {exc}"
+
+
+def _run(scene: Scene | str, rerun: Rerun) -> tuple[xr.Dataset | None, str]:
+    """``rerun(scene)`` with its warnings silenced (the caller's run has warned), or None and why."""
+    if isinstance(scene, str):
+        return None, scene
+    note = "difference against cells twice as large + half its rms + residual + round-off"
+    try:
+        with warnings.catch_warnings():  # failed phases: NaN and the note
+            warnings.simplefilter("ignore", validity.ValidityWarning)
+            warnings.simplefilter("ignore", ConvergenceWarning)
+            return rerun(scene), note
+    except (ContactEdgeError, ValueError, np.linalg.LinAlgError) as exc:
+        return None, f"not available: {exc}"
+
+
+def _difference(a: xr.Dataset, b: xr.Dataset | None, name: str, guard: str = "rms") -> np.ndarray:
+    """|a - b| per phase where both solved (NaN elsewhere), guarded against crossings.
+
+    A phase where the two runs happen to cross still has an error. ``guard = "rms"``
+    adds half the rms over the phases (the grid part: its difference has no phase
+    structure to lean on); ``"neighbours"`` takes the largest difference of the phase
+    and its neighbours in phase (the method part: a smooth function of the phase that
+    changes sign between phases; the cycle wraps when the phases cover it uniformly).
+    """
+    diff = np.full(a.sizes["wt"], np.nan)
+    if b is None:
+        return diff
+    ok = ~failed_mask(a) & ~failed_mask(b)
+    diff[ok] = np.abs(a[name].values - b[name].values)[ok]
+    if guard == "rms":
+        return diff + (0.5 * np.sqrt(np.mean(diff[ok] ** 2)) if ok.any() else np.nan)
+    wraps = uniform_phases(np.asarray(a["wt"].values))
+    padded = np.concatenate([diff[-1:] if wraps else [np.nan], diff, diff[:1] if wraps else [np.nan]])
+    with warnings.catch_warnings():  # all-NaN neighbourhoods stay NaN
+        warnings.simplefilter("ignore", RuntimeWarning)
+        near = np.nanmax(np.stack([padded[:-2], padded[1:-1], padded[2:]]), axis=0)
+    return np.where(ok, near, np.nan)
+
+
+def _grid_part(ds: xr.Dataset, coarse: xr.Dataset | None, edges: np.ndarray) -> dict[str, np.ndarray]:
+    """The discretisation error per quantity (docstring of the module).
+
+    The residual: the contact cells' largest |gap| plus the complementarity, both in
+    units of a0^2/R (``linear_residual``, ``complementarity``), is a penetration error
+    of that size, and a relative error of its ratio to the penetration for mu and the
+    area. Round-off: 1e-14 of the quantity's scale (a0/R for mu, the edge slope).
+    """
+    scale = float(ds.attrs["a0"]) ** 2 / float(ds.attrs["R"])
+    resid = (ds["linear_residual"].values + ds["complementarity"].values) * scale
+    rel = resid / np.maximum(np.abs(ds["penetration"].values), 1e-300)
+    out = {}
+    for name in NAMES:
+        value = np.abs(ds[name].values)
+        est = _difference(ds, coarse, name) + (resid if name == "penetration" else rel * value)
+        out[name] = est + 1e-14 * (float(ds.attrs["a0"]) / float(ds.attrs["R"]) if name == "mu" else value)
+    out["contact_area"] = out["contact_area"] + 0.5 * float(ds.attrs["dx"]) ** 2 * edges
+    return out
+
+
+def _method_part(
+    ds: xr.Dataset, scene: Scene, coarse: tuple[Scene | str, xr.Dataset | None], method: str, rerun: Rerun
+) -> tuple[dict[str, np.ndarray], str]:
+    """The modelling error per quantity and its note (docstring of the module)."""
+    nan = {name: np.full(ds.sizes["wt"], np.nan) for name in NAMES}
+    if method == "march":
+        fixed = scene.solver.steps_per_cycle is not None
+        return {name: np.zeros(ds.sizes["wt"]) for name in NAMES}, (
+            "the time-step error is not covered (steps_per_cycle fixed)"
+            if fixed
+            else "none beyond the grid part (its coarse run also doubles the time step)"
+        )
+    if method == "timeparametric" and (scene.material.elastic or isinstance(scene.motion, Sliding)):
+        return {name: np.zeros(ds.sizes["wt"]) for name in NAMES}, (
+            "none: the time-parametric method is exact for an elastic solid and for steady sliding"
+        )
+    coarse_scene, coarse_ds = coarse
+    if coarse_ds is None or isinstance(coarse_scene, str):
+        return nan, "not available: no coarse-grid run"
+    if method == "periodic":
+        lattice = 2 * int(coarse_ds.attrs["periodic_phases"])
+        other = replace(coarse_scene, solver=replace(coarse_scene.solver, periodic_phases=lattice))
+        words = f"difference against {lattice} phases (spacing halved) on the coarse grid"
+    else:
+        other = replace(coarse_scene, solver=replace(coarse_scene.solver, method="periodic"))
+        words = "difference from the exact periodic solution (method = 'periodic') on the coarse grid"
+    run, note = _run(other, rerun)
+    if run is None:
+        return nan, note
+    guarded = {name: _difference(coarse_ds, run, name, guard="neighbours") for name in NAMES}
+    return guarded, words + ", the largest of each phase and its two neighbours"
