@@ -149,7 +149,7 @@ def _quantity_error(ds, name: str) -> str:  # noqa: ANN001
         return f"{line}: grid ~ {grid:.1e}, {words} not available"
     model = float(np.nanmax(part))
     scale = float(np.nanmax(np.abs(ds[name].values)))
-    share = f" ({model / scale:.0%} of max|{label}|)" if scale > 0 and model > 0 else ""
+    share = f" ({100 * model / scale:.2g}% of max|{label}|)" if scale > 0 and model > 0 else ""
     exact = " (exact here)" if model == 0.0 and method != "march" else ""
     line = f"{line}: grid ~ {grid:.1e} + {words} ~ {model:.1e}{share}{exact}"
     if method == "timeparametric" and model > grid:
@@ -178,7 +178,9 @@ def _summary(ds) -> str:  # noqa: ANN001 - an xarray.Dataset
     if err:
         lines.append(err)
     solved = ds.attrs.get("phases_solved", ds.sizes["wt"])
-    lines.append(f"run time {ds.attrs['run_time']:.2f} s, {ds.sizes['wt']} phases ({solved} solved)")
+    lattice = int(ds.attrs.get("periodic_phases", ds.sizes["wt"]))
+    where = f" of the periodic method's {lattice}-phase lattice" if lattice != ds.sizes["wt"] else ""
+    lines.append(f"run time {ds.attrs['run_time']:.2f} s, {ds.sizes['wt']} phases ({solved} solved{where})")
     energy = _energy_line(ds)
     if energy:
         lines.append(energy)

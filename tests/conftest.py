@@ -80,6 +80,15 @@ def paper_loops():
     return sr.solve(scene), sr.solve(with_march(scene))
 
 
+@pytest.fixture(scope="session")
+def paper_march_32():
+    """The paper's case on the paper's grid (32 cells, 64 phases) by the exact lab march, no estimate."""
+    import dataclasses
+
+    scene = with_march(make_scene(n_phases=64, cells=32, fields=()))
+    return sr.solve(dataclasses.replace(scene, solver=dataclasses.replace(scene.solver, error_estimate=False)))
+
+
 # ----------------------------------------------------------------------------- independent checks
 def reference_kernel(scene: sr.Scene, n: int, dx: float, wt: float) -> np.ndarray:
     """The scene's kernel at offsets (i, j) dx, |i|, |j| <= n - 1, from ``reference.trail_kernel``

@@ -193,14 +193,14 @@ def test_periodic_against_the_march_shrinks_with_the_phase_spacing(paper_loops):
 
 
 @pytest.mark.slow
-def test_periodic_paper_case_32_cells_64_phases_against_the_march():
+def test_periodic_paper_case_32_cells_64_phases_against_the_march(paper_march_32):
     """The paper's case on the paper's grid (issue 11): mu within 1% of max|mu| at every phase,
     penetration within 0.2%, contact area within 2% on average over the phases (a lattice count:
     the indenter-frame and lab cells differ by a few cells of ~200, see docs/theory.md §11.3)."""
     scene = make_scene(n_phases=64, cells=32, fields=())
     per = solve_checked(_periodic(scene, error_estimate=False))
-    march = solve_checked(_with(with_march(scene), error_estimate=False))
-    assert per["converged"].all()
+    march = paper_march_32
+    assert per["converged"].all() and march["converged"].all()
     dmu, pen, area_mean, _ = _errors(per, march)
     assert dmu < 0.01, dmu
     assert pen < 2e-3, pen
