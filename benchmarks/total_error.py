@@ -66,7 +66,9 @@ def main() -> None:
     ap.add_argument("--phases", type=int, default=64)
     ap.add_argument("--out", type=Path, default=None)
     args = ap.parse_args()
-    cmd = _provenance.command("total_error.py", _provenance.options({k: v for k, v in vars(args).items() if v}))
+    cmd = _provenance.command(
+        "total_error.py", _provenance.options({k: v for k, v in vars(args).items() if v})
+    )
     out_dir = args.out or ROOT / "benchmarks"
     lines = [
         "# The total error estimate against the exact lab march on the same grid",

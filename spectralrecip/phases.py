@@ -47,7 +47,11 @@ def phase_lattice(wt: FloatArray, requested: int | None = None) -> tuple[FloatAr
         k = np.rint(frac * N)
         if np.all(np.abs(frac * N - k) * 2.0 * np.pi / N <= PHASE_TOLERANCE):
             return wt[0] + 2.0 * np.pi * np.arange(N) / N, np.mod(k, N).astype(np.int64)
-    where = f"{requested} uniform phases" if requested is not None else f"any uniform lattice of at most {LATTICE_MAX}"
+    where = (
+        f"{requested} uniform phases"
+        if requested is not None
+        else f"any uniform lattice of at most {LATTICE_MAX}"
+    )
     raise ValueError(
         f"solver: method = 'periodic' solves on uniform phases, and the scene's phases lie on {where} "
         "phases from the first one: set [solver] periodic_phases = N (or [phases] n = N)"

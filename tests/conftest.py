@@ -86,7 +86,9 @@ def paper_march_32():
     import dataclasses
 
     scene = with_march(make_scene(n_phases=64, cells=32, fields=()))
-    return sr.solve(dataclasses.replace(scene, solver=dataclasses.replace(scene.solver, error_estimate=False)))
+    return sr.solve(
+        dataclasses.replace(scene, solver=dataclasses.replace(scene.solver, error_estimate=False))
+    )
 
 
 # ----------------------------------------------------------------------------- independent checks
