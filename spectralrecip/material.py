@@ -32,12 +32,16 @@ class Material:
         "relaxation time").
     nu : float
         Poisson ratio (constant), -1 < nu <= 0.5.
+    origin : str
+        Where the spectrum came from when it was converted (a relaxation series, a fitted master
+        curve, with the fit's error); empty for a creep spectrum given as such.
     """
 
     Einf: float
     C: tuple[float, ...] = field(default=())
     tau: tuple[float, ...] = field(default=())
     nu: float = 0.5
+    origin: str = field(default="", compare=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "Einf", float(self.Einf))
@@ -87,20 +91,77 @@ class Material:
         return cls(Einf=Einf, C=(C,), tau=(tau,), nu=nu)
 
     @classmethod
+    def prony(
+        cls, E0: float, E: tuple[float, ...], tau: tuple[float, ...], nu: float = 0.5, origin: str = ""
+    ) -> Material:
+        """From a relaxation Prony series E(t) = E0 + sum_i E_i exp(-t/tau_i), converted exactly
+        (``relaxation.creep_from_prony``, docs/theory.md eq. (T9a)). Pressure and time units."""
+        from .relaxation import creep_from_prony
+
+        Einf, C, lam = creep_from_prony(E0, np.asarray(E, float), np.asarray(tau, float))
+        note = (
+            origin or f"relaxation Prony series of {len(E)} terms (E0 = {float(E0):.6g}), converted exactly"
+        )
+        return cls(Einf=Einf, C=tuple(C), tau=tuple(lam), nu=nu, origin=note)
+
+    @classmethod
     def from_dict(cls, d: dict[str, Any]) -> Material:
         """Build from a scene's ``[material]`` table.
 
-        Either ``E0, Einf, tau, nu`` (one relaxation time), or ``Einf, nu`` and
-        a list ``creep = [{C = ..., tau = ...}, ...]``.
+        ``kind = "creep"`` (the default): either ``E0, Einf, tau, nu`` (one relaxation time), or
+        ``Einf, nu`` and a list ``creep = [{C = ..., tau = ...}, ...]``. ``kind = "prony"``:
+        ``E0, nu`` and ``relax = [{E = ..., tau = ...}, ...]``. ``kind = "table"``: ``file`` (a CSV
+        master curve omega, E', E''), ``terms`` (default 20) and ``nu``.
         """
         d = dict(d)
-        known = {"E0", "Einf", "tau", "nu", "creep"}
-        unknown = set(d) - known
+        kind = d.pop("kind", "creep")
+        known = {
+            "creep": {"E0", "Einf", "tau", "nu", "creep"},
+            "prony": {"E0", "nu", "relax"},
+            "table": {"file", "terms", "nu"},
+        }
+        if kind not in known:
+            raise ValueError(f"material: kind must be 'creep', 'prony' or 'table', got {kind!r}")
+        unknown = set(d) - known[kind]
         if unknown:
-            raise ValueError(f"material: unknown keys {sorted(unknown)}; allowed {sorted(known)}")
+            raise ValueError(
+                f"material: unknown keys {sorted(unknown)} for kind = {kind!r}; allowed {sorted(known[kind])}"
+            )
+        nu = d.get("nu", 0.5)
+        if kind == "prony":
+            if "E0" not in d or not d.get("relax"):
+                raise ValueError("material: kind = 'prony' needs E0 and a non-empty [[material.relax]] list")
+            for t in d["relax"]:
+                if set(t) != {"E", "tau"}:
+                    raise ValueError(f"material: each relax term needs exactly E and tau, got {t!r}")
+            terms = d["relax"]
+            return cls.prony(d["E0"], tuple(t["E"] for t in terms), tuple(t["tau"] for t in terms), nu)
+        if kind == "table":
+            return cls._from_table(d, nu)
+        return cls._from_creep(d, nu)
+
+    @classmethod
+    def _from_table(cls, d: dict[str, Any], nu: float) -> Material:
+        """``kind = "table"``: a master curve fitted by a positive Prony series (``relaxation``)."""
+        from .relaxation import fit_master_curve, read_master_curve
+
+        if "file" not in d:
+            raise ValueError("material: kind = 'table' needs file (a CSV of omega, E', E'')")
+        terms = d.get("terms", 20)
+        omega, Ep, Epp = read_master_curve(d["file"])
+        E0, E, tau, err = fit_master_curve(omega, Ep, Epp, terms)
+        origin = (
+            f"master curve {d['file']} ({omega.size} points, omega {omega.min():.3g} to {omega.max():.3g}) "
+            f"fitted by a positive Prony series of {terms} terms ({E.size} non-zero): max error "
+            f"{err['modulus']:.2%} in |E*|, {err['tan_delta']:.2%} in tan delta"
+        )
+        return cls.prony(E0, tuple(E), tuple(tau), nu, origin=origin)
+
+    @classmethod
+    def _from_creep(cls, d: dict[str, Any], nu: float) -> Material:
+        """``kind = "creep"``: E0, Einf, tau (one term) or Einf and a creep list."""
         if "Einf" not in d:
             raise ValueError("material: Einf is required")
-        nu = d.get("nu", 0.5)
         if "creep" in d:
             if "E0" in d or "tau" in d:
                 raise ValueError("material: give either E0 and tau, or a creep list, not both")

@@ -87,6 +87,8 @@ def _attrs(scene: Scene, extra: dict[str, float | int | str]) -> dict[str, objec
         "units_force": scene.units.force,
         "units_time": scene.units.time,
     }
+    if mat.origin:
+        attrs["material_origin"] = mat.origin
     if mat.C:
         tau = np.asarray(mat.tau)
         attrs["C"] = np.asarray(mat.C) if len(mat.C) > 1 else mat.C[0]

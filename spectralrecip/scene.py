@@ -482,6 +482,10 @@ def load_scene(source: str | Path | dict[str, Any] | None = None) -> Scene:
         d = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ValueError(f"scene: {source}: not valid TOML: {exc}") from exc
+    mat = d.get("material")
+    if source is not None and isinstance(mat, dict) and isinstance(mat.get("file"), str):
+        if not Path(mat["file"]).is_absolute():  # a master curve beside the scene file
+            mat["file"] = str(Path(source).parent / mat["file"])
     return scene_from_dict(d, text=text)
 
 

@@ -530,7 +530,7 @@ def _finish(
             f"max p inside the contact, limit {ODD_EVEN_LIMIT:g}; up to {holes} gaps inside the contact "
             f"on a line, 2 or more on {share:.0%} of the lines): "
             "it solves the discrete equations, not the physics. Refine the grid (for the time-parametric "
-            "method, also compare with the exact march)"
+            "method, also compare with the exact periodic method or the march)"
         )
     return PhaseSolution(
         pressure=pressure,

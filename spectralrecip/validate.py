@@ -16,7 +16,17 @@ import numpy as np
 #: kinds: "number" (int or float, finite), "int", "bool", "str", lists of those as
 #: "numbers" / "strs", "creep" (a list of {C, tau} tables), "number|numbers"
 SCHEMA: dict[str, dict[str, str]] = {
-    "material": {"E0": "number", "Einf": "number", "tau": "number", "nu": "number", "creep": "creep"},
+    "material": {
+        "kind": "str",
+        "E0": "number",
+        "Einf": "number",
+        "tau": "number",
+        "nu": "number",
+        "creep": "creep",
+        "relax": "relax",
+        "file": "str",
+        "terms": "int",
+    },
     "indenter": {"shape": "str", "R": "number"},
     "motion": {
         "kind": "str",
@@ -49,6 +59,8 @@ SCHEMA: dict[str, dict[str, str]] = {
     "units": {"length": "str", "force": "str", "time": "str"},
 }
 REQUIRED = ("material", "indenter", "motion", "load")
+#: the keys of each term of the lists of tables [[material.creep]] and [[material.relax]]
+TERMS = {"creep": ("C", "tau"), "relax": ("E", "tau")}
 
 
 def did_you_mean(name: str, allowed: list[str]) -> str:
@@ -71,7 +83,7 @@ def check_value(where: str, v: Any, kind: str) -> None:
     """Raise ValueError naming ``where``, the value and what is allowed, unless ``v`` is of ``kind``.
 
     ``kind`` is one of the kinds of ``SCHEMA`` ("number", "int", "bool", "str", "numbers",
-    "strs", "creep", "number|numbers").
+    "strs", "creep", "relax", "number|numbers").
     """
     if kind == "number|numbers":
         if _is_list(v):
@@ -87,14 +99,18 @@ def check_value(where: str, v: Any, kind: str) -> None:
         for i, x in enumerate(v):
             check_value(f"{where}[{i}]", x, kind[:-1])
         return
-    if kind == "creep":
+    if kind in TERMS:
+        keys = TERMS[kind]
         if not _is_list(v) or not all(isinstance(t, dict) for t in v):
-            raise ValueError(f"{where} = {v!r}: must be a list of tables [[material.creep]] with C and tau")
+            raise ValueError(
+                f"{where} = {v!r}: must be a list of tables [[material.{kind}]] with {' and '.join(keys)}"
+            )
         for i, t in enumerate(v):
             for key, x in t.items():
-                if key not in ("C", "tau"):
+                if key not in keys:
                     raise ValueError(
-                        f"{where}[{i}]: unknown key {key!r}{did_you_mean(key, ['C', 'tau'])}; allowed C, tau"
+                        f"{where}[{i}]: unknown key {key!r}{did_you_mean(key, list(keys))}; allowed "
+                        + ", ".join(keys)
                     )
                 check_value(f"{where}[{i}].{key}", x, "number")
         return

@@ -48,7 +48,7 @@ def warning_text(ratio: FloatArray, Gamma: float) -> str:
     return (
         f"constant-shape assumption doubtful: validity_ratio > {DOUBTFUL_RATIO:g} at {frac:.0%} of the "
         f"phases (median {float(np.median(ratio)):.2g}; Gamma/(2 pi) = {Gamma / (2.0 * np.pi):.3g}); "
-        'the time-parametric loop may differ much from the exact one: compare with [solver] method = "march"'
+        'the time-parametric loop may differ much from the exact one: compare with [solver] method = "periodic" (exact; or "march")'
     )
 
 
