@@ -12,7 +12,7 @@ contact solve at each phase omega t.
 from ._version import __version__
 from .engine import ContactEdgeError, solve
 from .failures import ConvergenceWarning
-from .indenter import Sphere
+from .indenter import Ellipsoid, Punch, Sphere
 from .material import Material
 from .motion import Reciprocating, Sliding
 from .reference import hertz
@@ -29,6 +29,8 @@ __all__ = [
     "Scene",
     "Sliding",
     "Sphere",
+    "Ellipsoid",
+    "Punch",
     "ValidityWarning",
     "__version__",
     "hertz",

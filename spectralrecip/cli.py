@@ -343,10 +343,9 @@ def _interrupted(scene, progress: _Progress) -> None:  # noqa: ANN001
 
 def _phases_to_solve(scene) -> np.ndarray:  # noqa: ANN001
     from .engine import mirror_sources
-    from .motion import Reciprocating
 
     wt = np.asarray(scene.wt)
-    return wt[mirror_sources(wt, scene.solver.mirror and isinstance(scene.motion, Reciprocating)) < 0]
+    return wt[mirror_sources(wt, scene.mirrored) < 0]
 
 
 def _partial_rows(scene, sols: list) -> list[str]:  # noqa: ANN001

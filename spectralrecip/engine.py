@@ -158,7 +158,7 @@ def _solve_on(
         scene.Fn,
         dx * dx,
         scene.Fn / (math.pi * scene.a0**2),
-        scene.a0**2 / scene.indenter.R,
+        scene.penetration_scale,
         tolerance=tolerance,
         max_iterations=scene.solver.max_iterations,
         p_init=start[0],
@@ -328,7 +328,7 @@ def solve(
     slope = ind.slope_x(X2, Y2)
     dA = dx * dx
     wt = np.asarray(scene.wt)
-    source = mirror_sources(wt, scene.solver.mirror and isinstance(mot, Reciprocating))
+    source = mirror_sources(wt, scene.mirrored)
     to_solve = np.flatnonzero(source < 0)
     kmax, reach = 0, n - 1
     X_lab = None

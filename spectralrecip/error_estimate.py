@@ -159,18 +159,19 @@ def _grid_part(ds: xr.Dataset, coarse: xr.Dataset | None, edges: np.ndarray) -> 
     """The discretisation error per quantity (docstring of the module).
 
     The residual: the contact cells' largest |gap| plus the complementarity, both in
-    units of a0^2/R (``linear_residual``, ``complementarity``), is a penetration error
+    units of the penetration scale delta0 (a0^2/R for a sphere: ``linear_residual``,
+    ``complementarity``), is a penetration error
     of that size, and a relative error of its ratio to the penetration for mu and the
-    area. Round-off: 1e-14 of the quantity's scale (a0/R for mu, the edge slope).
+    area. Round-off: 1e-14 of the quantity's scale (delta0/a0 for mu, the edge slope).
     """
-    scale = float(ds.attrs["a0"]) ** 2 / float(ds.attrs["R"])
+    scale = float(ds.attrs["delta0"])
     resid = (ds["linear_residual"].values + ds["complementarity"].values) * scale
     rel = resid / np.maximum(np.abs(ds["penetration"].values), 1e-300)
     out = {}
     for name in NAMES:
         value = np.abs(ds[name].values)
         est = _difference(ds, coarse, name) + (resid if name == "penetration" else rel * value)
-        out[name] = est + 1e-14 * (float(ds.attrs["a0"]) / float(ds.attrs["R"]) if name == "mu" else value)
+        out[name] = est + 1e-14 * (scale / float(ds.attrs["a0"]) if name == "mu" else value)
     out["contact_area"] = out["contact_area"] + 0.5 * float(ds.attrs["dx"]) ** 2 * edges
     return out
 

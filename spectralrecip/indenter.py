@@ -1,40 +1,77 @@
-"""Rigid indenter profiles h(x, y), measured from the lowest point (positive up)."""
+"""Rigid indenter profiles h(x, y), measured from the lowest point (positive up), behind one protocol.
+
+Every indenter gives its height and slopes, whether it is mirror symmetric in x (so that the
+phase half a cycle later may be copied, docs/theory.md §4.5), and its own length scales: the
+contact radius a0 that sizes the grid and the penetration scale delta0 of the solver's checks,
+both under a load Fn on a half-space of plane-strain modulus E*. A new shape is one new class
+with these members, registered in ``SHAPES``.
+"""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar, Protocol
 
 import numpy as np
+from scipy.optimize import brentq
+from scipy.special import ellipe, ellipk
+
+#: the height of a flat punch's wall outside its face (in units of the radius): never reached
+WALL = 1e3
+
+
+class Indenter(Protocol):
+    """What the solvers need of an indenter (length units throughout)."""
+
+    shape: ClassVar[str]
+
+    @property
+    def R(self) -> float:
+        """The indenter's radius scale (a sphere's radius; attrs ``R``, the plots' unit)."""
+        ...
+
+    @property
+    def mirror_symmetric(self) -> bool:
+        """h(-x, y) = h(x, y): the reciprocating phase wt + pi is the x-mirror of wt."""
+        ...
+
+    def height(self, x: np.ndarray, y: np.ndarray) -> np.ndarray: ...
+
+    def slope_x(self, x: np.ndarray, y: np.ndarray) -> np.ndarray: ...
+
+    def slope_y(self, x: np.ndarray, y: np.ndarray) -> np.ndarray: ...
+
+    def contact_radius(self, Fn: float, Estar: float) -> float:
+        """The elastic contact's size under Fn at modulus E* (the grid's a0)."""
+        ...
+
+    def penetration_scale(self, Fn: float, Estar: float) -> float:
+        """The elastic penetration's scale under Fn at modulus E* (the solver's length scale)."""
+        ...
+
+    def to_dict(self) -> dict[str, Any]: ...
+
+
+def _positive(name: str, value: float, allow_zero: bool = False) -> float:
+    v = float(value)
+    if not np.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
+        raise ValueError(
+            f"indenter: {name} must be a {'non-negative' if allow_zero else 'positive'} finite length, got {value!r}"
+        )
+    return v
 
 
 @dataclass(frozen=True)
 class Sphere:
-    """Rigid sphere of radius R in the paraboloid approximation h = r^2 / (2 R).
-
-    Parameters
-    ----------
-    R : float
-        Sphere radius, length units.
-    """
+    """Rigid sphere of radius R in the paraboloid approximation h = r^2 / (2 R) (length units)."""
 
     R: float
+    shape: ClassVar[str] = "sphere"
+    mirror_symmetric: ClassVar[bool] = True
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "R", float(self.R))
-        if not np.isfinite(self.R) or self.R <= 0:
-            raise ValueError(f"indenter: R must be a positive finite length, got {self.R!r}")
-
-    @classmethod
-    def from_dict(cls, d: dict[str, Any]) -> Sphere:
-        """Build from a scene's ``[indenter]`` table (``shape = "sphere"``, ``R``)."""
-        d = dict(d)
-        shape = d.pop("shape", "sphere")
-        if shape != "sphere":
-            raise ValueError(f"indenter: shape must be 'sphere', got {shape!r}")
-        if set(d) != {"R"}:
-            raise ValueError(f"indenter: sphere needs exactly the key R, got {sorted(d)}")
-        return cls(R=d["R"])
+        object.__setattr__(self, "R", _positive("R", self.R))
 
     def height(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """Profile h(x, y) = (x^2 + y^2) / (2 R), length units."""
@@ -47,3 +84,179 @@ class Sphere:
     def slope_y(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """dh/dy = y / R."""
         return y / self.R + 0.0 * x
+
+    def contact_radius(self, Fn: float, Estar: float) -> float:
+        """Hertz: a^3 = 3 Fn R / (4 E*)."""
+        return float(np.cbrt(3.0 * Fn * self.R / (4.0 * Estar)))
+
+    def penetration_scale(self, Fn: float, Estar: float) -> float:
+        """Hertz: delta = a^2 / R."""
+        return self.contact_radius(Fn, Estar) ** 2 / self.R
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"shape": self.shape, "R": self.R}
+
+
+@dataclass(frozen=True)
+class Ellipsoid:
+    """Rigid ellipsoid in the paraboloid approximation, h = x'^2/(2 Rx) + y'^2/(2 Ry), with its axes
+    (x', y') turned by ``angle`` degrees from (x, y) (length units). Mirror symmetric in x only when
+    the axes are along x and y (angle a multiple of 90)."""
+
+    Rx: float
+    Ry: float
+    angle: float = 0.0
+    shape: ClassVar[str] = "ellipsoid"
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "Rx", _positive("Rx", self.Rx))
+        object.__setattr__(self, "Ry", _positive("Ry", self.Ry))
+        if not np.isfinite(self.angle):
+            raise ValueError(f"indenter: angle must be a finite number of degrees, got {self.angle!r}")
+        object.__setattr__(self, "angle", float(self.angle))
+
+    @property
+    def R(self) -> float:
+        """The equivalent radius sqrt(Rx Ry)."""
+        return math.sqrt(self.Rx * self.Ry)
+
+    @property
+    def mirror_symmetric(self) -> bool:
+        return math.isclose(math.sin(2.0 * math.radians(self.angle)), 0.0, abs_tol=1e-12)
+
+    def _rotated(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        c, s = math.cos(math.radians(self.angle)), math.sin(math.radians(self.angle))
+        return c * x + s * y, -s * x + c * y
+
+    def height(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        u, v = self._rotated(x, y)
+        return u**2 / (2.0 * self.Rx) + v**2 / (2.0 * self.Ry)
+
+    def slope_x(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        u, v = self._rotated(x, y)
+        c, s = math.cos(math.radians(self.angle)), math.sin(math.radians(self.angle))
+        return c * u / self.Rx - s * v / self.Ry
+
+    def slope_y(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        u, v = self._rotated(x, y)
+        c, s = math.cos(math.radians(self.angle)), math.sin(math.radians(self.angle))
+        return s * u / self.Rx + c * v / self.Ry
+
+    def contact_radius(self, Fn: float, Estar: float) -> float:
+        """The major semi-axis of the elliptical Hertz contact (``hertz_elliptical``)."""
+        return max(hertz_elliptical(Fn, self.Rx, self.Ry, Estar)[:2])
+
+    def penetration_scale(self, Fn: float, Estar: float) -> float:
+        """The elliptical Hertz penetration."""
+        return hertz_elliptical(Fn, self.Rx, self.Ry, Estar)[3]
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"shape": self.shape, "Rx": self.Rx, "Ry": self.Ry, "angle": self.angle}
+
+
+@dataclass(frozen=True)
+class Punch:
+    """Rigid flat punch of radius ``a``, its edge rounded with radius ``edge`` (0: a sharp edge),
+    h = 0 for r <= a, (r - a)^2 / (2 edge) beyond (a sharp edge: a wall WALL a high), length units.
+    Its friction in this formulation comes from the rounded edge alone (Ft = -int p dh/dx dA)."""
+
+    a: float
+    edge: float = 0.0
+    shape: ClassVar[str] = "punch"
+    mirror_symmetric: ClassVar[bool] = True
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "a", _positive("a", self.a))
+        object.__setattr__(self, "edge", _positive("edge", self.edge, allow_zero=True))
+
+    @property
+    def R(self) -> float:
+        """The punch radius a."""
+        return self.a
+
+    def height(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        r = np.hypot(x, y)
+        out = np.clip(r - self.a, 0.0, None)
+        if self.edge > 0:
+            return out**2 / (2.0 * self.edge)
+        return np.where(r > self.a, WALL * self.a, 0.0)
+
+    def _radial_slope(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        r = np.hypot(x, y)
+        if self.edge == 0:
+            return np.zeros_like(r)
+        return np.clip(r - self.a, 0.0, None) / self.edge / np.where(r > 0, r, 1.0)
+
+    def slope_x(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        return self._radial_slope(x, y) * x
+
+    def slope_y(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        return self._radial_slope(x, y) * y
+
+    def contact_radius(self, Fn: float, Estar: float) -> float:
+        """The face radius a (the contact grows into a rounded edge by a fraction of it)."""
+        return self.a
+
+    def penetration_scale(self, Fn: float, Estar: float) -> float:
+        """Sneddon's flat punch: delta = Fn / (2 a E*)."""
+        return Fn / (2.0 * self.a * Estar)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"shape": self.shape, "a": self.a, "edge": self.edge}
+
+
+#: the shapes of ``[indenter] shape``, each with its keys (required, optional)
+SHAPES: dict[str, tuple[type, tuple[str, ...], tuple[str, ...]]] = {
+    "sphere": (Sphere, ("R",), ()),
+    "ellipsoid": (Ellipsoid, ("Rx", "Ry"), ("angle",)),
+    "punch": (Punch, ("a",), ("edge",)),
+}
+
+
+def indenter_from_dict(d: dict[str, Any]) -> Indenter:
+    """Build an indenter from a scene's ``[indenter]`` table (``shape``, default "sphere", and its keys)."""
+    d = dict(d)
+    shape = d.pop("shape", "sphere")
+    if shape not in SHAPES:
+        raise ValueError(f"indenter: shape must be one of {', '.join(map(repr, SHAPES))}, got {shape!r}")
+    cls, required, optional = SHAPES[shape]
+    missing = [k for k in required if k not in d]
+    extra = sorted(set(d) - set(required) - set(optional))
+    if missing or extra:
+        allowed = ", ".join(required + optional)
+        raise ValueError(
+            f"indenter: {shape} needs {', '.join(required)} (optional: {', '.join(optional) or 'none'}); "
+            f"got {sorted(d)} (allowed: {allowed})"
+        )
+    return cls(**d)
+
+
+def hertz_elliptical(Fn: float, Rx: float, Ry: float, Estar: float) -> tuple[float, float, float, float]:
+    """Elliptical Hertz contact of h = x^2/(2 Rx) + y^2/(2 Ry) under Fn on a half-space of modulus E*.
+
+    Returns (a_x, a_y, p0, delta): the semi-axes along x and y, the peak pressure and the
+    penetration. With A = 1/(2 R_major), B = 1/(2 R_minor) (A <= B; the major semi-axis a lies
+    along the flatter direction), k = b/a and e^2 = 1 - k^2, the ellipsoidal pressure
+    p0 sqrt(1 - x^2/a^2 - y^2/b^2) displaces the surface by (L - M x^2 - N y^2)/E* with
+    L = p0 b K(e), M = p0 b (K - E)/(e^2 a^2), N = p0 b ((a/b)^2 E - K)/(e^2 a^2) (Johnson,
+    Contact Mechanics, §3.7 and §4.2), so that B/A = N/M fixes k, A = M/E* and
+    Fn = 2 pi a b p0 / 3 fix a, and delta = L/E*. K, E: complete elliptic integrals of modulus e.
+    """
+    if math.isclose(Rx, Ry, rel_tol=1e-12):
+        a = float(np.cbrt(3.0 * Fn * Rx / (4.0 * Estar)))
+        return a, a, 3.0 * Fn / (2.0 * math.pi * a * a), a * a / Rx
+    A, B = 1.0 / (2.0 * max(Rx, Ry)), 1.0 / (2.0 * min(Rx, Ry))
+
+    def ratio(k: float) -> float:
+        m = 1.0 - k * k  # scipy's parameter m = e^2
+        K, E = ellipk(m), ellipe(m)
+        return (E / k**2 - K) / (K - E) - B / A
+
+    k = brentq(ratio, 1e-6, 1.0 - 1e-12, xtol=1e-15, rtol=1e-14)
+    m = 1.0 - k * k
+    K, E = ellipk(m), ellipe(m)
+    a = float(np.cbrt(3.0 * Fn * (K - E) / (2.0 * math.pi * m * A * Estar)))
+    b = k * a
+    p0 = 3.0 * Fn / (2.0 * math.pi * a * b)
+    delta = p0 * b * K / Estar
+    return (a, b, p0, delta) if Rx >= Ry else (b, a, p0, delta)

@@ -173,7 +173,7 @@ class Marcher:
         wx = (np.arange(n) - n // 2) * dx
         self._wx, self._wy = np.meshgrid(wx, wx, indexing="ij")
         self.pressure_scale = scene.Fn / (math.pi * a0**2)
-        self.length_scale = a0**2 / scene.indenter.R
+        self.length_scale = scene.penetration_scale
 
     # -- state as one vector, for the periodic fixed point
     def state(self) -> FloatArray:

@@ -271,7 +271,7 @@ class _Phases:
         self.conv = Convolver((n, n), backend=backend, threads=threads)
         self.boxes = _Boxes(n, backend, threads)
         self.pressure_scale = scene.Fn / (math.pi * scene.a0**2)
-        self.length_scale = scene.a0**2 / scene.indenter.R
+        self.length_scale = scene.penetration_scale
         self.last: list[PhaseSolution | None] = [None] * wt_solved.size
         self.solve_time = np.zeros(wt_solved.size)
         self.factors = [Factors() for _ in range(wt_solved.size)]  # K_n is fixed over the sweeps
@@ -583,7 +583,7 @@ def solve_periodic(
     mat, mot = scene.material, scene.motion
     n, dx = scene.grid.resolve(scene.a0)
     wt, report = phase_lattice(np.asarray(scene.wt, dtype=float), scene.solver.periodic_phases)
-    source = mirror_sources(wt, scene.solver.mirror)
+    source = mirror_sources(wt, scene.mirrored)
     solved = np.flatnonzero(source < 0)
     phases = _Phases(scene, n, dx, wt[solved], backend, threads)
     history, t_dep = None, 0.0

@@ -81,6 +81,8 @@ def _attrs(scene: Scene, extra: dict[str, float | int | str]) -> dict[str, objec
         "Einf": mat.Einf,
         "nu": mat.nu,
         "R": scene.indenter.R,
+        "indenter": scene.indenter.shape,
+        "delta0": scene.penetration_scale,
         "Fn": scene.Fn,
         "a0": a0,
         "units_length": scene.units.length,

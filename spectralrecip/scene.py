@@ -18,8 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from .groups import hertz_radius
-from .indenter import Sphere
+from .indenter import Ellipsoid, Indenter, Punch, Sphere, indenter_from_dict
 from .material import Material
 from .motion import Motion, Reciprocating, Sliding, Trajectory, motion_from_dict
 from .validate import check_scene_dict, check_table, check_value
@@ -202,7 +201,7 @@ class Scene:
     """
 
     material: Material
-    indenter: Sphere
+    indenter: Indenter
     motion: Motion
     Fn: float
     wt: tuple[float, ...]
@@ -227,7 +226,7 @@ class Scene:
         """Each part of the right class, and numbers where numbers belong."""
         parts = {
             "material": (self.material, Material),
-            "indenter": (self.indenter, Sphere),
+            "indenter": (self.indenter, Sphere | Ellipsoid | Punch),
             "motion": (self.motion, Reciprocating | Sliding | Trajectory),
             "grid": (self.grid, Grid),
             "solver": (self.solver, Solver),
@@ -354,7 +353,7 @@ class Scene:
             grid = {"n": self.grid.n, "dx": self.grid.dx}
         d: dict[str, Any] = {
             "material": material,
-            "indenter": {"shape": "sphere", "R": self.indenter.R},
+            "indenter": self.indenter.to_dict(),
             "motion": motion,
             "load": {"Fn": list(self.Fn_values), "t": list(self.Fn_t)} if self.Fn_values else {"Fn": self.Fn},
         }
@@ -412,8 +411,23 @@ class Scene:
 
     @property
     def a0(self) -> float:
-        """Hertz contact radius with the relaxed modulus E0*, length units."""
-        return hertz_radius(self.Fn, self.indenter.R, self.material.reduced(self.material.E0))
+        """The indenter's elastic contact radius with the relaxed modulus E0* (Hertz for a sphere),
+        length units: the unit of the grid."""
+        return self.indenter.contact_radius(self.Fn, self.material.reduced(self.material.E0))
+
+    @property
+    def mirrored(self) -> bool:
+        """Is the phase wt + pi the x-mirror of wt (docs/theory.md §4.5)? ``[solver] mirror``, a
+        reciprocating stroke along x and a mirror-symmetric indenter."""
+        return (
+            self.solver.mirror and isinstance(self.motion, Reciprocating) and self.indenter.mirror_symmetric
+        )
+
+    @property
+    def penetration_scale(self) -> float:
+        """The indenter's elastic penetration with the relaxed modulus E0* (a0^2/R for a sphere),
+        length units: the solver's length scale."""
+        return self.indenter.penetration_scale(self.Fn, self.material.reduced(self.material.E0))
 
 
 def _phases(d: dict[str, Any] | None, motion: Motion) -> tuple[float, ...]:
@@ -453,7 +467,7 @@ def scene_from_dict(d: dict[str, Any], text: str | None = None) -> Scene:
     motion = motion_from_dict(d["motion"])
     return Scene(
         material=Material.from_dict(d["material"]),
-        indenter=Sphere.from_dict(d["indenter"]),
+        indenter=indenter_from_dict(d["indenter"]),
         motion=motion,
         Fn=float(load["Fn"]),
         Fn_t=Fn_t,

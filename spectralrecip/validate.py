@@ -27,7 +27,15 @@ SCHEMA: dict[str, dict[str, str]] = {
         "file": "str",
         "terms": "int",
     },
-    "indenter": {"shape": "str", "R": "number"},
+    "indenter": {
+        "shape": "str",
+        "R": "number",
+        "Rx": "number",
+        "Ry": "number",
+        "angle": "number",
+        "a": "number",
+        "edge": "number",
+    },
     "motion": {
         "kind": "str",
         "xi0": "number",
