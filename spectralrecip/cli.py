@@ -150,7 +150,7 @@ def _quantity_error(ds, name: str) -> str:  # noqa: ANN001
     model = float(np.nanmax(part))
     scale = float(np.nanmax(np.abs(ds[name].values)))
     share = f" ({100 * model / scale:.2g}% of max|{label}|)" if scale > 0 and model > 0 else ""
-    exact = " (exact here)" if model == 0.0 and method != "march" else ""
+    exact = " (exact here)" if str(ds.attrs.get("error_estimate_method", "")).startswith("none:") else ""
     line = f"{line}: grid ~ {grid:.1e} + {words} ~ {model:.1e}{share}{exact}"
     if method == "timeparametric" and model > grid:
         line += ': use [solver] method = "periodic"'
