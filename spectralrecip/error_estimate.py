@@ -14,8 +14,9 @@ mu, the penetration and the contact area (docs/theory.md §12):
     coarse grid, where both solved (the difference is set by the memory, not the
     grid: its largest value changes by 0.5% from 16 to 32 cells in the paper's case);
     zero where the method is exact (an elastic solid, steady sliding);
-  * periodic: the phase-interpolation error, the difference against twice as many
-    phases on the coarse grid;
+  * periodic: the phase-interpolation error, twice the difference against twice as many
+    phases on the coarse grid (Richardson's estimate of the coarser run's error for a
+    first-order interpolation, an upper bound for the measured orders 1 to 2);
 
   both taken at each phase as the largest of the phase and its two neighbours in
   phase (a difference that changes sign between two phases still has an error there);
@@ -198,12 +199,15 @@ def _method_part(
     if method == "periodic":
         lattice = 2 * int(coarse_ds.attrs["periodic_phases"])
         other = replace(coarse_scene, solver=replace(coarse_scene.solver, periodic_phases=lattice))
-        words = f"difference against {lattice} phases (spacing halved) on the coarse grid"
+        words = f"twice the difference against {lattice} phases (spacing halved) on the coarse grid"
     else:
         other = replace(coarse_scene, solver=replace(coarse_scene.solver, method="periodic"))
         words = "difference from the exact periodic solution (method = 'periodic') on the coarse grid"
     run, note = _run(other, rerun)
     if run is None:
         return nan, note
-    guarded = {name: _difference(coarse_ds, run, name, guard="neighbours") for name in NAMES}
+    # the periodic run has the coarser phases of the two: Richardson's estimate of its error is twice
+    # the difference for a first-order interpolation (an upper bound for the measured orders 1 to 2)
+    factor = 2.0 if method == "periodic" else 1.0
+    guarded = {name: factor * _difference(coarse_ds, run, name, guard="neighbours") for name in NAMES}
     return guarded, words + ", the largest of each phase and its two neighbours"

@@ -76,7 +76,7 @@ def test_total_error_of_the_periodic_method_covers_its_difference_from_the_march
     time-parametric one."""
     scene = make_scene(n_phases=64, cells=32, fields=())
     per = solve_checked(_solver(scene, method="periodic"))
-    assert per.attrs["error_estimate_method"].startswith("difference against 128 phases")
+    assert per.attrs["error_estimate_method"].startswith("twice the difference against 128 phases")
     _assert_total_covers(per, paper_march_32)
     assert np.nanmax(per.mu_error_method.values) < 0.05 * np.abs(per.mu.values).max()
 
