@@ -353,7 +353,7 @@ def _partial_rows(scene, sols: list) -> list[str]:  # noqa: ANN001
     n, dx = scene.grid.resolve(scene.a0)
     x = (np.arange(n) - (n - 1) // 2) * dx
     X, Y = np.meshgrid(x, x, indexing="ij")
-    slope = scene.indenter.slope_x(X, Y)
+    slope = scene.stroke_indenter.slope_x(X, Y)
     xi0 = float(getattr(scene.motion, "xi0", np.nan))
     rows = []
     for w, s in zip(_phases_to_solve(scene), sols, strict=False):

@@ -174,7 +174,7 @@ def _grid_height(scene: Scene, n: int, dx: float) -> np.ndarray:
     """The indenter height averaged over each cell of the centred n x n grid of cells dx."""
     x = (np.arange(n) - (n - 1) // 2) * dx
     X, Y = np.meshgrid(x, x, indexing="ij")
-    return cell_height(scene.indenter, X, Y, dx)
+    return cell_height(scene.stroke_indenter, X, Y, dx)
 
 
 def initial_pressure(
@@ -239,7 +239,7 @@ def _mirrored(record: PhaseRecord, wt_source: float) -> PhaseRecord:
         message=f"mirrored from wt = {wt_source:.12g} ({s.message})",
     )
     track = None if record.track is None else record.track[::-1].copy()
-    return PhaseRecord(solution=sol, Ft=-record.Ft, track=track, mirrored=True)
+    return PhaseRecord(solution=sol, Ft=-record.Ft, track=track, mirrored=True, Ft_perp=record.Ft_perp)
 
 
 def _threads_together(func: Callable[..., xr.Dataset]) -> Callable[..., xr.Dataset]:
@@ -318,14 +318,14 @@ def solve(
         warn_if_failed(ds, "solve (march)", stacklevel=3)
         return ds
     t_start = time.perf_counter()
-    mat, mot, ind = scene.material, scene.motion, scene.indenter
+    mat, mot, ind = scene.material, scene.motion, scene.stroke_indenter
     a0 = scene.a0
     n, dx = scene.grid.resolve(a0)
     ic = (n - 1) // 2
     x = (np.arange(n) - ic) * dx
     X2, Y2 = np.meshgrid(x, x, indexing="ij")
     h = cell_height(ind, X2, Y2, dx)
-    slope = ind.slope_x(X2, Y2)
+    slope, slope_y = ind.slope_x(X2, Y2), ind.slope_y(X2, Y2)
     dA = dx * dx
     wt = np.asarray(scene.wt)
     source = mirror_sources(wt, scene.mirrored)
@@ -385,7 +385,8 @@ def solve(
             u_sphere = _track(K_half, reach, sol.pressure, kmax)
             xs = np.arange(-kmax, kmax + 1) * dx
             track = np.interp(X_lab - mot.xc(wt[i]), xs, u_sphere)
-        records[i] = PhaseRecord(solution=sol, Ft=Ft, track=track)
+        Ft_perp = -float(np.sum(sol.pressure * slope_y) * dA)
+        records[i] = PhaseRecord(solution=sol, Ft=Ft, track=track, Ft_perp=Ft_perp)
         (log.info if sol.status != "converged" else log.debug)(
             "phase %d/%d, wt/pi = %.4f: %s, %d active-set iterations, %d linear, %.3f s",
             k + 1,

@@ -205,6 +205,57 @@ class Punch:
         return {"shape": self.shape, "a": self.a, "edge": self.edge}
 
 
+@dataclass(frozen=True)
+class Turned:
+    """An indenter seen in a frame turned by ``angle`` degrees: the height at (x, y) of this frame
+    is the base's at the point (x cos a - y sin a, x sin a + y cos a), so that a stroke along this
+    frame's x runs along the direction ``angle`` of the base's. Same length scales as the base."""
+
+    base: Indenter
+    angle: float
+    shape: ClassVar[str] = "turned"
+
+    @property
+    def R(self) -> float:
+        return self.base.R
+
+    @property
+    def mirror_symmetric(self) -> bool:
+        """Checked on the turned profile at a ring of points (exact symmetries give equality to
+        round-off): h(-x, y) = h(x, y)."""
+        t = np.linspace(0.0, 2.0 * np.pi, 37)[:-1]
+        r = self.R * np.array([0.1, 0.5, 1.0])[:, None]
+        x, y = r * np.cos(t), r * np.sin(t)
+        h = self.height(x, y)
+        return bool(np.allclose(self.height(-x, y), h, rtol=1e-12, atol=1e-12 * float(np.abs(h).max())))
+
+    def _base_point(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        c, s = math.cos(math.radians(self.angle)), math.sin(math.radians(self.angle))
+        return c * x - s * y, s * x + c * y
+
+    def height(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        return self.base.height(*self._base_point(x, y))
+
+    def slope_x(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        c, s = math.cos(math.radians(self.angle)), math.sin(math.radians(self.angle))
+        X, Y = self._base_point(x, y)
+        return c * self.base.slope_x(X, Y) + s * self.base.slope_y(X, Y)
+
+    def slope_y(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        c, s = math.cos(math.radians(self.angle)), math.sin(math.radians(self.angle))
+        X, Y = self._base_point(x, y)
+        return -s * self.base.slope_x(X, Y) + c * self.base.slope_y(X, Y)
+
+    def contact_radius(self, Fn: float, Estar: float) -> float:
+        return self.base.contact_radius(Fn, Estar)
+
+    def penetration_scale(self, Fn: float, Estar: float) -> float:
+        return self.base.penetration_scale(Fn, Estar)
+
+    def to_dict(self) -> dict[str, Any]:
+        return self.base.to_dict()
+
+
 #: the shapes of ``[indenter] shape``, each with its keys (required, optional)
 SHAPES: dict[str, tuple[type, tuple[str, ...], tuple[str, ...]]] = {
     "sphere": (Sphere, ("R",), ()),

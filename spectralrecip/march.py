@@ -194,7 +194,7 @@ class Marcher:
         self, xc_new: float, dt: float, yc_new: float = 0.0, Fn: float | None = None
     ) -> tuple[PhaseSolution, tuple[int, int], float]:
         """Advance by dt to the indenter position (xc_new, yc_new) under the load Fn (default the scene's)."""
-        mat, ind = self.scene.material, self.scene.indenter
+        mat, ind = self.scene.material, self.scene.stroke_indenter
         x = dt / self.tau
         e = np.exp(-x)
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -257,7 +257,7 @@ class Marcher:
             return None
         if kind == "flat":
             return flat_start(n, Fn, dx * dx)
-        nu, ind = self.scene.material.nu, self.scene.indenter
+        nu, ind = self.scene.material.nu, self.scene.stroke_indenter
         xc, yc = float(xs[n // 2]), float(ys[n // 2])  # the window centre, relative to the indenter
 
         def solve(n_c: int, dx_c: float, p: FloatArray, delta: float | None, tol: float):  # noqa: ANN202
@@ -436,11 +436,6 @@ def march(
     ds = _with_history(ds, scene, t_hist, mu_hist, pen_hist, area_hist)
     if isinstance(mot, Trajectory):
         ds["yc"] = (("wt",), mot.yc(wt), {"units": scene.units.length, "long_name": "indenter centre y_c"})
-        ds["Ft_y"] = (
-            ("wt",),
-            marcher.Ft_y_out.copy(),
-            {"units": scene.units.force, "long_name": "y-force on the indenter"},
-        )
     if failures:  # takes precedence over periodic_not_reached, as each phase has one status
         _mark_converged_phases(ds, "step_failed", _failed_steps_message(failures, "in the last cycle"))
     if not (change < cycle_tolerance):
@@ -476,7 +471,6 @@ def _one_cycle(marcher, mot, thetas, out_theta, theta0, omega, n, hist, sweep): 
     """March one period; returns the records at the output phases and the steps that failed."""
     mu_hist, pen_hist, area_hist, t_hist = hist
     records: list[PhaseRecord | None] = [None] * out_theta.size
-    marcher.Ft_y_out = np.zeros(out_theta.size)
     prev = theta0
     failures: list[StepFailure] = []
     for step, th in enumerate(thetas, start=1):
@@ -499,7 +493,6 @@ def _one_cycle(marcher, mot, thetas, out_theta, theta0, omega, n, hist, sweep): 
         hits = np.flatnonzero(np.abs(out_theta - th) <= PHASE_TOLERANCE)
         for k in hits:
             records[k] = _record(marcher, sol, Ft, xc, yc, n, time.perf_counter() - t_start)
-            marcher.Ft_y_out[k] = marcher.Ft_y
     return records, failures
 
 
@@ -518,7 +511,7 @@ def _record(
     full_c[ix0 : ix0 + n, iy0 : iy0 + n] = sol.contact
     contact = _sphere_frame(lab, full_c, xc, yc, n) >= 0.5  # nearest lab cell, not a widened p > 0
     X, Y = np.meshgrid((np.arange(n) - n // 2) * lab.dx, (np.arange(n) - n // 2) * lab.dx, indexing="ij")
-    gap = marcher.scene.indenter.height(X, Y) - sol.penetration + u
+    gap = marcher.scene.stroke_indenter.height(X, Y) - sol.penetration + u
     field = PhaseSolution(
         pressure=p,
         displacement=u,
@@ -545,6 +538,7 @@ def _record(
     return PhaseRecord(
         solution=field,
         Ft=Ft,
+        Ft_perp=marcher.Ft_y,
         track=track,
         Fn=float(sol.pressure.sum() * lab.dx**2),
         contact_area=float(sol.contact.sum() * lab.dx**2),

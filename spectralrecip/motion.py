@@ -8,6 +8,14 @@ from typing import Any
 import numpy as np
 
 
+def _angle(value: float) -> float:
+    """A stroke direction in degrees, checked finite."""
+    v = float(value)
+    if not np.isfinite(v):
+        raise ValueError(f"motion: angle must be a finite number of degrees, got {value!r}")
+    return v
+
+
 @dataclass(frozen=True)
 class Reciprocating:
     """Sinusoidal reciprocating motion x_c(t) = xi0 sin(omega t) along +x.
@@ -18,14 +26,19 @@ class Reciprocating:
         Stroke amplitude |xi_0|, length units.
     omega : float
         Angular frequency omega, rad per time unit.
+    angle : float
+        Direction of the stroke in the plane, degrees from +x (the solvers work in the stroke's
+        frame: x along the stroke).
     """
 
     xi0: float
     omega: float
+    angle: float = 0.0
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "xi0", float(self.xi0))
         object.__setattr__(self, "omega", float(self.omega))
+        object.__setattr__(self, "angle", _angle(self.angle))
         if not np.isfinite(self.xi0) or self.xi0 <= 0:
             raise ValueError(f"motion: xi0 must be a positive finite length, got {self.xi0!r}")
         if not np.isfinite(self.omega) or self.omega <= 0:
@@ -50,12 +63,16 @@ class Sliding:
     ----------
     v : float
         Sliding speed, length per time unit (>= 0).
+    angle : float
+        Direction of sliding, degrees from +x (as for ``Reciprocating``).
     """
 
     v: float
+    angle: float = 0.0
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "v", float(self.v))
+        object.__setattr__(self, "angle", _angle(self.angle))
         if not np.isfinite(self.v) or self.v < 0:
             raise ValueError(f"motion: sliding speed v must be finite and >= 0, got {self.v!r}")
 
@@ -164,12 +181,14 @@ def motion_from_dict(d: dict[str, Any]) -> Motion:
     d = dict(d)
     kind = d.pop("kind", "reciprocating")
     if kind == "reciprocating":
-        if set(d) != {"xi0", "omega"}:
-            raise ValueError(f"motion: reciprocating needs exactly xi0 and omega, got {sorted(d)}")
+        if not {"xi0", "omega"} <= set(d) <= {"xi0", "omega", "angle"}:
+            raise ValueError(
+                f"motion: reciprocating needs xi0 and omega (and optionally angle), got {sorted(d)}"
+            )
         return Reciprocating(**d)
     if kind == "sliding":
-        if set(d) != {"v"}:
-            raise ValueError(f"motion: sliding needs exactly v, got {sorted(d)}")
+        if not {"v"} <= set(d) <= {"v", "angle"}:
+            raise ValueError(f"motion: sliding needs v (and optionally angle), got {sorted(d)}")
         return Sliding(**d)
     if kind == "path":
         if not {"period", "t", "xc"} <= set(d) <= {"period", "t", "xc", "yc"}:

@@ -262,8 +262,9 @@ class _Phases:
         x = (np.arange(n) - ic) * dx
         X2, Y2 = np.meshgrid(x, x, indexing="ij")
         self.x = x
-        self.h = cell_height(scene.indenter, X2, Y2, dx)
-        self.slope = scene.indenter.slope_x(X2, Y2)
+        self.h = cell_height(scene.stroke_indenter, X2, Y2, dx)
+        self.slope = scene.stroke_indenter.slope_x(X2, Y2)
+        self.slope_y = scene.stroke_indenter.slope_y(X2, Y2)
         t0 = time.perf_counter()
         self.assembler = KernelAssembler(scene.material, scene.motion, (n, n), dx, wt_solved)
         self.K_full = [_full_kernel(self.assembler.kernel(k), n - 1, n) for k in range(wt_solved.size)]
@@ -598,7 +599,8 @@ def solve_periodic(
     records: list[PhaseRecord | None] = [None] * wt.size
     for k, i in enumerate(solved):
         Ft = -float(np.sum(sols[k].pressure * phases.slope) * dx * dx)
-        records[i] = PhaseRecord(solution=sols[k], Ft=Ft)
+        Ft_perp = -float(np.sum(sols[k].pressure * phases.slope_y) * dx * dx)
+        records[i] = PhaseRecord(solution=sols[k], Ft=Ft, Ft_perp=Ft_perp)
     _finalise_status(
         [records[i] for i in solved], stats.get("converged", True), stats["sweeps"], stats["change"]
     )

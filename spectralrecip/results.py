@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import warnings
 from dataclasses import dataclass
 
@@ -25,6 +26,7 @@ class PhaseRecord:
     solution: PhaseSolution
     Ft: float
     track: NDArray[np.float64] | None = None
+    Ft_perp: float = 0.0  # the force across the stroke, -int p dh/dy dA in the stroke's frame
     mirrored: bool = False
     Fn: float | None = None  # when the field is resampled: the load and area of the solved grid
     contact_area: float | None = None
@@ -42,8 +44,13 @@ def _meta(units: dict[str, str]) -> dict[str, tuple[str, str]]:
         "contact": ("1", "cell in contact (p > 0)"),
         "track_displacement": (L, "surface displacement along y = 0 in the lab frame"),
         "Fn": (F, "normal load, sum of p dA"),
-        "Ft": (F, "tangential force on the indenter, int p du/dx dA (< 0 opposes motion along +x)"),
+        "Ft": (
+            F,
+            "tangential force on the indenter along the stroke, int p du/dx dA (< 0 opposes motion along +x of the stroke)",
+        ),
         "mu": ("1", "friction coefficient Ft / Fn"),
+        "Ft_x": (F, "tangential force on the indenter along +x (lab axes)"),
+        "Ft_y": (F, "tangential force on the indenter along +y (lab axes)"),
         "penetration": (L, "penetration delta of the indenter"),
         "contact_area": (combine((L, 2)), "contact area"),
         "xc": (L, "indenter centre x_c = xi0 sin(wt)"),
@@ -153,10 +160,15 @@ def to_dataset(
         [r.Fn if r.Fn is not None else s.pressure.sum() * dA for r, s in zip(records, sols, strict=True)]
     )
     Ft = np.array([r.Ft for r in records])
+    # the lab components: the stroke's frame turned back by [motion] angle
+    angle = math.radians(getattr(scene.motion, "angle", 0.0))
+    Ft_perp = np.array([r.Ft_perp for r in records])
     per_phase = {
         "Fn": Fn,
         "Ft": Ft,
         "mu": Ft / Fn,  # the load of each phase (constant, or Fn(t) for the march)
+        "Ft_x": math.cos(angle) * Ft - math.sin(angle) * Ft_perp,
+        "Ft_y": math.sin(angle) * Ft + math.cos(angle) * Ft_perp,
         "penetration": np.array([s.penetration for s in sols]),
         "contact_area": np.array(
             [

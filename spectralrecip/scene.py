@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from .indenter import Ellipsoid, Indenter, Punch, Sphere, indenter_from_dict
+from .indenter import Ellipsoid, Indenter, Punch, Sphere, Turned, indenter_from_dict
 from .material import Material
 from .motion import Motion, Reciprocating, Sliding, Trajectory, motion_from_dict
 from .validate import check_scene_dict, check_table, check_value
@@ -338,6 +338,8 @@ class Scene:
             material["creep"] = [{"C": c, "tau": t} for c, t in zip(mat.C, mat.tau, strict=True)]
         if isinstance(mot, Reciprocating):
             motion: dict[str, Any] = {"kind": "reciprocating", "xi0": mot.xi0, "omega": mot.omega}
+            if mot.angle:
+                motion["angle"] = mot.angle
         elif isinstance(mot, Trajectory):
             motion = {
                 "kind": "path",
@@ -348,6 +350,8 @@ class Scene:
             }
         else:
             motion = {"kind": "sliding", "v": mot.v}
+            if mot.angle:
+                motion["angle"] = mot.angle
         grid: dict[str, Any] = {"cells": self.grid.cells, "half_width": self.grid.half_width}
         if self.grid.n is not None:
             grid = {"n": self.grid.n, "dx": self.grid.dx}
@@ -416,11 +420,20 @@ class Scene:
         return self.indenter.contact_radius(self.Fn, self.material.reduced(self.material.E0))
 
     @property
+    def stroke_indenter(self) -> Indenter:
+        """The indenter in the stroke's frame (x along ``[motion] angle``), which the solvers use:
+        the scene's indenter turned by that angle (itself when the angle is 0 or the motion a path)."""
+        angle = getattr(self.motion, "angle", 0.0)
+        return Turned(self.indenter, angle) if angle else self.indenter
+
+    @property
     def mirrored(self) -> bool:
         """Is the phase wt + pi the x-mirror of wt (docs/theory.md §4.5)? ``[solver] mirror``, a
         reciprocating stroke along x and a mirror-symmetric indenter."""
         return (
-            self.solver.mirror and isinstance(self.motion, Reciprocating) and self.indenter.mirror_symmetric
+            self.solver.mirror
+            and isinstance(self.motion, Reciprocating)
+            and self.stroke_indenter.mirror_symmetric
         )
 
     @property

@@ -41,6 +41,7 @@ SCHEMA: dict[str, dict[str, str]] = {
         "xi0": "number",
         "omega": "number",
         "v": "number",
+        "angle": "number",
         "period": "number",
         "t": "numbers",
         "xc": "numbers",
