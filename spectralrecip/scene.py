@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from .indenter import Ellipsoid, Indenter, Punch, Sphere, Turned, indenter_from_dict
+from .indenter import Ellipsoid, HeightMap, Indenter, Punch, Sphere, Turned, indenter_from_dict
 from .material import Material
 from .motion import Motion, Reciprocating, Sliding, Trajectory, motion_from_dict
 from .validate import check_scene_dict, check_table, check_value
@@ -226,7 +226,7 @@ class Scene:
         """Each part of the right class, and numbers where numbers belong."""
         parts = {
             "material": (self.material, Material),
-            "indenter": (self.indenter, Sphere | Ellipsoid | Punch),
+            "indenter": (self.indenter, Sphere | Ellipsoid | Punch | HeightMap),
             "motion": (self.motion, Reciprocating | Sliding | Trajectory),
             "grid": (self.grid, Grid),
             "solver": (self.solver, Solver),
@@ -509,10 +509,11 @@ def load_scene(source: str | Path | dict[str, Any] | None = None) -> Scene:
         d = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ValueError(f"scene: {source}: not valid TOML: {exc}") from exc
-    mat = d.get("material")
-    if source is not None and isinstance(mat, dict) and isinstance(mat.get("file"), str):
-        if not Path(mat["file"]).is_absolute():  # a master curve beside the scene file
-            mat["file"] = str(Path(source).parent / mat["file"])
+    for table in ("material", "indenter"):  # a master curve or a height map beside the scene file
+        t = d.get(table)
+        if source is not None and isinstance(t, dict) and isinstance(t.get("file"), str):
+            if not Path(t["file"]).is_absolute():
+                t["file"] = str(Path(source).parent / t["file"])
     return scene_from_dict(d, text=text)
 
 

@@ -35,6 +35,8 @@ SCHEMA: dict[str, dict[str, str]] = {
         "angle": "number",
         "a": "number",
         "edge": "number",
+        "file": "str",
+        "spacing": "number",
     },
     "motion": {
         "kind": "str",

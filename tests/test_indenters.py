@@ -141,3 +141,46 @@ def test_bad_indenters_get_one_line_errors():
         indenter_from_dict({"shape": "punch", "a": -1.0})
     with pytest.raises(ValueError, match=r"sphere needs R .*got \['R', 'Rx'\]"):
         indenter_from_dict({"shape": "sphere", "R": 1.0, "Rx": 2.0})
+
+
+def _sphere_map(tmp_path, R=1.0, spacing=0.01, half=0.6, name="sphere.npy"):
+    x = np.arange(-half, half + 1e-12, spacing)
+    X, Y = np.meshgrid(x, x, indexing="ij")
+    np.save(tmp_path / name, (X**2 + Y**2) / (2 * R))
+    return tmp_path / name
+
+
+def test_a_sphere_given_as_a_height_map_reproduces_the_sphere(tmp_path):
+    """The bicubic spline of the map is exact for the paraboloid, and the fitted equivalent sphere
+    is R itself: the same grid, the same loop, to round-off."""
+    path = _sphere_map(tmp_path)
+    as_map = sr.solve(
+        _scene({"shape": "map", "file": str(path), "spacing": 0.01}, Einf=11.0, n_phases=4, cells=12)
+    )
+    sphere = sr.solve(_scene({"shape": "sphere", "R": 1.0}, Einf=11.0, n_phases=4, cells=12))
+    assert as_map.attrs["R"] == pytest.approx(1.0, rel=1e-10)
+    assert as_map.attrs["phases_mirrored"] == sphere.attrs["phases_mirrored"] > 0
+    for name in ("mu", "penetration", "contact_area"):
+        np.testing.assert_allclose(as_map[name].values, sphere[name].values, rtol=1e-8, atol=1e-14)
+
+
+def test_a_height_map_is_read_beside_its_scene_and_checked(tmp_path):
+    _sphere_map(tmp_path, name="m.npy")
+    d = tomllib.loads(make_scene(Einf=1.0, wt=[0.0], cells=12).text)
+    d["indenter"] = {"shape": "map", "file": "m.npy", "spacing": 0.01}
+    (tmp_path / "s.toml").write_text(sr.scene.to_toml(d))
+    assert sr.load_scene(tmp_path / "s.toml").indenter.R == pytest.approx(1.0)
+    x = np.linspace(-1, 1, 21)
+    X, Y = np.meshgrid(x, x, indexing="ij")
+    np.save(tmp_path / "tilted.npy", (X**2 + Y**2) / 2 + 0.3 * X**3)  # not symmetric in x
+    assert not indenter_from_dict(
+        {"shape": "map", "file": str(tmp_path / "tilted.npy"), "spacing": 0.1}
+    ).mirror_symmetric
+    np.save(tmp_path / "flat.npy", np.zeros((8, 8)))
+    with pytest.raises(ValueError, match="no positive mean curvature"):
+        indenter_from_dict({"shape": "map", "file": str(tmp_path / "flat.npy"), "spacing": 0.1})
+    with pytest.raises(ValueError, match="cannot read the height map"):
+        indenter_from_dict({"shape": "map", "file": str(tmp_path / "none.npy"), "spacing": 0.1})
+    small = indenter_from_dict({"shape": "map", "file": str(tmp_path / "m.npy"), "spacing": 0.001})
+    with pytest.raises(ValueError, match="beyond the height map"):
+        small.height(np.array([0.5]), np.array([0.0]))
