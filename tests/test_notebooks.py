@@ -15,7 +15,7 @@ NAMES = sorted(p.stem for p in NOTEBOOKS.glob("*.ipynb"))
 
 
 def test_notebooks_found():
-    assert NAMES == ["parameter_study", "pressure_evolution", "sliding_comparison"]
+    assert NAMES == ["master_curve", "parameter_study", "pressure_evolution", "sliding_comparison"]
 
 
 @pytest.mark.slow
