@@ -24,7 +24,8 @@ import _provenance
 import numpy as np
 
 import spectralrecip as sr
-from spectralrecip.engine import _block, _full_kernel
+from spectralrecip.contact_operator import dense_block as _block
+from spectralrecip.contact_operator import full_kernel as _full_kernel
 from spectralrecip.greens import KernelAssembler
 from spectralrecip.reference import hertz
 

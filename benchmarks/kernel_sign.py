@@ -29,7 +29,8 @@ import _provenance
 import numpy as np
 import scipy.sparse.linalg as spla
 
-from spectralrecip.engine import _block, _full_kernel
+from spectralrecip.contact_operator import dense_block as _block
+from spectralrecip.contact_operator import full_kernel as _full_kernel
 from spectralrecip.greens import KernelAssembler, symbol_lower_bound
 from spectralrecip.material import Material
 from spectralrecip.motion import Reciprocating

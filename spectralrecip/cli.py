@@ -342,7 +342,7 @@ def _interrupted(scene, progress: _Progress) -> None:  # noqa: ANN001
 
 
 def _phases_to_solve(scene) -> np.ndarray:  # noqa: ANN001
-    from .engine import mirror_sources
+    from .phases import mirror_sources
 
     wt = np.asarray(scene.wt)
     return wt[mirror_sources(wt, scene.mirrored) < 0]
@@ -386,7 +386,7 @@ def _report(ds, out: Path) -> int:  # noqa: ANN001
 
 
 def _run(args: argparse.Namespace) -> int:
-    from .engine import ContactEdgeError
+    from .failures import ContactEdgeError
 
     scene_paths = args.scene or [None]
     scenes = [_load(p, args.cells) for p in scene_paths]

@@ -8,7 +8,6 @@ import math
 import time
 import warnings
 from collections.abc import Callable
-from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -16,77 +15,22 @@ import xarray as xr
 from threadpoolctl import threadpool_limits
 
 from . import greens, validity
-from .convolution import Convolver, compute_threads
+from .contact_operator import ContactOperator, cell_height
+from .convolution import compute_threads
 from .error_estimate import add_error_estimate
 from .failures import ContactEdgeError, warn_if_failed
 from .greens import KernelAssembler
+from .march import march
 from .material import Material
 from .motion import Reciprocating, Sliding
 from .nested import flat_start, nested_start
+from .periodic import solve_periodic
+from .phases import mirror_sources, mirrored_record
 from .results import PhaseRecord, to_dataset
-from .scene import PHASE_TOLERANCE, Scene
-from .solver import SOLVED, PhaseSolution, solve_phase
+from .scene import Scene
+from .solver import SOLVED, PhaseSolution
 
 log = logging.getLogger(__name__)
-
-
-def _full_kernel(K_half: np.ndarray, reach: int, nx: int) -> np.ndarray:
-    """Offsets |ix| <= nx-1 and y mirrored: shape (2nx-1, 2ny-1) for the Convolver."""
-    K = K_half[reach - (nx - 1) : reach + nx]
-    return np.concatenate([K[:, :0:-1], K], axis=1)
-
-
-def _block(K_full: np.ndarray, n: int):  # noqa: ANN202
-    """block(active) -> dense K_II gathered from the kernel at offsets (no FFT)."""
-
-    def block(active: np.ndarray) -> np.ndarray:
-        ix, iy = np.nonzero(active)
-        return K_full[ix[:, None] - ix[None, :] + n - 1, iy[:, None] - iy[None, :] + n - 1]
-
-    return block
-
-
-class _Boxes:
-    """Convolutions on sub-grids (contact-set bounding boxes) with the current kernel cropped.
-
-    Box shapes are rounded up to multiples of 8 cells (within the grid) so that a
-    few plans serve a whole run; a box's kernel is transformed once per phase.
-    """
-
-    def __init__(self, n: int, backend: str, threads: int | None) -> None:
-        self.n, self.backend, self.threads = n, backend, threads
-        self.K_full: np.ndarray | None = None
-        self.version = 0
-        self._cache: dict[tuple[int, int], tuple[Convolver, list[int]]] = {}
-
-    def set_kernel(self, K_full: np.ndarray) -> None:
-        self.K_full = K_full
-        self.version += 1
-
-    def __call__(self, shape: tuple[int, int]) -> Convolver:
-        shape = (min(self.n, -(-shape[0] // 8) * 8), min(self.n, -(-shape[1] // 8) * 8))
-        if shape not in self._cache:
-            self._cache[shape] = (Convolver(shape, backend=self.backend, threads=self.threads), [-1])
-        conv, version = self._cache[shape]
-        if version[0] != self.version:
-            c, (bx, by) = self.n - 1, shape
-            conv.set_kernel(self.K_full[c - bx + 1 : c + bx, c - by + 1 : c + by])
-            version[0] = self.version
-        return _Cropped(conv, shape)
-
-
-class _Cropped:
-    """A box convolver applied to a smaller array (zero-extended, then cut back)."""
-
-    def __init__(self, conv: Convolver, shape: tuple[int, int]) -> None:
-        self.conv, self.shape = conv, shape
-
-    def __call__(self, p: np.ndarray) -> np.ndarray:
-        if p.shape == self.shape:
-            return self.conv(p)
-        big = np.zeros(self.shape)
-        big[: p.shape[0], : p.shape[1]] = p
-        return self.conv(big)[: p.shape[0], : p.shape[1]]
 
 
 def _track(K_half: np.ndarray, reach: int, p: np.ndarray, kmax: int) -> np.ndarray:
@@ -99,75 +43,6 @@ def _track(K_half: np.ndarray, reach: int, p: np.ndarray, kmax: int) -> np.ndarr
     conv = scipy.signal.fftconvolve(rows, p, axes=0).sum(axis=1)
     k = np.arange(-kmax, kmax + 1)
     return conv[k + ic + reach]
-
-
-def cell_height(indenter, X: np.ndarray, Y: np.ndarray, dx: float) -> np.ndarray:  # noqa: ANN001
-    """Indenter height averaged over each cell along x (3-point Gauss-Legendre), at the cell centre line in y.
-
-    The displacement of the time-parametric kernel is the target cell's average
-    along x (``greens.cell_influence``); the gap compares like with like
-    (docs/theory.md §6.6, eq. (T34)). Exact for heights up to degree 5 in x.
-    """
-    t, w = np.polynomial.legendre.leggauss(3)
-    return sum(0.5 * wi * indenter.height(X + 0.5 * dx * ti, Y) for ti, wi in zip(t, w, strict=True))
-
-
-def mirror_sources(wt: np.ndarray, enabled: bool) -> np.ndarray:
-    """For each phase, the index of an earlier solved phase at wt - pi (mod 2 pi, within
-    ``scene.PHASE_TOLERANCE`` rad), or -1.
-
-    With a symmetric indenter, G(q_x, wt + pi) = G(-q_x, wt) (docs/theory.md §4.5, eq. (T22)),
-    so p(x, y, wt + pi) = p(-x, y, wt): the phase need not be solved again.
-    """
-    src = np.full(wt.size, -1, dtype=np.int64)
-    if not enabled:
-        return src
-    solved: list[int] = []
-    for j, w in enumerate(wt):
-        for i in solved:
-            d = np.angle(np.exp(1j * (w - np.pi - wt[i])))
-            if abs(d) <= PHASE_TOLERANCE:
-                src[j] = i
-                break
-        else:
-            solved.append(j)
-    return src
-
-
-def _solve_on(
-    scene: Scene,
-    grid: tuple[Convolver, _Boxes, float],
-    K_half: np.ndarray,
-    reach: int,
-    h: np.ndarray,
-    start: tuple[np.ndarray | None, float | None],
-    tolerance: float,
-    symmetric: bool,
-) -> PhaseSolution:
-    """One phase's contact solve on the n x n grid of ``h`` (cells dx; its convolver and bounding-box
-    convolvers in ``grid`` = (conv, boxes, dx)) with the kernel K_half at offsets up to ``reach``,
-    from ``start`` = (pressure, penetration), or the solver's Hertz-like start for (None, None)."""
-    conv, boxes, dx = grid
-    n = h.shape[0]
-    K_full = _full_kernel(K_half, reach, n)
-    conv.set_kernel(K_full)
-    boxes.set_kernel(K_full)
-    return solve_phase(
-        conv,
-        h,
-        scene.Fn,
-        dx * dx,
-        scene.Fn / (math.pi * scene.a0**2),
-        scene.penetration_scale,
-        tolerance=tolerance,
-        max_iterations=scene.solver.max_iterations,
-        p_init=start[0],
-        delta_init=start[1],
-        block=_block(K_full, n),
-        restrict=boxes,
-        symmetric=symmetric,
-        time_limit=scene.solver.time_limit,
-    )
 
 
 def _grid_height(scene: Scene, n: int, dx: float) -> np.ndarray:
@@ -197,15 +72,9 @@ def initial_pressure(
     def level(material: Material):  # noqa: ANN202
         def solve(n_c: int, dx_c: float, p: np.ndarray, delta: float | None, tol: float):  # noqa: ANN202
             assembler = KernelAssembler(material, scene.motion, (n_c, n_c), dx_c, np.array([wt]))
-            grid = (
-                Convolver((n_c, n_c), backend=backend, threads=threads),
-                _Boxes(n_c, backend, threads),
-                dx_c,
-            )
-            h_c = _grid_height(scene, n_c, dx_c)
-            sol = _solve_on(
-                scene, grid, assembler.kernel(0), n_c - 1, h_c, (p, delta), tol, assembler.symmetric
-            )
+            op = ContactOperator(n_c, dx_c, backend, threads)
+            op.set_kernel(assembler.kernel(0), n_c - 1, assembler.symmetric)
+            sol = op.solve(scene, _grid_height(scene, n_c, dx_c), (p, delta), tol)
             return sol.pressure, sol.penetration, sol.status in SOLVED, sol.iterations
 
         return solve
@@ -222,24 +91,6 @@ def _layer_note(material: Material, motion: Reciprocating | Sliding, wt: float, 
         return ""
     ell = abs(float(motion.velocity(wt))) * min(tau_R)
     return f" (here |v| tau_R = {ell / dx:.2g} cells, tau_R = {min(tau_R):.3g} the fastest relaxation time)"
-
-
-def _mirrored(record: PhaseRecord, wt_source: float) -> PhaseRecord:
-    """The record of the phase half a cycle later: fields mirrored in x, Ft reversed."""
-    s = record.solution
-    sol = replace(
-        s,
-        pressure=s.pressure[::-1].copy(),
-        displacement=s.displacement[::-1].copy(),
-        gap=s.gap[::-1].copy(),
-        contact=s.contact[::-1].copy(),
-        iterations=0,
-        linear_iterations=0,
-        solve_time=0.0,
-        message=f"mirrored from wt = {wt_source:.12g} ({s.message})",
-    )
-    track = None if record.track is None else record.track[::-1].copy()
-    return PhaseRecord(solution=sol, Ft=-record.Ft, track=track, mirrored=True, Ft_perp=record.Ft_perp)
 
 
 def _threads_together(func: Callable[..., xr.Dataset]) -> Callable[..., xr.Dataset]:
@@ -300,8 +151,6 @@ def solve(
     if scene.solver.method == "periodic":
         return _solve_periodic(scene, backend=backend, threads=threads, progress=progress)
     if scene.solver.method == "march":
-        from .march import march
-
         opts = scene.solver
         t_start = time.perf_counter()
         ds = march(
@@ -353,8 +202,7 @@ def solve(
         2.0 * a0 / dx,
         t_setup,
     )
-    conv = Convolver((n, n), backend=backend, threads=threads)
-    boxes = _Boxes(n, backend, threads)
+    op = ContactOperator(n, dx, backend, threads)
     records: list[PhaseRecord | None] = [None] * wt.size
     p_prev, d_prev = None, None
     t_start_guess, levels = 0.0, []
@@ -367,9 +215,8 @@ def solve(
             if levels:
                 log.info("nested start at wt/pi = %.4f: %d coarse grids", wt[i] / np.pi, len(levels))
         K_half = assembler.kernel(k)
-        sol = _solve_on(
-            scene, (conv, boxes, dx), K_half, reach, h, start, scene.solver.tolerance, assembler.symmetric
-        )
+        op.set_kernel(K_half, reach, assembler.symmetric)
+        sol = op.solve(scene, h, start, scene.solver.tolerance)
         sol.solve_time = time.perf_counter() - t_phase
         if sol.status == "under_resolved":
             sol.message += _layer_note(mat, mot, float(wt[i]), dx)
@@ -402,7 +249,7 @@ def solve(
         if progress is not None:
             progress(k, to_solve.size, sol)
     for j in np.flatnonzero(source >= 0):
-        records[j] = _mirrored(records[source[j]], float(wt[source[j]]))
+        records[j] = mirrored_record(records[source[j]], float(wt[source[j]]))
     extra = {
         "solver_method": "timeparametric",
         "cells": float(2.0 * a0 / dx),
@@ -441,8 +288,6 @@ def solve(
 
 def _solve_periodic(scene: Scene, **kw) -> xr.Dataset:  # noqa: ANN003
     """``[solver] method = "periodic"``: ``periodic.solve_periodic``, then the error estimate."""
-    from .periodic import solve_periodic
-
     t_start = time.perf_counter()
     ds = solve_periodic(scene, **kw)
     if scene.solver.error_estimate:

@@ -35,6 +35,7 @@ from numpy.typing import NDArray
 
 from .convolution import Convolver
 from .failures import ContactEdgeError
+from .fixed_point import anderson
 from .greens import love_influence
 from .motion import Reciprocating, Sliding, Trajectory
 from .nested import flat_start, nested_start
@@ -295,16 +296,6 @@ class Marcher:
         return p
 
 
-def _anderson(history_x: list, history_g: list, x: FloatArray, g: FloatArray) -> FloatArray:
-    """One Anderson (type II) update from the residual history g = F(x) - x."""
-    if not history_x:
-        return x + g
-    dX = np.stack([x - hx for hx in history_x], axis=1)
-    dG = np.stack([g - hg for hg in history_g], axis=1)
-    gamma, *_ = np.linalg.lstsq(dG, g, rcond=None)
-    return x + g - (dX + dG) @ gamma
-
-
 def _sphere_frame(lab: _Lab, field: FloatArray, xc: float, yc: float, nwin: int) -> FloatArray:
     """Lab field sampled at the indenter-frame lattice (x_k + xc, y_l + yc), bilinear interpolation."""
     k = (np.arange(nwin) - nwin // 2) * lab.dx
@@ -410,7 +401,7 @@ def march(
         else:
             hist_x.append(x_state.copy())
             hist_g.append(g.copy())
-            x_new = _anderson(hist_x[:-1][-5:], hist_g[:-1][-5:], x_state, g)
+            x_new = anderson(hist_x[:-1][-5:], hist_g[:-1][-5:], x_state, g)
             x_state = x_new
     recs = list(records)
     x = (np.arange(n) - n // 2) * dx

@@ -35,12 +35,13 @@ import xarray as xr
 from numpy.typing import NDArray
 
 from . import greens
+from .contact_operator import BoxConvolvers, cell_height, dense_block, full_kernel
 from .convolution import Convolver
-from .engine import ContactEdgeError, _block, _Boxes, _full_kernel, _mirrored, cell_height, mirror_sources
+from .failures import ContactEdgeError
+from .fixed_point import anderson
 from .greens import KernelAssembler, cell_influence
-from .march import _anderson
 from .motion import Reciprocating
-from .phases import phase_lattice
+from .phases import mirror_sources, mirrored_record, phase_lattice
 from .results import PhaseRecord, to_dataset
 from .scene import Scene
 from .solver import (
@@ -267,10 +268,10 @@ class _Phases:
         self.slope_y = scene.stroke_indenter.slope_y(X2, Y2)
         t0 = time.perf_counter()
         self.assembler = KernelAssembler(scene.material, scene.motion, (n, n), dx, wt_solved)
-        self.K_full = [_full_kernel(self.assembler.kernel(k), n - 1, n) for k in range(wt_solved.size)]
+        self.K_full = [full_kernel(self.assembler.kernel(k), n - 1, n) for k in range(wt_solved.size)]
         self.kernel_time = time.perf_counter() - t0
         self.conv = Convolver((n, n), backend=backend, threads=threads)
-        self.boxes = _Boxes(n, backend, threads)
+        self.boxes = BoxConvolvers(n, backend, threads)
         self.pressure_scale = scene.Fn / (math.pi * scene.a0**2)
         self.length_scale = scene.penetration_scale
         self.last: list[PhaseSolution | None] = [None] * wt_solved.size
@@ -300,7 +301,7 @@ class _Phases:
         ps, ls = self.pressure_scale, self.length_scale
         hs = (self.h + history) / ls
         load = self.scene.Fn / (ps * self.dx * self.dx)
-        block = _block(self.K_full[k], self.n)
+        block = dense_block(self.K_full[k], self.n)
         # the key of solve_phase's own direct solves (the set on its bounding box): shared factors
         box = _bounding_box(active)
         if (box[0].stop - box[0].start) * (box[1].stop - box[1].start) > LOCAL_FRACTION * active.size:
@@ -393,7 +394,7 @@ class _Phases:
             max_iterations=opts.max_iterations,
             p_init=None if prev is None else prev.pressure,
             delta_init=None if prev is None else prev.penetration,
-            block=_block(K_full, self.n),
+            block=dense_block(K_full, self.n),
             restrict=self.boxes,
             symmetric=self.assembler.symmetric,
             time_limit=opts.time_limit,
@@ -501,7 +502,7 @@ def _iterate(cycle: _Cycle, opts, progress) -> tuple[list[PhaseSolution], dict]:
             break
         hist_x.append(x.copy())
         hist_g.append(g.copy())
-        x = _anderson(hist_x[:-1][-ANDERSON_DEPTH:], hist_g[:-1][-ANDERSON_DEPTH:], x, g)
+        x = anderson(hist_x[:-1][-ANDERSON_DEPTH:], hist_g[:-1][-ANDERSON_DEPTH:], x, g)
     stats["converged"] = change < opts.cycle_tolerance
     sols = [_final(ph, k, s) for k, s in enumerate(sols)]
     stats["total_time"] = time.perf_counter() - t0
@@ -605,7 +606,7 @@ def solve_periodic(
         [records[i] for i in solved], stats.get("converged", True), stats["sweeps"], stats["change"]
     )
     for j in np.flatnonzero(source >= 0):
-        records[j] = _mirrored(records[source[j]], float(wt[source[j]]))
+        records[j] = mirrored_record(records[source[j]], float(wt[source[j]]))
     extra = _attrs(scene, n, dx, phases, stats, t_dep, solved.size, wt.size, history)
     x = phases.x
     ds = to_dataset(scene, x, x.copy(), [records[i] for i in report], extra_attrs=extra)

@@ -7,9 +7,12 @@ which uniform lattice holds them all.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 from numpy.typing import NDArray
 
+from .results import PhaseRecord
 from .scene import PHASE_TOLERANCE
 
 FloatArray = NDArray[np.float64]
@@ -56,3 +59,43 @@ def phase_lattice(wt: FloatArray, requested: int | None = None) -> tuple[FloatAr
         f"solver: method = 'periodic' solves on uniform phases, and the scene's phases lie on {where} "
         "phases from the first one: set [solver] periodic_phases = N (or [phases] n = N)"
     )
+
+
+def mirror_sources(wt: np.ndarray, enabled: bool) -> np.ndarray:
+    """For each phase, the index of an earlier solved phase at wt - pi (mod 2 pi, within
+    ``scene.PHASE_TOLERANCE`` rad), or -1.
+
+    With a symmetric indenter, G(q_x, wt + pi) = G(-q_x, wt) (docs/theory.md §4.5, eq. (T22)),
+    so p(x, y, wt + pi) = p(-x, y, wt): the phase need not be solved again.
+    """
+    src = np.full(wt.size, -1, dtype=np.int64)
+    if not enabled:
+        return src
+    solved: list[int] = []
+    for j, w in enumerate(wt):
+        for i in solved:
+            d = np.angle(np.exp(1j * (w - np.pi - wt[i])))
+            if abs(d) <= PHASE_TOLERANCE:
+                src[j] = i
+                break
+        else:
+            solved.append(j)
+    return src
+
+
+def mirrored_record(record: PhaseRecord, wt_source: float) -> PhaseRecord:
+    """The record of the phase half a cycle later: fields mirrored in x, Ft reversed."""
+    s = record.solution
+    sol = replace(
+        s,
+        pressure=s.pressure[::-1].copy(),
+        displacement=s.displacement[::-1].copy(),
+        gap=s.gap[::-1].copy(),
+        contact=s.contact[::-1].copy(),
+        iterations=0,
+        linear_iterations=0,
+        solve_time=0.0,
+        message=f"mirrored from wt = {wt_source:.12g} ({s.message})",
+    )
+    track = None if record.track is None else record.track[::-1].copy()
+    return PhaseRecord(solution=sol, Ft=-record.Ft, track=track, mirrored=True, Ft_perp=record.Ft_perp)

@@ -11,7 +11,7 @@ import pytest
 import xarray as xr
 
 import spectralrecip as sr
-from spectralrecip import engine
+from spectralrecip import contact_operator
 from spectralrecip.cli import main
 from spectralrecip.plot import phase_label, plot_pressure, plot_sliding_comparison, plot_track
 from spectralrecip.units import combine, parse
@@ -87,7 +87,7 @@ def test_ctrl_c_keeps_the_solved_phases_and_exits_130(tmp_path, capsys, monkeypa
     d["solver"]["initial"] = "hertz"
     scene = sr.scene_from_dict(d)
     full = sr.solve(scene)  # the same phases, not interrupted
-    real, calls = engine.solve_phase, []
+    real, calls = contact_operator.solve_phase, []
 
     def interrupted_at_third(*args, **kw):  # noqa: ANN002, ANN003
         calls.append(1)
@@ -95,7 +95,7 @@ def test_ctrl_c_keeps_the_solved_phases_and_exits_130(tmp_path, capsys, monkeypa
             raise KeyboardInterrupt
         return real(*args, **kw)
 
-    monkeypatch.setattr(engine, "solve_phase", interrupted_at_third)
+    monkeypatch.setattr(contact_operator, "solve_phase", interrupted_at_third)
     path = _write(tmp_path, scene)
     assert main(["run", str(path), "-o", str(tmp_path / "s.nc")]) == 130
     out, err = capsys.readouterr()

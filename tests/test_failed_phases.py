@@ -19,7 +19,7 @@ import pytest
 import xarray as xr
 
 import spectralrecip as sr
-from spectralrecip import engine
+from spectralrecip import contact_operator
 from spectralrecip.cli import main
 from spectralrecip.plot import plot_hysteresis, plot_pressure, plot_track
 
@@ -109,7 +109,7 @@ def test_one_failed_coarse_phase_leaves_the_others_estimated(monkeypatch):
     scene = make_scene(n_phases=8, cells=16, fields=[])
     scene = dataclasses.replace(scene, solver=dataclasses.replace(scene.solver, initial="hertz"))
     n_fine = scene.grid.resolve(scene.a0)[0]
-    real, calls = engine.solve_phase, []
+    real, calls = contact_operator.solve_phase, []
 
     def coarse_fails_once(conv, h, *args, **kw):  # noqa: ANN001, ANN002, ANN003
         sol = real(conv, h, *args, **kw)
@@ -119,7 +119,7 @@ def test_one_failed_coarse_phase_leaves_the_others_estimated(monkeypatch):
                 sol.status = "oscillatory"
         return sol
 
-    monkeypatch.setattr(engine, "solve_phase", coarse_fails_once)
+    monkeypatch.setattr(contact_operator, "solve_phase", coarse_fails_once)
     with warnings.catch_warnings():
         warnings.simplefilter("error", sr.ConvergenceWarning)  # the fine run converged: no warning
         ds = sr.solve(scene)
@@ -132,14 +132,14 @@ def test_one_failed_coarse_phase_leaves_the_others_estimated(monkeypatch):
 
 
 def test_any_status_but_converged_is_a_failure(monkeypatch):
-    real = engine.solve_phase
+    real = contact_operator.solve_phase
 
     def oscillates(*args, **kw):  # noqa: ANN002, ANN003
         sol = real(*args, **kw)
         sol.status = "oscillatory"  # converged stays True: the status decides
         return sol
 
-    monkeypatch.setattr(engine, "solve_phase", oscillates)
+    monkeypatch.setattr(contact_operator, "solve_phase", oscillates)
     with pytest.warns(sr.ConvergenceWarning, match=r"4 of 4 phases failed \(oscillatory: 4"):
         ds = sr.solve(make_scene(n_phases=4, cells=12, fields=[], mirror=False))
     assert bool(ds.converged.all()) and not ds.recip.all_converged()

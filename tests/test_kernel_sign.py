@@ -14,7 +14,8 @@ from scipy.sparse.linalg import eigsh
 
 import spectralrecip as sr
 from spectralrecip import greens
-from spectralrecip.engine import _block, _full_kernel
+from spectralrecip.contact_operator import dense_block as _block
+from spectralrecip.contact_operator import full_kernel as _full_kernel
 from spectralrecip.greens import KernelAssembler, symbol_lower_bound
 
 from .conftest import make_scene

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import spectralrecip as sr
-from spectralrecip.engine import mirror_sources
+from spectralrecip.phases import mirror_sources
 from spectralrecip.scene import PHASE_TOLERANCE, Grid, Output, Units
 
 BASE = {

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 import spectralrecip as sr
-from spectralrecip import engine, greens
+from spectralrecip import greens
+from spectralrecip.contact_operator import BoxConvolvers
 from spectralrecip.convolution import Convolver
 from spectralrecip.reference import hereditary_kernel
 from spectralrecip.solver import solve_phase
@@ -90,7 +91,7 @@ def test_products_on_the_contact_box_change_nothing():
     K = greens.love_influence(
         *np.meshgrid(np.arange(-n + 1, n) * dx, np.arange(-n + 1, n) * dx, indexing="ij"), dx, dx, 0.5
     )
-    boxes = engine._Boxes(n, "numpy", None)
+    boxes = BoxConvolvers(n, "numpy", None)
     boxes.set_kernel(K)
     shapes = []
 
