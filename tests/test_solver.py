@@ -161,12 +161,12 @@ def test_cg_out_of_iterations_is_not_called_indefinite():
 
 def test_inexact_active_set_search_gives_the_exact_answer(monkeypatch):
     """Loose GMRES while the set moves, then the full tolerance: the same solution as exact solves."""
-    from spectralrecip import solver
+    from spectralrecip import active_set
 
-    monkeypatch.setattr(solver, "DENSE_FIRST", 0)  # GMRES on every set
+    monkeypatch.setattr(active_set, "DENSE_FIRST", 0)  # GMRES on every set
     scene = make_scene(wt=[-0.45 * np.pi, 0.0], cells=20, fields=["pressure"])
     loose = sr.solve(scene)
-    monkeypatch.setattr(solver, "INEXACT_TOLERANCE", 0.0)
+    monkeypatch.setattr(active_set, "INEXACT_TOLERANCE", 0.0)
     exact = sr.solve(scene)
     assert bool(loose.converged.all()) and bool(exact.converged.all())
     assert int(loose.linear_iterations.sum()) < int(exact.linear_iterations.sum())

@@ -1,0 +1,485 @@
+"""Frictionless normal contact at one phase under load control (paper, eq. 1).
+
+Find p >= 0 and the penetration delta such that, with the gap
+g = h - delta + K p,
+
+    p >= 0,  g >= 0,  p g = 0,  sum(p) dA = Fn.
+
+K is any linear compliance operator (a callable p -> u). The reciprocating
+operator is neither symmetric nor positive definite (docs/theory.md §7.3), so the
+conjugate-gradient method of Polonsky and Keer is not valid; this module uses
+a primal-dual active-set (semismooth Newton) iteration: on the current contact
+set I it solves the bordered non-symmetric system
+
+    [K_II  -1] [p_I  ]   [-h_I]
+    [dA^T   0] [delta] = [ Fn ]
+
+by GMRES (projected CG when the operator is symmetric positive definite, LU for
+small sets), then moves into I the cells that penetrate and out of I the cells
+with tensile pressure, until I no longer changes. When that iteration stagnates
+or cycles, the operator's symmetric part on the last set decides: positive
+definite, Fischer-Burmeister Newton solves the phase; not, the phase is reported
+"indefinite". Every result carries its own checks (load error, min pressure,
+min gap, complementarity), a converged flag and a status; a failed iteration is
+reported, never hidden.
+
+References
+----------
+M. Hintermueller, K. Ito, K. Kunisch, The primal-dual active set strategy as a
+semismooth Newton method, SIAM J. Optim. 13 (2002) 865, doi:10.1137/S1052623401383558.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from typing import NamedTuple
+
+import numpy as np
+import scipy.sparse.linalg as spla
+from numpy.typing import NDArray
+
+from .contact_checks import (
+    STALL_ITERATIONS,
+    PhaseSolution,
+    _bounding_box,
+    _classify_alternation,
+    _definite,
+    _finish,
+)
+from .fischer_burmeister import _after_failure
+
+FloatArray = NDArray[np.float64]
+#: a bounding-box convolver factory: shape -> (p -> K p on that box)
+Restrict = Callable[[tuple[int, int]], Callable[[FloatArray], FloatArray]]
+
+
+#: largest contact set (cells) for the dense fallback of a stalled GMRES solve
+DENSE_LIMIT = 6000
+
+
+#: contact sets up to this size are solved directly (LU beats ~100 GMRES steps there;
+#: measured with the bounding-box products, paper loop, 64 phases: at 32 cells 0.44 s
+#: (400) vs 0.45 s (800) vs 0.69 s (GMRES only); at 64 cells LU for 400..800-cell sets
+#: was slower: 2.4 s (800) vs 1.5 s (GMRES only, as 400 there))
+DENSE_FIRST = 400
+
+
+#: the GMRES products use a convolution on the bounding box of the contact set when
+#: that box has at most this fraction of the grid's cells (elastic Hertz at 511^2,
+#: contact diameter half the width: 19 ms -> 2.5 ms per product)
+LOCAL_FRACTION = 0.6
+
+
+#: linear-solve tolerance while the contact set is still moving (inexact Newton; the last solve
+#: on the stable set is to the full tolerance). Measured, paper loop at 64 cells, 64 phases:
+#: GMRES steps 3127 -> 2039, solve time 2.1 s -> 1.6 s, mu and penetration equal to 10 digits
+INEXACT_TOLERANCE = 1e-4
+
+
+#: LU factors kept per operator by a ``Factors`` cache (the most recently used contact sets)
+FACTORS_KEPT = 4
+
+
+class Factors:
+    """LU factors of the bordered matrix on the contact sets met, for one fixed operator.
+
+    A caller that solves the same operator again and again (the periodic method's
+    sweeps, docs/theory.md §11.3) passes one to ``solve_phase``: a contact set met
+    before is then solved by back substitution instead of a new factorisation.
+    The block of a translation-invariant kernel depends only on the set's shape,
+    which is the key.
+    """
+
+    def __init__(self) -> None:
+        self._store: dict[tuple, tuple] = {}
+
+    def solve(
+        self, key: tuple, build: Callable[[], FloatArray], b: FloatArray
+    ) -> tuple[FloatArray, FloatArray]:
+        """x with A x = b for the matrix of ``key`` (built by ``build()`` once); returns (x, A)."""
+        import scipy.linalg
+
+        if key not in self._store:
+            A = build()
+            self._store[key] = (A, scipy.linalg.lu_factor(A, check_finite=False))
+            while len(self._store) > FACTORS_KEPT:
+                self._store.pop(next(iter(self._store)))
+        else:
+            self._store[key] = self._store.pop(key)  # most recent last
+        A, lu = self._store[key]
+        return scipy.linalg.lu_solve(lu, b, check_finite=False), A
+
+
+def _bordered_matrix(block: FloatArray, load: float) -> FloatArray:
+    n = block.shape[0]
+    A = np.zeros((n + 1, n + 1))
+    A[:n, :n] = block
+    A[:n, n] = -1.0
+    A[n, :n] = 1.0 / load
+    return A
+
+
+def _dense_bordered(
+    block: FloatArray | Callable[[], FloatArray],
+    h_act: FloatArray,
+    load: float,
+    tolerance: float,
+    factors: tuple[Factors, tuple] | None = None,
+) -> tuple[FloatArray, float, bool]:
+    """Direct (LU) solve of the bordered system given the dense block K_II (scaled units).
+
+    With ``factors`` = (cache, key), ``block`` is a callable building K_II, called
+    only when the cache does not hold the key's factors.
+    """
+    n = h_act.size
+    b = np.concatenate([-h_act, [1.0]])
+    if factors is not None:
+        cache, key = factors
+        x, A = cache.solve(key, lambda: _bordered_matrix(block(), load), b)
+        if not np.all(np.isfinite(x)):
+            return np.zeros(n), 0.0, False
+    else:
+        A = _bordered_matrix(block, load)
+        try:
+            x = np.linalg.solve(A, b)
+        except np.linalg.LinAlgError:
+            return np.zeros(n), 0.0, False
+    ok = bool(np.linalg.norm(A @ x - b) <= max(tolerance, 1e-12) * 10.0 * np.linalg.norm(b))
+    return x[:n], float(x[n]), ok
+
+
+def _projected_cg(
+    matvec: Callable[[FloatArray], FloatArray],
+    h_act: FloatArray,
+    load: float,
+    x0: FloatArray,
+    tolerance: float,
+    max_linear: int,
+) -> tuple[FloatArray, float, int, str]:
+    """The bordered system for a symmetric positive definite K_II: CG on sum(p) = load.
+
+    Minimises p.K p / 2 + h.p on the affine plane sum(p) = load: the residual is
+    projected on that plane (its mean removed), the Lagrange multiplier is the
+    penetration, delta = mean(K p + h). One product per iteration, no basis kept.
+    Returns p, delta, iterations and "" or the failure ("max_linear", "curvature").
+    """
+    p = x0[:-1].copy()
+    p = p * (load / p.sum()) if p.sum() > 0 else np.full(p.size, load / p.size)
+    Kp = matvec(p)
+    r = -h_act - Kp
+    r -= r.mean()
+    bnorm = float(np.sqrt(np.dot(h_act, h_act) + 1.0))
+    rr = float(np.dot(r, r))
+    d = r.copy()
+    for it in range(1, max_linear + 1):
+        if np.sqrt(rr) <= tolerance * bnorm:
+            return p, float(np.mean(Kp + h_act)), it - 1, ""
+        Kd = matvec(d)
+        curvature = float(np.dot(d, Kd))
+        if curvature <= 0.0:  # not positive definite on this set
+            return p, 0.0, it, "curvature"
+        alpha = rr / curvature
+        p += alpha * d
+        Kp += alpha * Kd
+        Kd -= Kd.mean()
+        r -= alpha * Kd
+        rr, rr_old = float(np.dot(r, r)), rr
+        d = r + (rr / rr_old) * d
+    return p, 0.0, max_linear, "max_linear"
+
+
+class _Linear(NamedTuple):
+    """Result of a bordered solve: p_I, delta, Krylov iterations, solved?, and what happened."""
+
+    p: FloatArray
+    delta: float
+    iterations: int
+    ok: bool
+    stalled: bool = False  # the Krylov method stalled (LU may still have solved the set)
+    failure: str = ""  # why the set is not solved: "curvature" (CG), "max_linear", "stalled"
+
+
+def _bordered_solve(
+    apply: Callable[[FloatArray], FloatArray],
+    active: NDArray[np.bool_],
+    h: FloatArray,
+    load: float,
+    x0: FloatArray,
+    tolerance: float,
+    max_linear: int,
+    block: Callable[[NDArray[np.bool_]], FloatArray] | None = None,
+    symmetric: bool = False,
+    dense_first: int = DENSE_FIRST,
+    factors: Factors | None = None,
+) -> _Linear:
+    """Solve the bordered system on the active set (scaled units).
+
+    Small sets (``dense_first``) by a direct LU solve of the dense block; otherwise
+    projected CG for a symmetric positive definite operator, GMRES for any other;
+    if that stalls (an ill-conditioned contact set of the indefinite operator)
+    and a dense block is available, LU.
+    """
+    n = int(active.sum())
+    if block is not None and n <= dense_first:
+        if factors is not None:
+            key = (active.shape, np.packbits(active).tobytes())
+            p_act, delta, ok = _dense_bordered(
+                lambda: block(active), h[active], load, tolerance, (factors, key)
+            )
+        else:
+            p_act, delta, ok = _dense_bordered(block(active), h[active], load, tolerance)
+        if ok:
+            return _Linear(p_act, delta, 0, True)
+    full = np.zeros(active.shape)
+
+    def product(x: FloatArray) -> FloatArray:
+        full[...] = 0.0
+        full[active] = x
+        return apply(full)[active]
+
+    if symmetric:
+        p_act, delta, count, failure = _projected_cg(product, h[active], load, x0, tolerance, max_linear)
+    else:
+
+        def matvec(x: FloatArray) -> FloatArray:
+            return np.concatenate([product(x[:n]) - x[n], [x[:n].sum() / load]])
+
+        calls = [0]
+
+        def callback(_: float) -> None:
+            calls[0] += 1
+
+        x, info = spla.gmres(
+            spla.LinearOperator((n + 1, n + 1), matvec=matvec, dtype=float),
+            np.concatenate([-h[active], [1.0]]),
+            x0=x0,
+            rtol=tolerance,
+            atol=0.0,
+            restart=min(n + 1, 200),
+            maxiter=max(1, max_linear // min(n + 1, 200)),
+            callback=callback,
+            callback_type="pr_norm",
+        )
+        p_act, delta, count, failure = x[:n], float(x[n]), calls[0], "" if info == 0 else "stalled"
+    if not failure:
+        return _Linear(p_act, delta, count, True)
+    if block is not None and n <= DENSE_LIMIT:
+        p_lu, delta_lu, ok = _dense_bordered(block(active), h[active], load, tolerance)
+        return _Linear(p_lu, delta_lu, count, ok, stalled=True, failure="" if ok else failure)
+    return _Linear(p_act, delta, count, False, stalled=True, failure=failure)
+
+
+def _local(
+    op: Callable[[FloatArray], FloatArray],
+    restrict: Restrict | None,
+    active: NDArray[np.bool_],
+    pressure_scale: float,
+    length_scale: float,
+) -> tuple[tuple[slice, slice], Callable[[FloatArray], FloatArray]]:
+    """The operator on the bounding box of the contact set (products there need only that box).
+
+    ``restrict(shape)`` returns the same convolution on a grid of that shape (the
+    kernel cropped to its offsets). Used when the box is small enough to pay off.
+    """
+    full = (slice(None), slice(None))
+    if restrict is None:
+        return full, op
+    sub = _bounding_box(active)
+    shape = (sub[0].stop - sub[0].start, sub[1].stop - sub[1].start)
+    if shape[0] * shape[1] > LOCAL_FRACTION * active.size:
+        return full, op
+    box = restrict(shape)
+
+    def local(ps: FloatArray) -> FloatArray:
+        return box(ps * pressure_scale) / length_scale
+
+    return sub, local
+
+
+def _scaled(
+    apply: Callable[[FloatArray], FloatArray],
+    h: FloatArray,
+    Fn: float,
+    dA: float,
+    pressure_scale: float,
+    length_scale: float,
+) -> tuple[FloatArray, float, Callable[[FloatArray], FloatArray]]:
+    """The problem in scaled units: profile h / length_scale, the load as a sum of scaled pressures, the operator."""
+
+    def op(ps: FloatArray) -> FloatArray:
+        return apply(ps * pressure_scale) / length_scale
+
+    return h / length_scale, Fn / (pressure_scale * dA), op
+
+
+def _hertz_start(hs: FloatArray) -> FloatArray:
+    """Hertz-like initial pressure: h / (a0^2/R) < 1/2 is r < a0 for a sphere (scaled units)."""
+    p = np.where(hs < 0.5, np.sqrt(np.clip(1.0 - 2.0 * hs, 0.0, None)), 0.0)
+    return p if p.any() else (hs <= hs.min()).astype(float)
+
+
+def solve_phase(
+    apply: Callable[[FloatArray], FloatArray],
+    h: FloatArray,
+    Fn: float,
+    dA: float,
+    pressure_scale: float,
+    length_scale: float,
+    *,
+    tolerance: float = 1e-10,
+    max_iterations: int = 100,
+    max_linear: int = 2000,
+    p_init: FloatArray | None = None,
+    delta_init: float | None = None,
+    block: Callable[[NDArray[np.bool_]], FloatArray] | None = None,
+    restrict: Restrict | None = None,
+    symmetric: bool = False,
+    time_limit: float | None = None,
+    factors: Factors | None = None,
+) -> PhaseSolution:
+    """Solve the load-controlled contact problem for one compliance operator.
+
+    Parameters
+    ----------
+    apply : callable
+        u = apply(p): surface displacement (length) from cell pressures (pressure).
+    h : array
+        Indenter profile at the cell centres, length units.
+    Fn : float
+        Normal load, force units.
+    dA : float
+        Cell area, length^2.
+    pressure_scale, length_scale : float
+        Scales for the internal unknowns and for the reported checks: the mean
+        Hertz pressure Fn/(pi a0^2) and the Hertz penetration a0^2/R.
+    tolerance : float
+        Relative residual of the linear solves, and the threshold (relative to
+        max p, and to length_scale) below which a tensile pressure or a
+        negative gap counts as zero.
+    max_iterations : int
+        Active-set iterations before giving up.
+    p_init, delta_init :
+        Warm start (e.g. the neighbouring phase).
+    block : callable, optional
+        block(active) -> dense K_II (length/pressure) on a contact set, used for
+        small sets and when GMRES stalls.
+    restrict : callable, optional
+        restrict(shape) -> the same operator on a grid of that shape (length /
+        pressure): the GMRES products then run on the bounding box of the
+        contact set, the full grid being needed only for the gaps.
+    symmetric : bool
+        The operator is symmetric positive definite (elastic): the linear solves
+        use projected CG instead of GMRES.
+    time_limit : float, optional
+        Seconds after which the active-set iteration stops (status "time_limit").
+    factors : Factors, optional
+        LU factors of earlier solves with the same operator and ``block``: the small
+        sets solved directly reuse them (the same solution, without refactorising).
+
+    Besides ``max_iterations`` the iteration stops on a repeated active set
+    ("cycling") and when ``STALL_ITERATIONS`` iterations bring no fewer violating
+    cells than the best so far ("stagnation"): the time-parametric operator of a
+    stiff material has phases with no solution (docs/theory.md §7.3), which an
+    iteration cap alone would turn into minutes of work for nothing. Once GMRES
+    stalls on a phase, its later sets are solved by LU.
+    """
+    t0 = time.perf_counter()
+    hs, load, op = _scaled(apply, h, Fn, dA, pressure_scale, length_scale)
+    scaled_block = None
+    if block is not None:
+
+        def scaled_block(act: NDArray[np.bool_]) -> FloatArray:
+            return block(act) * (pressure_scale / length_scale)
+
+    if p_init is not None and np.any(p_init > 0):
+        p = p_init / pressure_scale
+        active = p > 0
+        delta = (delta_init if delta_init is not None else 0.0) / length_scale
+    else:
+        p = _hertz_start(hs)
+        active = p > 0
+        delta = 1.0
+    seen: set[bytes] = set()
+    solved = active.copy()
+    converged, message, status, linear_total, it = False, "", "max_iterations", 0, 0
+    dense_first, best, best_it = DENSE_FIRST, np.inf, 0
+    # inexact Newton: the contact set is found with loose linear solves, then solved to the tolerance
+    # (GMRES only: CG from the Hertz-like start needs the same steps either way, measured at 511^2)
+    linear_tol = tolerance if symmetric else max(tolerance, INEXACT_TOLERANCE)
+    for it in range(1, max_iterations + 1):
+        x0 = np.concatenate([p[active], [delta]])
+        box, op_box = _local(op, restrict, active, pressure_scale, length_scale)
+        lin = _bordered_solve(
+            op_box,
+            active[box],
+            hs[box],
+            load,
+            x0,
+            linear_tol,
+            max_linear,
+            scaled_block,
+            symmetric,
+            dense_first,
+            factors,
+        )
+        if lin.stalled:  # the Krylov method stalled on this operator: LU for the rest of the phase
+            dense_first = DENSE_LIMIT
+        linear_total += lin.iterations
+        delta = lin.delta
+        p = np.zeros(hs.shape)
+        p[active] = lin.p
+        gap = hs - delta + op(p)
+        solved = active.copy()
+        if not lin.ok:
+            status = "not_positive_definite" if lin.failure == "curvature" else "linear_solve_failed"
+            method = "CG" if symmetric else "GMRES"
+            message = (
+                f"linear solve failed ({method}, then LU if small enough) on {active.sum()} contact cells"
+            )
+            break
+        tensile = active & (p < -linear_tol * max(p.max(), 1e-300))
+        penetrating = ~active & (gap < -linear_tol)
+        violations = int(tensile.sum() + penetrating.sum())
+        if violations == 0 and linear_tol > tolerance:  # stable when solved loosely: now to full accuracy
+            linear_tol, best, best_it = tolerance, np.inf, it
+            seen.clear()
+            continue
+        if violations == 0:
+            converged, status, message = True, "converged", "contact set stable"
+            break
+        active = (active & ~tensile) | penetrating
+        if not active.any():
+            status, message = "empty_contact", "contact set became empty"
+            break
+        key = np.packbits(active).tobytes()
+        if key in seen:
+            status, message = "cycling", f"active set cycles after {it} iterations (no unique solution found)"
+            break
+        seen.add(key)
+        if violations < best:
+            best, best_it = violations, it
+        elif it - best_it >= STALL_ITERATIONS:
+            status = "stagnation"
+            message = f"stagnation: no fewer than {best} violating cells in {STALL_ITERATIONS} iterations"
+            break
+        if time_limit is not None and time.perf_counter() - t0 > time_limit:
+            status, message = "time_limit", f"time limit {time_limit:g} s reached after {it} iterations"
+            break
+    else:
+        message = f"no stable contact set after {max_iterations} iterations"
+    thresholds = (
+        10.0 * tolerance,
+        10.0 * tolerance,
+        max(100.0 * tolerance, 1e-12),
+        max(1e3 * tolerance, 1e-9),
+    )
+    if not converged and status in ("stagnation", "cycling", "max_iterations") and scaled_block is not None:
+        p, delta, converged, status, message = _after_failure(
+            scaled_block, hs, load, solved, p, delta, tolerance, status, message
+        )
+    scales = (pressure_scale, length_scale, dA, Fn)
+    sol = _finish(p, delta, op, hs, scales, converged, message, (it, linear_total), thresholds, t0, status)
+    if sol.status == "oscillatory":
+        _classify_alternation(sol, _definite(scaled_block, sol.contact) if scaled_block else (None, None))
+    return sol
