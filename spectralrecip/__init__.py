@@ -10,8 +10,8 @@ contact solve at each phase omega t.
 """
 
 from ._version import __version__
-from .engine import ContactEdgeError, solve
-from .failures import ConvergenceWarning
+from .engine import solve
+from .failures import ContactEdgeError, ConvergenceWarning
 from .indenter import Ellipsoid, Punch, Sphere
 from .material import Material
 from .motion import Reciprocating, Sliding

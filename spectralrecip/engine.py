@@ -14,11 +14,12 @@ import numpy as np
 import xarray as xr
 from threadpoolctl import threadpool_limits
 
-from . import greens, validity
-from .contact_operator import ContactOperator, cell_height
+from . import validity
+from .contact_operator import ContactOperator
 from .convolution import compute_threads
 from .error_estimate import add_error_estimate
-from .failures import ContactEdgeError, warn_if_failed
+from .failures import warn_if_failed
+from .frame import IndenterFrame
 from .greens import KernelAssembler
 from .march import march
 from .material import Material
@@ -45,13 +46,6 @@ def _track(K_half: np.ndarray, reach: int, p: np.ndarray, kmax: int) -> np.ndarr
     return conv[k + ic + reach]
 
 
-def _grid_height(scene: Scene, n: int, dx: float) -> np.ndarray:
-    """The indenter height averaged over each cell of the centred n x n grid of cells dx."""
-    x = (np.arange(n) - (n - 1) // 2) * dx
-    X, Y = np.meshgrid(x, x, indexing="ij")
-    return cell_height(scene.stroke_indenter, X, Y, dx)
-
-
 def initial_pressure(
     scene: Scene, n: int, dx: float, wt: float, backend: str = "pyfftw", threads: int | None = None
 ) -> tuple[np.ndarray | None, float | None, list[tuple[int, int, bool]]]:
@@ -74,7 +68,7 @@ def initial_pressure(
             assembler = KernelAssembler(material, scene.motion, (n_c, n_c), dx_c, np.array([wt]))
             op = ContactOperator(n_c, dx_c, backend, threads)
             op.set_kernel(assembler.kernel(0), n_c - 1, assembler.symmetric)
-            sol = op.solve(scene, _grid_height(scene, n_c, dx_c), (p, delta), tol)
+            sol = op.solve(scene, IndenterFrame.of(scene, n_c, dx_c).height, (p, delta), tol)
             return sol.pressure, sol.penetration, sol.status in SOLVED, sol.iterations
 
         return solve
@@ -160,6 +154,8 @@ def solve(
             cycle_tolerance=opts.cycle_tolerance,
             start=opts.start,
             progress=progress,
+            backend=backend,
+            threads=threads,
         )
         if opts.error_estimate:
             add_error_estimate(ds, scene, _march_edges(ds), _rerun(backend, threads))
@@ -167,15 +163,11 @@ def solve(
         warn_if_failed(ds, "solve (march)", stacklevel=3)
         return ds
     t_start = time.perf_counter()
-    mat, mot, ind = scene.material, scene.motion, scene.stroke_indenter
+    mat, mot = scene.material, scene.motion
     a0 = scene.a0
-    n, dx = scene.grid.resolve(a0)
+    frame = IndenterFrame.of(scene)
+    n, dx, x, h = frame.n, frame.dx, frame.x, frame.height
     ic = (n - 1) // 2
-    x = (np.arange(n) - ic) * dx
-    X2, Y2 = np.meshgrid(x, x, indexing="ij")
-    h = cell_height(ind, X2, Y2, dx)
-    slope, slope_y = ind.slope_x(X2, Y2), ind.slope_y(X2, Y2)
-    dA = dx * dx
     wt = np.asarray(scene.wt)
     source = mirror_sources(wt, scene.mirrored)
     to_solve = np.flatnonzero(source < 0)
@@ -220,19 +212,13 @@ def solve(
         sol.solve_time = time.perf_counter() - t_phase
         if sol.status == "under_resolved":
             sol.message += _layer_note(mat, mot, float(wt[i]), dx)
-        touches = sol.contact[[0, -1], :].any() or sol.contact[:, [0, -1]].any()
-        if touches and sol.converged:
-            raise ContactEdgeError(
-                f"the contact reaches the domain edge at wt = {wt[i]:.4f} rad "
-                f"(half width {scene.grid.half_width:g} a0): raise [grid] half_width"
-            )
-        Ft = -float(np.sum(sol.pressure * slope) * dA)  # Ft = int p du/dx dA, u = delta - h in contact
+        frame.check_edge(sol, f"wt = {wt[i]:.4f} rad", scene.grid.half_width)
+        Ft, Ft_perp = frame.forces(sol.pressure)  # Ft = int p du/dx dA, u = delta - h in contact
         track = None
         if X_lab is not None:
             u_sphere = _track(K_half, reach, sol.pressure, kmax)
             xs = np.arange(-kmax, kmax + 1) * dx
             track = np.interp(X_lab - mot.xc(wt[i]), xs, u_sphere)
-        Ft_perp = -float(np.sum(sol.pressure * slope_y) * dA)
         records[i] = PhaseRecord(solution=sol, Ft=Ft, track=track, Ft_perp=Ft_perp)
         (log.info if sol.status != "converged" else log.debug)(
             "phase %d/%d, wt/pi = %.4f: %s, %d active-set iterations, %d linear, %.3f s",
@@ -251,14 +237,7 @@ def solve(
     for j in np.flatnonzero(source >= 0):
         records[j] = mirrored_record(records[source[j]], float(wt[source[j]]))
     extra = {
-        "solver_method": "timeparametric",
-        "cells": float(2.0 * a0 / dx),
-        "dx": dx,
-        "n": n,
-        "half_width": float(ic * dx / a0),
-        "Estar0": mat.reduced(mat.E0),
-        "subcells": greens.SUBCELLS,
-        "alias_zones": greens.ZONES,
+        **frame.attrs(scene, "timeparametric", backend),
         "harmonics_evaluated": assembler.harmonics_evaluated,
         "phases_solved": int(to_solve.size),
         "phases_mirrored": int(wt.size - to_solve.size),
@@ -270,8 +249,6 @@ def solve(
             for n_c, it, ok in levels
         )
         or "none",
-        "backend": backend,
-        "tolerance": scene.solver.tolerance,
     }
     if isinstance(mot, Reciprocating):
         extra["track_margin"] = scene.grid.half_width * a0 if X_lab is not None else 0.0

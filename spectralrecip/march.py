@@ -36,6 +36,7 @@ from numpy.typing import NDArray
 from .convolution import Convolver
 from .failures import ContactEdgeError
 from .fixed_point import anderson
+from .frame import IndenterFrame
 from .greens import love_influence
 from .motion import Reciprocating, Sliding, Trajectory
 from .nested import flat_start, nested_start
@@ -142,7 +143,10 @@ class Marcher:
         Steady sliding only: the duration of the march (sets the lab grid's length).
     """
 
-    def __init__(self, scene: Scene, t_end: float | None = None) -> None:
+    def __init__(
+        self, scene: Scene, t_end: float | None = None, backend: str = "pyfftw", threads: int | None = None
+    ) -> None:
+        self.backend, self.threads = backend, threads
         self.scene = scene
         mat, mot = scene.material, scene.motion
         a0 = scene.a0
@@ -163,9 +167,9 @@ class Marcher:
         self.lab = _Lab(x.size, y.size, dx, x, y, n)
         self.C = np.asarray(mat.C)
         self.tau = np.asarray(mat.tau)
-        self.window_conv = Convolver((n, n))
+        self.window_conv = Convolver((n, n), backend=backend, threads=threads)
         self.window_conv.set_kernel(_love_offsets(n, n, dx, mat.nu))
-        self.lab_conv = Convolver((x.size, y.size))
+        self.lab_conv = Convolver((x.size, y.size), backend=backend, threads=threads)
         self.lab_conv.set_kernel(_love_offsets(x.size, y.size, dx, mat.nu))
         self.r = np.zeros((self.C.size, x.size, y.size))  # internal variables r_j
         self.sigma = np.zeros((x.size, y.size))  # elastic displacement of the current pressure
@@ -262,7 +266,7 @@ class Marcher:
         xc, yc = float(xs[n // 2]), float(ys[n // 2])  # the window centre, relative to the indenter
 
         def solve(n_c: int, dx_c: float, p: FloatArray, delta: float | None, tol: float):  # noqa: ANN202
-            conv = Convolver((n_c, n_c))
+            conv = Convolver((n_c, n_c), backend=self.backend, threads=self.threads)
             conv.set_kernel(_love_offsets(n_c, n_c, dx_c, nu))
             w = (np.arange(n_c) - n_c // 2) * dx_c
             X, Y = np.meshgrid(w + xc, w + yc, indexing="ij")
@@ -318,6 +322,8 @@ def march(
     cycle_tolerance: float = 1e-4,
     start: str = "periodic",
     progress: Callable[[int, int, float], None] | None = None,
+    backend: str = "pyfftw",
+    threads: int | None = None,
 ) -> xr.Dataset:
     """Exact time-marching solution of a reciprocating (or steady sliding) scene.
 
@@ -340,11 +346,13 @@ def march(
     progress : callable, optional
         Called as progress(k, max_cycles, change) after each cycle k (change: relative,
         as ``cycle_tolerance``); for steady sliding, progress(k, steps + 1, nan) after each step.
+    backend, threads :
+        The FFT library and threads of the lab and window convolutions (``engine.solve``).
     """
     t0 = time.perf_counter()
     mot = scene.motion
     if isinstance(mot, Sliding):
-        return _march_sliding(scene, steps_per_cycle, progress)
+        return _march_sliding(scene, steps_per_cycle, progress, backend, threads)
     if start not in ("periodic", "rest"):
         raise ValueError(f"march: start must be 'periodic' or 'rest', got {start!r}")
     wt = np.asarray(scene.wt)
@@ -366,7 +374,7 @@ def march(
     snap = np.abs(out_theta - grid[near]) <= PHASE_TOLERANCE
     out_theta[snap] = grid[near[snap]]
     thetas = np.unique(np.concatenate([grid, out_theta]))
-    marcher = Marcher(scene)
+    marcher = Marcher(scene, backend=backend, threads=threads)
     omega = mot.omega
     mu_hist, pen_hist, area_hist, t_hist = [], [], [], []
     hist_x: list = []
@@ -406,19 +414,13 @@ def march(
     recs = list(records)
     x = (np.arange(n) - n // 2) * dx
     extra = {
-        "solver_method": "march",
-        "cells": float(2.0 * scene.a0 / dx),
-        "dx": dx,
-        "n": n,
-        "half_width": float((n // 2) * dx / scene.a0),
-        "Estar0": scene.material.reduced(scene.material.E0),
+        **IndenterFrame.of(scene, n, dx, centre=n // 2).attrs(scene, "march", backend, kernel=False),
         "steps_per_cycle": int(steps_per_cycle),
         "cycles": int(sweeps),
         "cycle_change": change,
         "cycle_tolerance": cycle_tolerance,
         "start": start,
         "periodic_converged": int(change < cycle_tolerance),
-        "tolerance": scene.solver.tolerance,
     }
     ds = to_dataset(
         scene, x, x.copy(), recs, X=marcher.lab.x if scene.output.track else None, extra_attrs=extra
@@ -537,7 +539,11 @@ def _record(
 
 
 def _march_sliding(
-    scene: Scene, steps: int | None, progress: Callable[[int, int, float], None] | None = None
+    scene: Scene,
+    steps: int | None,
+    progress: Callable[[int, int, float], None] | None = None,
+    backend: str = "pyfftw",
+    threads: int | None = None,
 ) -> xr.Dataset:
     """Steady sliding: march from rest at constant speed until the memory has faded.
 
@@ -556,7 +562,7 @@ def _march_sliding(
             f"march: steady sliding would need {steps} steps (v tau is {mot.v * max(scene.material.tau):.3g}, "
             f"dx {dx:.3g}); the time-parametric sliding kind is exact for steady sliding"
         )
-    marcher = Marcher(scene, t_end=t_end)
+    marcher = Marcher(scene, t_end=t_end, backend=backend, threads=threads)
     ts = np.linspace(0.0, t_end, steps + 1)
     mu_hist, pen_hist, area_hist = [], [], []
     sol, Ft = None, 0.0
@@ -578,13 +584,9 @@ def _march_sliding(
     rec = _record(marcher, sol, Ft, float(mot.v * ts[-1]), 0.0, n, 0.0)
     x = (np.arange(n) - n // 2) * dx
     extra = {
-        "cells": float(2.0 * scene.a0 / dx),
-        "dx": dx,
-        "n": n,
+        **IndenterFrame.of(scene, n, dx, centre=n // 2).attrs(scene, "march", backend, kernel=False),
         "steps": int(steps),
         "march_time": t_end,
-        "Estar0": scene.material.reduced(scene.material.E0),
-        "tolerance": scene.solver.tolerance,
     }
     ds = to_dataset(scene, x, x.copy(), [rec], extra_attrs=extra)
     ds.attrs["method"] = "exact lab-frame time marching (internal variables), from rest"

@@ -35,10 +35,10 @@ import xarray as xr
 from numpy.typing import NDArray
 
 from . import greens
-from .contact_operator import BoxConvolvers, cell_height, dense_block, full_kernel
+from .contact_operator import BoxConvolvers, dense_block, full_kernel
 from .convolution import Convolver
-from .failures import ContactEdgeError
 from .fixed_point import anderson
+from .frame import IndenterFrame
 from .greens import KernelAssembler, cell_influence
 from .motion import Reciprocating
 from .phases import mirror_sources, mirrored_record, phase_lattice
@@ -258,14 +258,9 @@ class _Phases:
 
     def __init__(self, scene: Scene, n: int, dx: float, wt_solved: FloatArray, backend: str, threads) -> None:  # noqa: ANN001
         self.scene = scene
-        self.n, self.dx = n, dx
-        ic = (n - 1) // 2
-        x = (np.arange(n) - ic) * dx
-        X2, Y2 = np.meshgrid(x, x, indexing="ij")
-        self.x = x
-        self.h = cell_height(scene.stroke_indenter, X2, Y2, dx)
-        self.slope = scene.stroke_indenter.slope_x(X2, Y2)
-        self.slope_y = scene.stroke_indenter.slope_y(X2, Y2)
+        self.n, self.dx, self.backend = n, dx, backend
+        self.frame = IndenterFrame.of(scene, n, dx)
+        self.x, self.h = self.frame.x, self.frame.height
         t0 = time.perf_counter()
         self.assembler = KernelAssembler(scene.material, scene.motion, (n, n), dx, wt_solved)
         self.K_full = [full_kernel(self.assembler.kernel(k), n - 1, n) for k in range(wt_solved.size)]
@@ -362,11 +357,7 @@ class _Phases:
 
     def _edge(self, k: int, sol: PhaseSolution) -> None:
         """ContactEdgeError if a converged contact reaches the domain edge."""
-        if sol.converged and (sol.contact[[0, -1], :].any() or sol.contact[:, [0, -1]].any()):
-            raise ContactEdgeError(
-                f"the contact reaches the domain edge at solved phase {k} (half width "
-                f"{self.scene.grid.half_width:g} a0): raise [grid] half_width"
-            )
+        self.frame.check_edge(sol, f"solved phase {k}", self.scene.grid.half_width)
 
     def solve(self, k: int, history: FloatArray, final: bool = True) -> PhaseSolution:
         """Solve solved-phase k with the known history displacement added to the height.
@@ -599,8 +590,7 @@ def solve_periodic(
     sols, stats = _iterate(cycle, scene.solver, progress)
     records: list[PhaseRecord | None] = [None] * wt.size
     for k, i in enumerate(solved):
-        Ft = -float(np.sum(sols[k].pressure * phases.slope) * dx * dx)
-        Ft_perp = -float(np.sum(sols[k].pressure * phases.slope_y) * dx * dx)
+        Ft, Ft_perp = phases.frame.forces(sols[k].pressure)
         records[i] = PhaseRecord(solution=sols[k], Ft=Ft, Ft_perp=Ft_perp)
     _finalise_status(
         [records[i] for i in solved], stats.get("converged", True), stats["sweeps"], stats["change"]
@@ -618,14 +608,7 @@ def solve_periodic(
 def _attrs(scene, n, dx, phases, stats, t_dep, nsolved, nwt, history) -> dict:  # noqa: ANN001
     """The run's numerical settings and the time of its parts (s)."""
     return {
-        "solver_method": "periodic",
-        "cells": float(2.0 * scene.a0 / dx),
-        "dx": dx,
-        "n": n,
-        "half_width": float(((n - 1) // 2) * dx / scene.a0),
-        "Estar0": scene.material.reduced(scene.material.E0),
-        "subcells": greens.SUBCELLS,
-        "alias_zones": greens.ZONES,
+        **phases.frame.attrs(scene, "periodic", phases.backend),
         "phases_solved": int(nsolved),
         "phases_mirrored": int(nwt - nsolved),
         "periodic_phases": int(nwt),
@@ -639,5 +622,4 @@ def _attrs(scene, n, dx, phases, stats, t_dep, nsolved, nwt, history) -> dict:  
         "periodic_converged": int(stats.get("converged", True)),
         "quick_solves": int(phases.quick_count),
         "history_lattice": "none (elastic)" if history is None else f"{history.L} x {history.ly}",
-        "tolerance": scene.solver.tolerance,
     }

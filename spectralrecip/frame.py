@@ -1,0 +1,83 @@
+"""The indenter frame of a scene: what every method (time-parametric, periodic, march) shares.
+
+The centred grid of cells dx, the indenter's heights and slopes on it (in the stroke's frame,
+``Scene.stroke_indenter``), the tangential forces of a pressure field (docs/theory.md §5, eq.
+(T26): Ft = -int p dh/dx dA along the stroke, and the force across it), the domain-edge check,
+and the attrs of the numerical settings common to the methods' Datasets.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from . import greens
+from .contact_operator import cell_height
+from .failures import ContactEdgeError
+from .scene import Scene
+from .solver import PhaseSolution
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class IndenterFrame:
+    """The n x n grid of cells dx centred on the indenter (length units), with its heights (averaged
+    over each cell along x, docs/theory.md §6.6) and slopes, for a scene."""
+
+    n: int
+    dx: float
+    x: FloatArray
+    height: FloatArray
+    slope_x: FloatArray
+    slope_y: FloatArray
+
+    @classmethod
+    def of(
+        cls, scene: Scene, n: int | None = None, dx: float | None = None, centre: int | None = None
+    ) -> IndenterFrame:
+        """The frame of ``scene`` on its own grid (``[grid]``), or on n cells of dx; cell ``centre``
+        (default (n - 1) // 2) is at x = 0."""
+        if n is None or dx is None:
+            n, dx = scene.grid.resolve(scene.a0)
+        ic = (n - 1) // 2 if centre is None else centre
+        x = (np.arange(n) - ic) * dx
+        X, Y = np.meshgrid(x, x, indexing="ij")
+        ind = scene.stroke_indenter
+        return cls(n, dx, x, cell_height(ind, X, Y, dx), ind.slope_x(X, Y), ind.slope_y(X, Y))
+
+    def forces(self, pressure: FloatArray) -> tuple[float, float]:
+        """(Ft, Ft_perp): -sum p dh/dx dA along the stroke and -sum p dh/dy dA across it (force units)."""
+        dA = self.dx * self.dx
+        return -float(np.sum(pressure * self.slope_x) * dA), -float(np.sum(pressure * self.slope_y) * dA)
+
+    @staticmethod
+    def check_edge(sol: PhaseSolution, where: str, half_width: float) -> None:
+        """ContactEdgeError when a converged contact reaches the edge of its grid (``where``: which phase)."""
+        c = sol.contact
+        if sol.converged and (c[[0, -1], :].any() or c[:, [0, -1]].any()):
+            raise ContactEdgeError(
+                f"the contact reaches the domain edge at {where} (half width {half_width:g} a0): "
+                "raise [grid] half_width"
+            )
+
+    def attrs(
+        self, scene: Scene, method: str, backend: str, kernel: bool = True
+    ) -> dict[str, float | int | str]:
+        """The numerical settings every method's Dataset carries (``kernel``: with those of the
+        time-parametric kernel, ``greens.SUBCELLS`` and ``greens.ZONES``; the march has none)."""
+        out: dict[str, float | int | str] = {
+            "solver_method": method,
+            "cells": float(2.0 * scene.a0 / self.dx),
+            "dx": self.dx,
+            "n": self.n,
+            "half_width": float(-self.x[0] / scene.a0),
+            "Estar0": scene.material.reduced(scene.material.E0),
+            "backend": backend,
+            "tolerance": scene.solver.tolerance,
+        }
+        if kernel:
+            out.update(subcells=greens.SUBCELLS, alias_zones=greens.ZONES)
+        return out
