@@ -114,19 +114,19 @@ def test_march_gives_the_same_loop_from_every_start(monkeypatch):
     """The exact march (Einf/E0 = 11, 16 cells, 8 phases): its first step starts nested (on an 8-cell
     window first), flat or Hertz-like; every later step is warm-started, so the periodic loop must be
     the same."""
-    from spectralrecip import march
+    from spectralrecip import marcher
 
     from .conftest import with_march
 
     calls = []
-    original = march.nested_start
+    original = marcher.nested_start
 
     def counted(*args, **kw):  # noqa: ANN002, ANN003, ANN202
         out = original(*args, **kw)
         calls.append(out[2])
         return out
 
-    monkeypatch.setattr(march, "nested_start", counted)
+    monkeypatch.setattr(marcher, "nested_start", counted)
     runs = {}
     for start in ("nested", "flat", "hertz"):
         scene = with_march(make_scene(n_phases=8, cells=16, fields=["pressure"]))

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import spectralrecip as sr
-from spectralrecip.periodic import History, history_deposits, lattice_length
+from spectralrecip.history import History, history_deposits, lattice_length
 from spectralrecip.reference import hereditary_compliance, hertz
 
 from .conftest import (
