@@ -35,7 +35,7 @@ from numpy.typing import NDArray
 
 from .fixed_point import anderson
 from .frame import IndenterFrame
-from .marcher import STEP_CELLS, Marcher, _sphere_frame, march_grid
+from .marcher import Marcher, _sphere_frame, march_grid
 from .motion import Sliding, Trajectory
 from .results import PhaseRecord, to_dataset
 from .scene import PHASE_TOLERANCE, Scene
@@ -45,6 +45,8 @@ log = logging.getLogger(__name__)
 
 FloatArray = NDArray[np.float64]
 
+#: default largest indenter move per step, in cells
+STEP_CELLS = 1.0
 #: steady sliding is marched for this many (longest) creep times
 SLIDING_TAUS = 25.0
 #: most steps of a steady-sliding march

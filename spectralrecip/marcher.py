@@ -25,8 +25,6 @@ FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
 
 
-#: default largest indenter move per step, in cells
-STEP_CELLS = 1.0
 
 
 @dataclass

@@ -7,6 +7,7 @@ import pytest
 
 import spectralrecip as sr
 import spectralrecip.march as march_mod
+import spectralrecip.marcher as marcher_mod
 from spectralrecip.reference import hertz
 
 from .conftest import ESTAR0, FN_PAPER, make_scene, solve_checked, with_march
@@ -213,7 +214,7 @@ def test_march_dataset_round_trips(paper_loops, tmp_path):
 def test_a_failed_step_between_reported_phases_is_flagged(monkeypatch):
     """Review finding: failures between the output phases must not be lost."""
     calls = [0]
-    original = march_mod.solve_phase_spd
+    original = marcher_mod.solve_phase_spd
 
     def flaky(*a, **k):
         sol = original(*a, **k)
@@ -222,7 +223,7 @@ def test_a_failed_step_between_reported_phases_is_flagged(monkeypatch):
             sol.converged = False
         return sol
 
-    monkeypatch.setattr(march_mod, "solve_phase_spd", flaky)
+    monkeypatch.setattr(marcher_mod, "solve_phase_spd", flaky)
     with pytest.warns(sr.ConvergenceWarning, match="step_failed"):
         ds = sr.solve(with_march(make_scene(n_phases=4, cells=12), max_cycles=2))
     assert not bool(ds.converged.any())
@@ -258,7 +259,7 @@ def test_constant_load_at_rest_creeps_as_lee_radok():
     Checks the exact internal-variable update against the material's creep function J(t).
     """
     scene = make_scene(n_phases=4, cells=32)  # the glassy contact at t = 0 is 0.45 a0 wide
-    m = march_mod.Marcher(scene)
+    m = marcher_mod.Marcher(scene)
     mat = scene.material
     t, dt = 0.0, 0.5
     for k in range(41):

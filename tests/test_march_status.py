@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import spectralrecip as sr
-import spectralrecip.march as march_mod
+import spectralrecip.marcher as marcher_mod
 
 from .conftest import make_scene
 
@@ -24,7 +24,7 @@ def _march_scene(scene, **solver):
 
 def _fail_at(monkeypatch, period: int, index: int, status: str) -> None:
     """Flag as failed (``status``) every solve whose 0-based call number is ``index`` mod ``period``."""
-    original = march_mod.solve_phase_spd
+    original = marcher_mod.solve_phase_spd
     calls = [0]
 
     def flaky(*args, **kwargs):
@@ -35,7 +35,7 @@ def _fail_at(monkeypatch, period: int, index: int, status: str) -> None:
             return dataclasses.replace(sol, converged=False, status=status, message=f"forced {status}")
         return sol
 
-    monkeypatch.setattr(march_mod, "solve_phase_spd", flaky)
+    monkeypatch.setattr(marcher_mod, "solve_phase_spd", flaky)
 
 
 @pytest.fixture(scope="module")
