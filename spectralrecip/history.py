@@ -122,7 +122,7 @@ class History:
     ly : int
         Circular lattice cells along y (>= 2 n - 1).
     source : array of int (N,), optional
-        ``engine.mirror_sources``: -1 for a solved phase, else the solved phase whose x-mirror
+        ``phases.mirror_sources``: -1 for a solved phase, else the solved phase whose x-mirror
         it is (default: every phase solved). Only the solved phases' pressures are then
         needed: a mirror's transform is exp(-i q_x (n - 1) dx) P^(-q_x) of its source's.
 

@@ -26,7 +26,7 @@ from .validate import check_scene_dict, check_table, check_value
 FIELDS = ("pressure", "displacement", "contact")
 DEFAULT_SCENE = "putignano2016.toml"
 #: two phases closer than this (rad) are the same phase, everywhere: ``[output] field_wt``
-#: against the scene's phases, a phase and the one half a cycle earlier (``engine.mirror_sources``),
+#: against the scene's phases, a phase and the one half a cycle earlier (``phases.mirror_sources``),
 #: the march's reported phases against its time steps
 PHASE_TOLERANCE = 1e-9
 #: ``[solver] method``: the time-parametric loop, the exact lab march, the exact periodic state
