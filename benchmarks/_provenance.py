@@ -44,10 +44,11 @@ def command(script: str, args: list[str]) -> str:
 
 def options(values: dict) -> list[str]:
     """Every option of an argparse namespace (``vars(args)``) with its value, defaults included, as
-    command-line words for ``command``: a key of one letter is ``-k``, longer ones ``--key``."""
+    command-line words for ``command``: a key of one letter is ``-k``, longer ones ``--key`` (with
+    argparse's ``_`` back to ``-``)."""
     out: list[str] = []
     for key, value in values.items():
-        flag = f"-{key}" if len(key) == 1 else f"--{key}"
+        flag = f"-{key}" if len(key) == 1 else "--" + key.replace("_", "-")  # argparse's dest -> its flag
         out += [flag, *map(str, value if isinstance(value, list) else [value])]
     return out
 
