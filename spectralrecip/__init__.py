@@ -18,6 +18,7 @@ from .motion import Reciprocating, Sliding
 from .reference import hertz
 from .results import RecipAccessor
 from .scene import Scene, load_scene, scene_from_dict
+from .sweeps import sweep
 from .validity import ValidityWarning
 
 __all__ = [
@@ -35,4 +36,5 @@ __all__ = [
     "load_scene",
     "scene_from_dict",
     "solve",
+    "sweep",
 ]

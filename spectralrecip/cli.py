@@ -1,6 +1,7 @@
-"""Command line: ``spectralrecip run``, ``plot`` and ``show`` (alias ``info``).
+"""Command line: ``spectralrecip run``, ``sweep``, ``plot`` and ``show`` (alias ``info``).
 
     spectralrecip run [SCENE ...] [-o OUT] [--plot DIR] [--cells N] [-v]
+    spectralrecip sweep SWEEP.toml [-o OUT] [--workers N] [--scheduler ADDRESS]
     spectralrecip plot OUT.nc [...] [-o DIR]
     spectralrecip show OUT.nc
 
@@ -430,6 +431,33 @@ def _show(args: argparse.Namespace) -> int:
     return 0
 
 
+def _sweep(args: argparse.Namespace) -> int:
+    """``sweep``: the cases of a sweep file on dask (``sweeps``), cached per case next to OUT."""
+    from . import sweeps
+    from .sweepfile import read_sweep
+
+    try:
+        spec = read_sweep(args.sweep)
+        spec.cases()  # every case a valid scene, before any cluster starts
+    except ValueError as exc:
+        raise BadInput(str(exc)) from None
+    out = Path(args.output or Path(args.sweep).with_suffix(".nc").name)
+    if out.suffix not in (".nc", ".zarr"):
+        raise BadInput(f"-o {out}: the sweep's file must end in .nc (NetCDF) or .zarr")
+    if args.workers is not None and args.workers < 1:
+        raise BadInput(f"--workers {args.workers}: must be >= 1")
+    cache = out.with_name(f"{out.stem}_cases")
+    try:
+        ds = sweeps.sweep(None, {}, spec=spec, cache=cache, workers=args.workers, scheduler=args.scheduler)
+    except OSError as exc:  # no scheduler at ADDRESS, a full disk
+        raise BadInput(f"{exc}") from None
+    sweeps.write(ds, out)
+    status = ds["case_status"].values.astype(str).ravel()
+    counts = ", ".join(f"{(status == s).sum()} {s}" for s in ("ok", "failed_phases", "error"))
+    print(f"{status.size} cases ({counts}); wrote {out} (per-case files in {cache})")
+    return 0 if (status == "ok").all() else 1
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="spectralrecip", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
@@ -444,6 +472,16 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--cells", type=float, help="override [grid] cells (cells across 2 a0)")
     run.add_argument("--threads", type=int, default=None, help="FFTW threads")
     run.set_defaults(func=_run)
+    sw = sub.add_parser("sweep", parents=[common], help="solve the cases of a sweep file on dask")
+    sw.add_argument("sweep", help="sweep TOML file (base scene and [axes])")
+    sw.add_argument("-o", "--output", help="output .nc or .zarr (default: SWEEP_NAME.nc here)")
+    sw.add_argument(
+        "--workers", type=int, help="worker processes of the local cluster (default: one per core)"
+    )
+    sw.add_argument(
+        "--scheduler", metavar="ADDRESS", help="use the dask scheduler at ADDRESS (tcp://host:port)"
+    )
+    sw.set_defaults(func=_sweep)
     plot = sub.add_parser("plot", parents=[common], help="figures from NetCDF files written by run")
     plot.add_argument("files", nargs="+")
     plot.add_argument("-o", "--output", default="figures", help="folder for the PNG files (default: figures)")
