@@ -1,0 +1,134 @@
+"""Scaling of ``spectralrecip sweep``: a 16-case Xi x Gamma map of the paper's case on 1 and 2 workers.
+
+Run: python benchmarks/sweep_scaling.py [--Xi 0.5,1,5,20] [--gamma 0.05,0.1,0.15,0.22] [--phases 64]
+                                        [--cells 32] [--workers 1,2] [--repeat 2] [--out DIR]
+cases/putignano2016.toml with the axes Xi and Gamma (``sweepfile``: tau = Xi/omega, xi0 = a0/Gamma),
+no fields, no error estimate. For each worker count a LocalCluster of single-threaded worker
+processes is started and warmed up (one tiny case: imports, FFTW plans) before the clock starts,
+then the whole sweep is timed (``sr.sweep(..., client)``, no cache), ``--repeat`` times, keeping the
+fastest. Efficiency = T(1) / (n T(n)). The machine is shared: the load average is recorded before
+and after each run. Writes benchmarks/sweep_scaling.md (or into DIR), headed by the command and the
+commit. Outside the test suite.
+"""
+
+import argparse
+import os
+import time
+from pathlib import Path
+
+import _provenance
+import numpy as np
+
+import spectralrecip as sr
+
+ROOT = Path(__file__).resolve().parents[1]
+CASE = ROOT / "cases" / "putignano2016.toml"
+
+
+def _floats(text: str) -> list[float]:
+    return [float(v) for v in text.split(",")]
+
+
+def base_scene(phases: int, cells: float) -> dict:
+    """The paper's scene tables with these phases and cells."""
+    import tomllib
+
+    d = tomllib.loads(CASE.read_text())
+    d["phases"] = {"n": phases}
+    d["grid"]["cells"] = cells
+    return d
+
+
+def timed(base: dict, axes: dict, workers: int, repeat: int) -> tuple[float, object, tuple, tuple]:
+    """Fastest wall time (s) of the sweep on a warmed-up LocalCluster of ``workers`` processes."""
+    from distributed import Client, LocalCluster
+
+    one = {k: "1" for k in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "PYFFTW_NUM_THREADS")}
+    with (
+        LocalCluster(n_workers=workers, threads_per_worker=1, dashboard_address=":0", env=one) as cluster,
+        Client(cluster) as client,
+    ):
+        client.run(lambda: __import__("spectralrecip.engine"))  # every worker imports the package
+        warm = {**base, "phases": {"n": 4}, "grid": {**base["grid"], "cells": 8}}
+        sr.sweep(warm, {"Xi": [5.0] * workers}, client, mode="zip", progress=False)
+        best, ds = np.inf, None
+        load_before = os.getloadavg()
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            ds = sr.sweep(base, axes, client, progress=False)
+            best = min(best, time.perf_counter() - t0)
+        return best, ds, load_before, os.getloadavg()
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--Xi", default="0.5,1,5,20")
+    ap.add_argument("--gamma", default="0.05,0.1,0.15,0.22")
+    ap.add_argument("--phases", type=int, default=64)
+    ap.add_argument("--cells", type=float, default=32.0)
+    ap.add_argument("--workers", default="1,2")
+    ap.add_argument("--repeat", type=int, default=2)
+    ap.add_argument("--out", type=Path, default=ROOT / "benchmarks")
+    args = ap.parse_args()
+    cmd = _provenance.command(
+        "sweep_scaling.py",
+        ["--Xi", args.Xi, "--gamma", args.gamma, "--phases", str(args.phases), "--cells", f"{args.cells:g}",
+         "--workers", args.workers, "--repeat", str(args.repeat)],
+    )  # fmt: skip
+    base = base_scene(args.phases, args.cells)
+    axes = {"Xi": _floats(args.Xi), "Gamma": _floats(args.gamma)}
+    ncases = len(axes["Xi"]) * len(axes["Gamma"])
+    rows, t1, ref = [], None, None
+    for n in (int(w) for w in args.workers.split(",")):
+        wall, ds, before, after = timed(base, axes, n, args.repeat)
+        t1 = wall if t1 is None else t1
+        busy = float(ds.case_time.sum())
+        rows.append((n, wall, t1 / (n * wall), busy, before, after))
+        print(f"{n} workers: {wall:.2f} s (sum of case times {busy:.2f} s), load {before} -> {after}", flush=True)
+        if ref is None:
+            ref = ds
+        else:  # the same map whatever the worker count
+            np.testing.assert_array_equal(ds.mu.values, ref.mu.values)
+    status = ref.case_status.values.astype(str).ravel()
+    mean_case = float(ref.case_time.mean())
+    per_core = 10_000 / 100
+    lines = [
+        _provenance.markdown(cmd),
+        f"# Sweep scaling: {ncases} cases (Xi x Gamma = {len(axes['Xi'])} x {len(axes['Gamma'])}) of the paper's case, "
+        f"{args.phases} phases, {args.cells:g} cells across 2 a0, no error estimate\n",
+        f"Xi = {axes['Xi']}, Gamma = {axes['Gamma']}. Cases: "
+        + ", ".join(f"{(status == s).sum()} {s}" for s in ("ok", "failed_phases", "error"))
+        + f". Wall time of the whole sweep on a warmed-up LocalCluster (best of {args.repeat}); "
+        "efficiency = T(1) / (n T(n)). The 2-core machine is shared with two other sessions: the load "
+        "average (1, 5, 15 min) before and after each run says how busy it was.\n",
+        "| workers | wall time (s) | efficiency | sum of case times (s) | load before | load after |",
+        "|---|---|---|---|---|---|",
+    ]
+    for n, wall, eff, busy, before, after in rows:
+        fmt = lambda la: " ".join(f"{v:.2f}" for v in la)
+        lines.append(f"| {n} | {wall:.2f} | {eff:.0%} | {busy:.2f} | {fmt(before)} | {fmt(after)} |")
+    slowest = float(ref.case_time.max())
+    kb = ref.nbytes / ncases / 1e3
+    lines += [
+        "",
+        "## A 10 000-case map on a 100-core cluster (estimate, not measured)",
+        "",
+        f"Mean case time here {mean_case:.2f} s (slowest {slowest:.2f} s) at {args.phases} phases and "
+        f"{args.cells:g} cells. Xi x Gamma x load x Einf/E0 = 10 000 cases on 100 single-threaded workers is "
+        f"{per_core:.0f} cases per worker: about {per_core * mean_case / 60:.1f} min of solves per worker at "
+        f"this resolution, divided by the efficiency (the 2-worker one above: "
+        f"{per_core * mean_case / 60 / rows[-1][2]:.1f} min). The cost of a case grows with the "
+        "resolution (cells^2 log cells per FFT, more active-set iterations) and varies from case to case, "
+        "which the dynamic scheduling absorbs while there are many more cases than workers. The "
+        "scheduler's own cost, of the order of 1 ms per task as dask documents it, is ~10 s for the "
+        f"map; each result is {kb:.0f} kB in memory (no fields), {10_000 * kb / 1e3:.0f} MB for the map, "
+        "received and written by the client one case file at a time.",
+        "",
+    ]
+    out = args.out / "sweep_scaling.md"
+    out.write_text("\n".join(lines))
+    print(out.read_text())
+
+
+if __name__ == "__main__":
+    main()
