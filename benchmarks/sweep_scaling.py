@@ -82,8 +82,8 @@ def main() -> None:
     for n in (int(w) for w in args.workers.split(",")):
         wall, ds, before, after = timed(base, axes, n, args.repeat)
         t1 = wall if t1 is None else t1
-        busy = float(ds.case_time.sum())
-        rows.append((n, wall, t1 / (n * wall), busy, before, after))
+        busy, cpu = float(ds.case_time.sum()), float(ds.case_cpu_time.sum())
+        rows.append((n, wall, t1 / (n * wall), busy, busy / (n * wall), cpu, before, after))
         print(f"{n} workers: {wall:.2f} s (sum of case times {busy:.2f} s), load {before} -> {after}", flush=True)
         if ref is None:
             ref = ds
@@ -101,12 +101,19 @@ def main() -> None:
         + f". Wall time of the whole sweep on a warmed-up LocalCluster (best of {args.repeat}); "
         "efficiency = T(1) / (n T(n)). The 2-core machine is shared with two other sessions: the load "
         "average (1, 5, 15 min) before and after each run says how busy it was.\n",
-        "| workers | wall time (s) | efficiency | sum of case times (s) | load before | load after |",
-        "|---|---|---|---|---|---|",
+        "Occupancy = sum of the case wall times / (n T(n)): the fraction of the time the workers were "
+        "running a case (the scheduler's and the client's share is the rest). Case CPU = sum of the "
+        "CPU time of the worker processes during their cases: when it stays while the case wall times "
+        "grow, the workers waited for a core taken by other jobs, not for the sweep.\n",
+        "| workers | wall time (s) | efficiency | sum of case wall times (s) | occupancy | sum of case CPU (s) "
+        "| load before | load after |",
+        "|---|---|---|---|---|---|---|---|",
     ]
-    for n, wall, eff, busy, before, after in rows:
+    for n, wall, eff, busy, occ, cpu, before, after in rows:
         fmt = lambda la: " ".join(f"{v:.2f}" for v in la)
-        lines.append(f"| {n} | {wall:.2f} | {eff:.0%} | {busy:.2f} | {fmt(before)} | {fmt(after)} |")
+        lines.append(
+            f"| {n} | {wall:.2f} | {eff:.0%} | {busy:.2f} | {occ:.0%} | {cpu:.2f} | {fmt(before)} | {fmt(after)} |"
+        )
     slowest = float(ref.case_time.max())
     kb = ref.nbytes / ncases / 1e3
     lines += [

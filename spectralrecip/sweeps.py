@@ -19,7 +19,8 @@ Storage and resume: with ``cache=DIR`` each finished case is written to its own 
 (a temporary name, then renamed) as soon as it arrives at the client, named by a hash of its
 scene and options; a re-run skips the cases whose file is there. The final Dataset is built
 from the case files the same way in both runs, so an interrupted and resumed sweep gives the same
-Dataset as an uninterrupted one (apart from the timings ``case_time`` and ``solve_time``).
+Dataset as an uninterrupted one (apart from the timings ``case_time``, ``case_cpu_time`` and
+``solve_time``).
 
 The error estimate (a second solve on cells twice as large) is off in sweeps unless asked for
 (``error_estimate = "corners"``, ``"all"`` or case numbers): ``mu_error`` ... are NaN elsewhere.
@@ -58,6 +59,7 @@ _CASE_META = {
     "case_status": ("1", "outcome of the case: ok, failed_phases (see status) or error (see case_message)"),
     "case_message": ("1", "the exception of a case that raised, or the warnings of its solve"),
     "case_time": ("s", "wall time of the case on its worker"),
+    "case_cpu_time": ("s", "CPU time of the case's worker process during the case (all its threads)"),
     "W": ("force*length", "dissipated energy per cycle W = -closed int Ft dxc (NaN unless all converged)"),
     "max_abs_mu": ("1", "max |mu| over the converged phases"),
     "a0": ("length", "Hertz radius with the relaxed modulus E0*"),
@@ -80,16 +82,21 @@ def run_case(scene_toml: str, fields: Sequence[str], field_wt: Sequence[float] |
 
     from .engine import solve
 
-    t0 = time.perf_counter()
+    t0, cpu0 = time.perf_counter(), time.process_time()
     scene = scene_from_dict(tomllib.loads(scene_toml))
     with threadpool_limits(limits=1), warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:
             ds = solve(scene, threads=1)
         except Exception as exc:  # noqa: BLE001 - recorded, never stops the sweep
-            return _error_case(scene, f"{type(exc).__name__}: {exc}", time.perf_counter() - t0)
+            return _error_case(scene, f"{type(exc).__name__}: {exc}", _since(t0, cpu0))
     message = "; ".join(sorted({f"{w.category.__name__}: {w.message}" for w in caught}))
-    return _reduce(ds, scene, fields, field_wt, message, time.perf_counter() - t0)
+    return _reduce(ds, scene, fields, field_wt, message, _since(t0, cpu0))
+
+
+def _since(t0: float, cpu0: float) -> tuple[float, float]:
+    """(wall, CPU) seconds since (t0, cpu0)."""
+    return time.perf_counter() - t0, time.process_time() - cpu0
 
 
 def _groups(scene: Scene) -> dict[str, float]:
@@ -104,8 +111,9 @@ def _groups(scene: Scene) -> dict[str, float]:
     return out
 
 
-def _case_vars(scene: Scene, status: str, message: str, seconds: float) -> dict[str, Any]:
-    d: dict[str, Any] = {"case_status": status, "case_message": message, "case_time": seconds, "a0": scene.a0}
+def _case_vars(scene: Scene, status: str, message: str, seconds: tuple[float, float]) -> dict[str, Any]:
+    d: dict[str, Any] = {"case_status": status, "case_message": message, "case_time": seconds[0]}
+    d.update(case_cpu_time=seconds[1], a0=scene.a0)
     d.update({f"group_{k}": v for k, v in _groups(scene).items()})
     return d
 
@@ -116,7 +124,7 @@ def _reduce(
     fields: Sequence[str],
     field_wt: Sequence[float] | None,
     message: str,
-    seconds: float,
+    seconds: tuple[float, float],
 ) -> xr.Dataset:
     from .failures import failed_mask
 
@@ -151,7 +159,7 @@ def _reduce(
     return out
 
 
-def _error_case(scene: Scene, message: str, seconds: float) -> xr.Dataset:
+def _error_case(scene: Scene, message: str, seconds: tuple[float, float]) -> xr.Dataset:
     wt = np.asarray(scene.wt)
     out = xr.Dataset(coords={"wt": wt})
     for name in PHASE_VARS:
@@ -304,7 +312,7 @@ def _run(
         try:
             ds = fut.result()
         except Exception as exc:  # noqa: BLE001 - a lost worker: recorded, not cached (a re-run retries)
-            ds = _error_case(c.scene, f"task failed: {type(exc).__name__}: {exc}", np.nan)
+            ds = _error_case(c.scene, f"task failed: {type(exc).__name__}: {exc}", (np.nan, np.nan))
         else:
             if folder is not None:
                 path = folder / f"case{c.number:05d}-{keys[c.number]}.nc"

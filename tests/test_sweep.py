@@ -55,7 +55,11 @@ cells = 8
 Xi = {xi}
 Gamma = [0.1, 0.2]
 """
-TIMINGS = ["case_time", "solve_time"]  # the only values that differ between two runs of a sweep
+TIMINGS = [
+    "case_time",
+    "case_cpu_time",
+    "solve_time",
+]  # the only values that differ between two runs of a sweep
 
 
 def _cli(*args: str, **kw) -> subprocess.CompletedProcess:
