@@ -15,7 +15,7 @@ NAMES = sorted(p.stem for p in NOTEBOOKS.glob("*.ipynb"))
 
 
 def test_notebooks_found():
-    assert NAMES == ["parameter_study", "pressure_evolution", "sliding_comparison"]
+    assert NAMES == ["parameter_study", "pressure_evolution", "sliding_comparison", "sweep_map"]
 
 
 @pytest.mark.slow
