@@ -43,7 +43,9 @@ def timed(base: dict, axes: dict, workers: int, repeat: int) -> tuple[float, obj
     """Fastest wall time (s) of the sweep on a warmed-up LocalCluster of ``workers`` processes."""
     from distributed import Client, LocalCluster
 
-    one = {k: "1" for k in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "PYFFTW_NUM_THREADS")}
+    one = {
+        k: "1" for k in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "PYFFTW_NUM_THREADS")
+    }
     with (
         LocalCluster(n_workers=workers, threads_per_worker=1, dashboard_address=":0", env=one) as cluster,
         Client(cluster) as client,
@@ -84,13 +86,16 @@ def main() -> None:
         t1 = wall if t1 is None else t1
         busy, cpu = float(ds.case_time.sum()), float(ds.case_cpu_time.sum())
         rows.append((n, wall, t1 / (n * wall), busy, busy / (n * wall), cpu, before, after))
-        print(f"{n} workers: {wall:.2f} s (sum of case times {busy:.2f} s), load {before} -> {after}", flush=True)
+        print(
+            f"{n} workers: {wall:.2f} s (sum of case times {busy:.2f} s), load {before} -> {after}",
+            flush=True,
+        )
         if ref is None:
             ref = ds
         else:  # the same map whatever the worker count
             np.testing.assert_array_equal(ds.mu.values, ref.mu.values)
     status = ref.case_status.values.astype(str).ravel()
-    mean_case = float(ref.case_time.mean())
+    mean_case, mean_cpu = float(ref.case_time.mean()), float(ref.case_cpu_time.mean())
     per_core = 10_000 / 100
     lines = [
         _provenance.markdown(cmd),
@@ -120,16 +125,18 @@ def main() -> None:
         "",
         "## A 10 000-case map on a 100-core cluster (estimate, not measured)",
         "",
-        f"Mean case time here {mean_case:.2f} s (slowest {slowest:.2f} s) at {args.phases} phases and "
-        f"{args.cells:g} cells. Xi x Gamma x load x Einf/E0 = 10 000 cases on 100 single-threaded workers is "
-        f"{per_core:.0f} cases per worker: about {per_core * mean_case / 60:.1f} min of solves per worker at "
-        f"this resolution, divided by the efficiency (the 2-worker one above: "
-        f"{per_core * mean_case / 60 / rows[-1][2]:.1f} min). The cost of a case grows with the "
-        "resolution (cells^2 log cells per FFT, more active-set iterations) and varies from case to case, "
-        "which the dynamic scheduling absorbs while there are many more cases than workers. The "
+        f"Mean case here: {mean_case:.2f} s wall, {mean_cpu:.2f} s CPU (slowest {slowest:.2f} s wall), at "
+        f"{args.phases} phases and {args.cells:g} cells. Xi x Gamma x load x Einf/E0 = 10 000 cases on 100 "
+        f"single-threaded workers is {per_core:.0f} cases per worker: {per_core * mean_cpu / 60:.1f} min on "
+        f"dedicated cores (the CPU time per case; {per_core * mean_case / 60:.1f} min at this machine's "
+        "contended wall time per case), plus the cluster's start-up, as long as the cluster keeps its "
+        f"workers busy (occupancy {rows[-1][4]:.0%} here with 2 workers). The cost of a case grows with "
+        "the resolution (cells^2 log cells per FFT, more active-set iterations) and varies from case to "
+        "case, which the dynamic scheduling absorbs while there are many more cases than workers. The "
         "scheduler's own cost, of the order of 1 ms per task as dask documents it, is ~10 s for the "
         f"map; each result is {kb:.0f} kB in memory (no fields), {10_000 * kb / 1e3:.0f} MB for the map, "
-        "received and written by the client one case file at a time.",
+        "received and written by the client one case file at a time: "
+        f"{100 / mean_cpu:.0f} files per second for 100 workers at this case time (not measured here).",
         "",
     ]
     out = args.out / "sweep_scaling.md"

@@ -451,6 +451,13 @@ def _sweep(args: argparse.Namespace) -> int:
         ds = sweeps.sweep(None, {}, spec=spec, cache=cache, workers=args.workers, scheduler=args.scheduler)
     except OSError as exc:  # no scheduler at ADDRESS, a full disk
         raise BadInput(f"{exc}") from None
+    except KeyboardInterrupt:
+        done = len(list(cache.glob("case*.nc")))
+        print(
+            f"spectralrecip: sweep interrupted: {done} cases are in {cache}; the same command resumes",
+            file=sys.stderr,
+        )
+        raise
     sweeps.write(ds, out)
     status = ds["case_status"].values.astype(str).ravel()
     counts = ", ".join(f"{(status == s).sum()} {s}" for s in ("ok", "failed_phases", "error"))

@@ -180,7 +180,8 @@ def _write_case(ds: xr.Dataset, path: Path) -> None:
 def _local_client(workers: int | None) -> tuple[Any, Any]:
     from distributed import Client, LocalCluster
 
-    n = workers or len(os.sched_getaffinity(0))
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    n = workers or cores or 1
     one = {
         k: "1" for k in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "PYFFTW_NUM_THREADS")
     }
@@ -251,32 +252,28 @@ def sweep(
             f"spectralrecip: sweep: {len(results)} of {len(cases)} cases already in {folder}, skipped",
             file=sys.stderr,
         )
-    bar = tqdm(
-        total=len(cases),
-        initial=len(results),
-        desc="sweep",
-        unit="case",
-        file=sys.stderr,
-        disable=not progress,
-    )
-    if todo:
-        own = None
-        if client is None:
-            if scheduler:
-                from distributed import Client
+    own = None
+    if todo and client is None:
+        if scheduler:
+            from distributed import Client
 
-                client = own = Client(scheduler, timeout="20s")
-            else:
-                client, own = _local_client(workers)
-        try:
+            try:
+                client = own = Client(scheduler, timeout="10s")
+            except OSError as exc:
+                raise OSError(f"--scheduler {scheduler}: cannot reach the dask scheduler ({exc})") from None
+        else:
+            client, own = _local_client(workers)
+    bar = tqdm(total=len(cases), initial=len(results), desc="sweep", unit="case", file=sys.stderr,
+               disable=not progress)  # fmt: skip
+    try:
+        if todo:
             _run(client, todo, keys, spec, folder, results, bar)
-        finally:
-            bar.close()
-            if own is not None:
-                if client is not own:
-                    client.close()
-                own.close()
-    bar.close()
+    finally:
+        bar.close()
+        if own is not None:
+            if client is not own:
+                client.close()
+            own.close()
     return combine(spec, cases, results)
 
 
