@@ -6,7 +6,8 @@ cases/putignano2016.toml with the axes Xi and Gamma (``sweepfile``: tau = Xi/ome
 no fields, no error estimate. For each worker count a LocalCluster of single-threaded worker
 processes is started and warmed up (one tiny case: imports, FFTW plans) before the clock starts,
 then the whole sweep is timed (``sr.sweep(..., client)``, no cache), ``--repeat`` times, keeping the
-fastest. Efficiency = T(1) / (n T(n)). The machine is shared: the load average is recorded before
+fastest. Efficiency = T(1) / (n T(n)). Then, in this process, the share of the kernels in one case
+(what cases differing only in the load could share; not implemented). The machine is shared: the load average is recorded before
 and after each run. Writes benchmarks/sweep_scaling.md (or into DIR), headed by the command and the
 commit. Outside the test suite.
 """
@@ -57,9 +58,37 @@ def timed(base: dict, axes: dict, workers: int, repeat: int) -> tuple[float, obj
         load_before = os.getloadavg()
         for _ in range(repeat):
             t0 = time.perf_counter()
-            ds = sr.sweep(base, axes, client, progress=False)
-            best = min(best, time.perf_counter() - t0)
+            run = sr.sweep(base, axes, client, progress=False)
+            wall = time.perf_counter() - t0
+            if wall < best:  # the fastest run, with its own case times
+                best, ds = wall, run
         return best, ds, load_before, os.getloadavg()
+
+
+def kernel_share(base: dict, Xi: float, Gamma: float) -> tuple[float, float, float]:
+    """(solve s, kernel set-up s, per-phase kernels s) of one case in this process, one thread: the
+    work that cases differing only in the load could share with the grid in absolute units."""
+    import tomllib
+
+    from spectralrecip.engine import mirror_sources
+    from spectralrecip.greens import KernelAssembler
+    from spectralrecip.sweepfile import make_spec
+
+    (case,) = make_spec(base, {"Xi": [Xi], "Gamma": [Gamma]}).cases()
+    scene = sr.scene_from_dict(tomllib.loads(case.scene.to_toml()))
+    t0 = time.perf_counter()
+    sr.solve(scene, threads=1)
+    t_solve = time.perf_counter() - t0
+    n, dx = scene.grid.resolve(scene.a0)
+    wt = np.asarray(scene.wt)
+    solved = wt[mirror_sources(wt, scene.solver.mirror) < 0]
+    t0 = time.perf_counter()
+    assembler = KernelAssembler(scene.material, scene.motion, (n, n), dx, solved)
+    t_setup = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    for i in range(solved.size):
+        assembler.kernel(i)
+    return t_solve, t_setup, time.perf_counter() - t0
 
 
 def main() -> None:
@@ -139,6 +168,23 @@ def main() -> None:
         f"{100 / mean_cpu:.0f} files per second for 100 workers at this case time (not measured here).",
         "",
     ]
+    lines += [
+        "## What sharing the kernels would save (not implemented)",
+        "",
+        "The kernels (Bessel-series trail spectra of all the solved phases, then one kernel per phase) do "
+        "not depend on the load or R: cases differing only in those could share them with the grid in "
+        "absolute units ([grid] n, dx). Their share of one case, measured in this process on one thread "
+        "(the solve includes its own kernels):",
+        "",
+        "| Xi | Gamma | solve (s) | kernel set-up (s) | per-phase kernels (s) | share |",
+        "|---|---|---|---|---|---|",
+    ]
+    for xi in (1.0, 5.0):
+        t_solve, t_setup, t_kernels = kernel_share(base, xi, 0.22)
+        lines.append(
+            f"| {xi:g} | 0.22 | {t_solve:.2f} | {t_setup:.2f} | {t_kernels:.2f} | {(t_setup + t_kernels) / t_solve:.0%} |"
+        )
+    lines.append("")
     out = args.out / "sweep_scaling.md"
     out.write_text("\n".join(lines))
     print(out.read_text())
