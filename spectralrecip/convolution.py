@@ -20,6 +20,7 @@ from __future__ import annotations
 import logging
 import os
 import pickle
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -86,13 +87,17 @@ def _save_wisdom() -> None:
         return
     _wisdom_seen = wisdom
     path = _wisdom_file()
+    tmp = None
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_suffix(f".{os.getpid()}.tmp")
-        with tmp.open("wb") as f:
+        # a unique name (not just the pid): workers on several hosts may share the cache folder
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+        with os.fdopen(fd, "wb") as f:
             pickle.dump(wisdom, f)
-        tmp.replace(path)
+        Path(tmp).replace(path)
     except OSError as exc:
+        if tmp is not None:
+            Path(tmp).unlink(missing_ok=True)
         log.info("could not save FFTW wisdom to %s: %s", path, exc)
 
 
