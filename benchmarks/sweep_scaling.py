@@ -69,6 +69,9 @@ def kernel_share(base: dict, Xi: float, Gamma: float) -> tuple[float, float, flo
     """(solve s, kernel set-up s, per-phase kernels s) of one case in this process, one thread: the
     work that cases differing only in the load could share with the grid in absolute units."""
     import tomllib
+    import warnings
+
+    from threadpoolctl import threadpool_limits
 
     from spectralrecip.engine import mirror_sources
     from spectralrecip.greens import KernelAssembler
@@ -76,19 +79,22 @@ def kernel_share(base: dict, Xi: float, Gamma: float) -> tuple[float, float, flo
 
     (case,) = make_spec(base, {"Xi": [Xi], "Gamma": [Gamma]}).cases()
     scene = sr.scene_from_dict(tomllib.loads(case.scene.to_toml()))
-    t0 = time.perf_counter()
-    sr.solve(scene, threads=1)
-    t_solve = time.perf_counter() - t0
-    n, dx = scene.grid.resolve(scene.a0)
-    wt = np.asarray(scene.wt)
-    solved = wt[mirror_sources(wt, scene.solver.mirror) < 0]
-    t0 = time.perf_counter()
-    assembler = KernelAssembler(scene.material, scene.motion, (n, n), dx, solved)
-    t_setup = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    for i in range(solved.size):
-        assembler.kernel(i)
-    return t_solve, t_setup, time.perf_counter() - t0
+    with threadpool_limits(limits=1), warnings.catch_warnings():  # one thread, as a sweep's worker
+        warnings.simplefilter("ignore", sr.ValidityWarning)
+        warnings.simplefilter("ignore", sr.ConvergenceWarning)  # failed phases: in the case counts above
+        t0 = time.perf_counter()
+        sr.solve(scene, threads=1)
+        t_solve = time.perf_counter() - t0
+        n, dx = scene.grid.resolve(scene.a0)
+        wt = np.asarray(scene.wt)
+        solved = wt[mirror_sources(wt, scene.solver.mirror) < 0]
+        t0 = time.perf_counter()
+        assembler = KernelAssembler(scene.material, scene.motion, (n, n), dx, solved)
+        t_setup = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        for i in range(solved.size):
+            assembler.kernel(i)
+        return t_solve, t_setup, time.perf_counter() - t0
 
 
 def main() -> None:

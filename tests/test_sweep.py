@@ -159,7 +159,7 @@ def test_sweep_values_are_those_of_direct_solves(client, tmp_path):
     xr.testing.assert_identical(again, ds)
 
 
-def test_fields_at_named_phases_and_zip(client):
+def test_fields_at_named_phases_and_zip(client, tmp_path):
     wt0 = -0.5 * np.pi
     axes = {"load.Fn": [0.01, 0.03], "Xi": [1.0, 5.0]}
     ds = sr.sweep(BASE, axes, client, mode="zip", fields=["pressure"], field_wt=[wt0], progress=False)
@@ -174,6 +174,14 @@ def test_fields_at_named_phases_and_zip(client):
         np.testing.assert_array_equal(got[lo : lo + n, lo : lo + n], p)
         assert np.isnan(got[:lo]).all()
         assert float(ds.dx[c.number]) == ref.attrs["dx"]
+    # the final file, NetCDF or zarr, reads back as the Dataset
+    from spectralrecip.sweeps import write
+
+    for name in ("map.nc", "map.zarr"):
+        write(ds, tmp_path / name)
+        back = xr.open_dataset(tmp_path / name, engine="zarr" if name.endswith("zarr") else None).load()
+        xr.testing.assert_equal(back, ds)
+        assert back["load.Fn"].attrs == ds["load.Fn"].attrs and back.attrs["sweep_file"] == ds.attrs["sweep_file"]
 
 
 # ----------------------------------------------------------------------------- bad sweep files
@@ -301,3 +309,18 @@ def test_sweep_file_base_path_is_relative_to_the_sweep_file(tmp_path):
     spec = read_sweep(tmp_path / "sub" / "s.toml")
     assert [c.scene.Fn for c in spec.cases()] == [0.01, 0.02]
     assert tomllib.loads(spec.text)["base"] == "scene.toml"
+
+
+def test_string_axis_solver_method(client, tmp_path):
+    """The notebook's third axis: the same cases by two methods, written and read back."""
+    from spectralrecip.sweeps import write
+
+    axes = {"solver.method": ["timeparametric", "periodic"], "Xi": [5.0]}
+    ds = sr.sweep(BASE, axes, client, progress=False)
+    write(ds, tmp_path / "m.nc")
+    back = xr.load_dataset(tmp_path / "m.nc")
+    assert list(back["solver.method"].values) == ["timeparametric", "periodic"]
+    for c in make_spec(BASE, axes).cases():
+        ref = sr.solve(c.scene)
+        assert ref.attrs["solver_method"] == c.values["solver.method"]
+        np.testing.assert_array_equal(back.mu.sel({"solver.method": c.values["solver.method"]}).isel(Xi=0), ref.mu)
