@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import os
 import shutil
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -50,7 +51,10 @@ def combine(spec: SweepSpec, cases: list[Case], results: dict[int, xr.Dataset]) 
             r = results[c.number]
             if r.sizes.get("wt", wt.size) != wt.size or not np.allclose(r["wt"].values, wt):
                 raise RuntimeError(f"sweep: case {c.number} has other phases than case 0")
-            arr[c.index] = r[name].values.astype(str) if kind is object else r[name].values
+            values = r[name].values
+            if kind is object:  # Python strings (a 0-d value would be stored as an array object)
+                values = str(values.item()) if values.ndim == 0 else values.astype(str).astype(object)
+            arr[c.index] = values
         data[name] = (dims + var.dims, arr)
     for name in spec.fields:
         arr = np.full(shape + (len(spec.field_wt or ()), nf, nf), np.nan)
@@ -139,7 +143,9 @@ def write(ds: xr.Dataset, out: str | Path) -> None:
     tmp = out.with_name(f".{out.name}.{os.getpid()}.part")
     try:
         if out.suffix == ".zarr":
-            ds.to_zarr(tmp, mode="w")
+            with warnings.catch_warnings():  # zarr 3: consolidated metadata is not in the v3 spec (yet)
+                warnings.filterwarnings("ignore", "Consolidated metadata", UserWarning)
+                ds.to_zarr(tmp, mode="w")
             if out.exists():
                 shutil.rmtree(out)
         else:

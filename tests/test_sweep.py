@@ -180,7 +180,10 @@ def test_fields_at_named_phases_and_zip(client, tmp_path):
     for name in ("map.nc", "map.zarr"):
         write(ds, tmp_path / name)
         back = xr.open_dataset(tmp_path / name, engine="zarr" if name.endswith("zarr") else None).load()
-        xr.testing.assert_equal(back, ds)
+        strings = ["status", "case_status", "case_message"]  # their dtype may come back as <U or StringDType
+        xr.testing.assert_equal(back.drop_vars(strings), ds.drop_vars(strings))
+        for v in strings:
+            assert list(map(str, back[v].values.ravel())) == list(map(str, ds[v].values.ravel()))
         assert back["load.Fn"].attrs == ds["load.Fn"].attrs and back.attrs["sweep_file"] == ds.attrs["sweep_file"]
 
 
