@@ -184,7 +184,10 @@ def test_fields_at_named_phases_and_zip(client, tmp_path):
         xr.testing.assert_equal(back.drop_vars(strings), ds.drop_vars(strings))
         for v in strings:
             assert list(map(str, back[v].values.ravel())) == list(map(str, ds[v].values.ravel()))
-        assert back["load.Fn"].attrs == ds["load.Fn"].attrs and back.attrs["sweep_file"] == ds.attrs["sweep_file"]
+        assert (
+            back["load.Fn"].attrs == ds["load.Fn"].attrs
+            and back.attrs["sweep_file"] == ds.attrs["sweep_file"]
+        )
 
 
 # ----------------------------------------------------------------------------- bad sweep files
@@ -249,6 +252,7 @@ def test_killed_sweep_resumes_to_the_same_dataset(tmp_path):
     stamps = {p.name: p.stat().st_mtime_ns for p in done}
     r = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, timeout=120)
     assert f"{len(done)} of 8 cases already in" in r.stderr
+    assert "sweep: 100%" in r.stderr and "8/8" in r.stderr  # the progress bar over the cases, on stderr
     assert {p.name: p.stat().st_mtime_ns for p in done} == stamps  # skipped, not solved again
     resumed = xr.load_dataset(tmp_path / "map.nc")
     fresh_dir = tmp_path / "fresh"
@@ -326,4 +330,6 @@ def test_string_axis_solver_method(client, tmp_path):
     for c in make_spec(BASE, axes).cases():
         ref = sr.solve(c.scene)
         assert ref.attrs["solver_method"] == c.values["solver.method"]
-        np.testing.assert_array_equal(back.mu.sel({"solver.method": c.values["solver.method"]}).isel(Xi=0), ref.mu)
+        np.testing.assert_array_equal(
+            back.mu.sel({"solver.method": c.values["solver.method"]}).isel(Xi=0), ref.mu
+        )
