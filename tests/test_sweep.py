@@ -333,3 +333,22 @@ def test_string_axis_solver_method(client, tmp_path):
         np.testing.assert_array_equal(
             back.mu.sel({"solver.method": c.values["solver.method"]}).isel(Xi=0), ref.mu
         )
+
+
+def test_a_lost_task_is_recorded_not_cached(client, tmp_path, monkeypatch):
+    """A task that fails in dask itself (a lost worker, say) is an error case, not written to the
+    cache: the next run solves it."""
+    from spectralrecip import sweeps
+
+    def lost(*args):
+        raise RuntimeError("worker lost")
+
+    axes = {"Xi": [5.0, 20.0]}
+    monkeypatch.setattr(sweeps, "run_case", lost)
+    ds = sr.sweep(BASE, axes, client, cache=tmp_path / "c", progress=False)
+    assert list(ds.case_status.values) == ["error", "error"]
+    assert "task failed: RuntimeError: worker lost" in str(ds.case_message.values[0])
+    assert not list((tmp_path / "c").glob("*.nc"))
+    monkeypatch.undo()
+    ds = sr.sweep(BASE, axes, client, cache=tmp_path / "c", progress=False)
+    assert list(ds.case_status.values) == ["ok", "ok"] and len(list((tmp_path / "c").glob("*.nc"))) == 2
