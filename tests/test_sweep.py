@@ -352,3 +352,11 @@ def test_a_lost_task_is_recorded_not_cached(client, tmp_path, monkeypatch):
     monkeypatch.undo()
     ds = sr.sweep(BASE, axes, client, cache=tmp_path / "c", progress=False)
     assert list(ds.case_status.values) == ["ok", "ok"] and len(list((tmp_path / "c").glob("*.nc"))) == 2
+
+
+def test_the_example_sweep_file_reads():
+    root = Path(__file__).resolve().parents[1]
+    spec = read_sweep(root / "cases" / "sweeps" / "xi_gamma.toml")
+    cases = spec.cases()
+    assert spec.shape == (4, 4) and sum(c.error_estimate for c in cases) == 4
+    assert cases[0].scene.output.fields == () and not cases[0].scene.output.track  # scalars only
