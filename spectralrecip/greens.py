@@ -100,6 +100,36 @@ def _corner_x(X: FloatArray, Y: FloatArray) -> FloatArray:
     return t1 + t2 - 0.5 * Y * r
 
 
+def _corner_x_shifted(Xa: FloatArray, W: FloatArray, Y: FloatArray) -> FloatArray:
+    """sum_g W_g [G(X_g, Y) + X_g^2/2 ln|X_g|] for Y > 0, G the function of ``_corner_x``, shape (ny, nx).
+
+    Xa is |X| of shape (nx, ng) (nodes g last), W of shape (ng,), Y of shape (ny,).
+    With r = sqrt(X^2 + Y^2) and asinh(u) = ln(u + sqrt(1 + u^2)) (docs/theory.md §6.4, eq. (T31a)),
+
+        G + X^2/2 ln|X| = X^2/2 ln(Y + r) + |X| Y [ln(|X| + r) - ln Y] - Y r/2,
+
+    three transcendental evaluations per point (r, two logarithms), none of ln|X|; the added
+    term does not depend on Y, so any difference in Y of G equals that of this sum. The
+    weighted sums over the nodes are taken before the terms are combined, on blocks of about
+    ``2**15`` points (small temporaries stay in cache).
+    """
+    X2 = Xa * Xa
+    out = np.zeros((Y.size, Xa.shape[0]))
+    cols = max(1, 2**15 // max(1, Xa.shape[0]))
+    rows = max(1, 2**15 // (Xa.shape[0] * min(cols, Xa.shape[1])))
+    for g in range(0, Xa.shape[1], cols):
+        xa, x2, w = Xa[:, g : g + cols], X2[:, g : g + cols], W[g : g + cols]
+        wx2, wx = 0.5 * w * x2, w * xa
+        for s in range(0, Y.size, rows):
+            y = Y[s : s + rows, None, None]
+            r = np.sqrt(x2 + y * y)  # (rows, nx, cols)
+            block = np.einsum("yxg,xg->yx", np.log(y + r), wx2)
+            block += y[:, :, 0] * (np.einsum("yxg,xg->yx", np.log(xa + r), wx) - 0.5 * (r @ w))
+            block -= (y * np.log(y))[:, :, 0] * wx.sum(axis=1)[None, :]
+            out[s : s + rows] += block
+    return out
+
+
 def cell_influence(x: FloatArray, y: FloatArray, dx: float, dy: float, nu: float) -> FloatArray:
     """Love's influence averaged over the target cell along x, for unit modulus E = 1.
 
@@ -599,18 +629,21 @@ class KernelAssembler:
 
         K is the x-averaged cell coefficient (``cell_influence``): a second
         difference along x (points ix dx, spacing dx) and a first difference
-        along y (the cell edges) of the second corner function G. Neighbouring
-        offsets share their points, so G is evaluated once per point and node,
-        and the weighted sum over the nodes is taken before the differences.
+        along y (the cell edges (iy -+ 1/2) dx) of the second corner function G.
+        Neighbouring offsets share their points, so G is evaluated once per point
+        and node, and the weighted sum over the nodes is taken before the
+        differences; G comes shifted by X^2/2 ln|X| (``_corner_x_shifted``), which
+        the difference in y removes. G is odd in Y, so the lowest edge, -dx/2, is
+        the mirror of +dx/2: its shifted value is -H(dx/2) + sum_g W_g X^2 ln|X|.
         """
         dx = self.dx
         xp = np.arange(ix[0] - 1, ix[-1] + 2) * dx  # x points of the second differences
-        ye = (np.arange(py + 2) - 0.5) * dx
-        H = np.zeros((xp.size, ye.size))
-        chunk = max(1, 2_000_000 // H.size)
-        for k in range(0, a_g.size, chunk):
-            a, w = a_g[k : k + chunk], W_g[k : k + chunk]
-            H += np.tensordot(w, _corner_x((xp[None, :] + a[:, None])[..., None], ye[None, None, :]), 1)
+        ye = (np.arange(1, py + 2) - 0.5) * dx  # the cell edges above y = 0
+        Xa = np.abs(xp[:, None] + a_g[None, :])  # (x points, nodes)
+        H = _corner_x_shifted(Xa, W_g, ye)  # (edges, x points)
+        lnX = np.log(np.where(Xa > 0.0, Xa, 1.0))  # X^2 ln|X| -> 0 at X = 0
+        lowest = -H[0] + (Xa * Xa * lnX) @ W_g
+        H = np.vstack([lowest, H]).T  # (x points, edges from -dx/2)
         D = H[2:] - 2.0 * H[1:-1] + H[:-2]
         return (1.0 - self.material.nu**2) / (np.pi * dx) * (D[:, 1:] - D[:, :-1])
 
