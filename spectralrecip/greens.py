@@ -42,6 +42,7 @@ K. L. Johnson, Contact Mechanics (1985), eq. 3.25 (uniform pressure on a rectang
 from __future__ import annotations
 
 import logging
+from functools import lru_cache
 
 import numpy as np
 import scipy.fft as sfft
@@ -69,6 +70,14 @@ PATCH_CELLS = 12
 
 
 # --------------------------------------------------------------------------- elastic part
+@lru_cache(maxsize=8)
+def _legendre(order: int) -> tuple[FloatArray, FloatArray]:
+    """Gauss-Legendre nodes and weights on (-1, 1), computed once per order (read-only)."""
+    t, w = np.polynomial.legendre.leggauss(order)
+    t.flags.writeable = w.flags.writeable = False
+    return t, w
+
+
 def _corner(X: FloatArray, Y: FloatArray) -> FloatArray:
     """Antiderivative F with d2F/dXdY = 1/sqrt(X^2 + Y^2): X asinh(Y/|X|) + Y asinh(X/|Y|)."""
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -167,7 +176,7 @@ def love_hat_average(
     quadrature exact for a trail density that is linear on the sub-lattice,
     whatever the kinks of K.
     """
-    t, w = np.polynomial.legendre.leggauss(order)
+    t, w = _legendre(order)
     s = 0.5 * (t + 1.0)  # nodes on (0, 1)
     ws = 0.5 * w
     out = np.zeros(np.broadcast(np.asarray(x), np.asarray(y)).shape)
@@ -175,6 +184,34 @@ def love_hat_average(
         weight = wi * (1.0 - si)  # hat value at distance si*h from the centre
         for side in (-1.0, 1.0):
             out = out + weight * cell_influence(x + side * si * h, y, dx, dy, nu)
+    return out
+
+
+def love_hat_average_rows(
+    m: tuple[int, int], ny: int, dx: float, nu: float, subcells: int, order: int = 8
+) -> FloatArray:
+    """``love_hat_average`` on the sub-lattice x = m h (m_lo <= m <= m_hi, h = dx / subcells)
+    and the rows y = j dx, j < ny (square cells), shape (ny, m_hi - m_lo + 1).
+
+    The same sum of Gauss nodes, with the second corner function G (``_corner_x``) evaluated
+    once per node on the points of the sub-lattice and the cell edges (j -+ 1/2) dx, which the
+    neighbouring offsets share (the points x +- dx are sub-lattice points), instead of six
+    times per offset: the second difference in x and the first in y are then slices.
+    """
+    h = dx / subcells
+    t, w = _legendre(order)
+    s = 0.5 * (t + 1.0)
+    ws = 0.5 * w
+    xs = np.arange(m[0] - subcells, m[1] + subcells + 1) * h  # one cell beyond each end
+    ye = (np.arange(ny + 1) - 0.5) * dx
+    c = 2 * subcells
+    out = np.zeros((ny, m[1] - m[0] + 1))
+    for si, wi in zip(s, ws, strict=True):
+        weight = wi * (1.0 - si)  # hat value at distance si*h from the centre
+        for side in (-1.0, 1.0):
+            G = _corner_x((xs + side * si * h)[None, :], ye[:, None])
+            D = G[:, c:] - 2.0 * G[:, subcells:-subcells] + G[:, :-c]
+            out = out + weight * ((1.0 - nu**2) / (np.pi * dx) * (D[1:] - D[:-1]))
     return out
 
 
@@ -224,6 +261,20 @@ def memory_symbol(z: FloatArray, wt: FloatArray, Xi: FloatArray) -> NDArray[np.c
     return out
 
 
+def _exp_i_z_sin(z: FloatArray, n: int) -> NDArray[np.complex128]:
+    """exp(i z sin phi_m) at phi_m = 2 pi m / n (n a multiple of 4), shape (z.size, n).
+
+    Only the quarter m <= n/4 is evaluated: sin(pi - phi) = sin(phi) gives m <= n/2, and
+    sin(phi + pi) = -sin(phi) the second half as the complex conjugate.
+    """
+    q = n // 4
+    out = np.empty((z.size, n), dtype=complex)
+    out[:, : q + 1] = np.exp(1j * np.outer(z, np.sin(2.0 * np.pi * np.arange(q + 1) / n)))
+    out[:, q + 1 : 2 * q + 1] = out[:, q - 1 :: -1]
+    out[:, 2 * q + 1 :] = np.conj(out[:, 1 : 2 * q])
+    return out
+
+
 def _memory_symbol_nonneg(z: FloatArray, wt: FloatArray, Xi: FloatArray) -> NDArray[np.complex128]:
     """M_j(z, wt) for z >= 0: all J_k by one FFT over the angle, all phases by one FFT over k."""
     z = np.asarray(z, dtype=float).ravel()
@@ -240,13 +291,12 @@ def _memory_symbol_nonneg(z: FloatArray, wt: FloatArray, Xi: FloatArray) -> NDAr
         on_grid = np.abs(pos - np.rint(pos)) < 1e-9 * n
         grid_index = np.rint(pos[on_grid]).astype(np.int64) % n
         off_phase = np.exp(-1j * np.outer(k, wt[~on_grid]))
-        phi = 2.0 * np.pi * np.arange(n) / n
         chunk = max(1, 2**21 // n)
         for start in range(0, sel.size, chunk):
             idx = sel[start : start + chunk]
             zc = z[idx]
             # all J_k(z) at once: Fourier coefficients of exp(i z sin phi)
-            Jk = sfft.fft(np.exp(1j * np.outer(zc, np.sin(phi))), axis=1) / n
+            Jk = sfft.fft(_exp_i_z_sin(zc, n), axis=1) / n
             shift = np.exp(1j * np.outer(zc, np.sin(wt)))  # exp(i z sin theta)
             for j, xi in enumerate(Xi):
                 c = Jk * (np.exp(-1j * k * theta0) / (1.0 - 1j * k * xi))
@@ -317,7 +367,7 @@ def trail_support(motion: Motion, material: Material, wt: FloatArray) -> tuple[F
 
 def _gauss(edges: FloatArray, order: int = 8) -> tuple[FloatArray, FloatArray]:
     """Composite Gauss-Legendre nodes and weights on the panels given by sorted edges."""
-    t, w = np.polynomial.legendre.leggauss(order)
+    t, w = _legendre(order)
     lo, hi = edges[:-1], edges[1:]
     keep = hi > lo
     lo, hi = lo[keep], hi[keep]
@@ -342,11 +392,13 @@ def _memory_breaks(scale: float, upto: float) -> FloatArray:
 def _panel_nodes(cross: FloatArray, lo: float, hi: float, longest: float) -> tuple[FloatArray, FloatArray]:
     """Gauss nodes on [lo, hi], panels broken at the given points and at most ``longest`` long."""
     edges = np.unique(np.concatenate([[lo, hi], cross[(cross > lo) & (cross < hi)]]))
-    fine = [
-        np.linspace(a, b, int(np.ceil((b - a) / longest)) + 1)
-        for a, b in zip(edges[:-1], edges[1:], strict=True)
-    ]
-    return _gauss(np.unique(np.concatenate(fine)))
+    a = edges[:-1]
+    pieces = np.ceil((edges[1:] - a) / longest).astype(np.int64)  # equal sub-panels of each panel
+    step = (edges[1:] - a) / pieces
+    k = np.arange(pieces.sum()) - np.repeat(np.cumsum(pieces) - pieces, pieces)
+    # each panel's points a + k step, k < pieces (as numpy.linspace), then the last edge
+    fine = np.append(k * np.repeat(step, pieces) + np.repeat(a, pieces), edges[-1])
+    return _gauss(np.unique(fine))
 
 
 def near_trail(
@@ -518,10 +570,8 @@ class KernelAssembler:
         m_lo = -self.reach * SUBCELLS + int(centre.min()) - self.ns // 2 - 1
         m_hi = self.reach * SUBCELLS + int(centre.max()) + self.ns // 2 + 1
         self._m_lo = m_lo
-        xs = np.arange(m_lo, m_hi + 1) * h
-        ys = np.arange(self.ny) * self.dx
-        Y_sub, X_sub = np.meshgrid(ys, xs, indexing="ij")  # rows: y offsets; columns: sub-lattice x
-        K_sub = love_hat_average(X_sub, Y_sub, self.dx, self.dx, mat.nu, h)
+        # rows: y offsets; columns: sub-lattice x
+        K_sub = love_hat_average_rows((m_lo, m_hi), self.ny, self.dx, mat.nu, SUBCELLS)
         self._K_sub = K_sub
         self._lf = sfft.next_fast_len(K_sub.shape[1] + self.ns, real=True)
         self._Kf = sfft.rfft(K_sub, n=self._lf, axis=1)

@@ -274,6 +274,26 @@ def test_patch_exact_equals_cell_coefficients():
     assert np.abs(A._patch_exact(ix, 5, a, w) - direct).max() < 1e-12 * np.abs(direct).max()
 
 
+@pytest.mark.parametrize("subcells", [2, 3])
+def test_hat_average_on_the_sub_lattice_equals_the_pointwise_one(subcells):
+    """The shared-point sub-lattice rows of the hat-averaged coefficient equal ``love_hat_average``."""
+    dx, nu = 0.05, 0.3
+    h = dx / subcells
+    m = (-17, 23)
+    X, Y = np.meshgrid(np.arange(m[0], m[1] + 1) * h, np.arange(7) * dx)
+    direct = greens.love_hat_average(X, Y, dx, dx, nu, h)
+    rows = greens.love_hat_average_rows(m, 7, dx, nu, subcells)
+    assert np.abs(rows - direct).max() < 1e-12 * np.abs(direct).max()
+
+
+def test_quarter_period_exponentials_equal_the_direct_ones():
+    """exp(i z sin phi) from its quarter period equals the direct evaluation on all n angles."""
+    z = np.array([0.0, 0.7, -3.0, 150.0])
+    phi = 2.0 * np.pi * np.arange(64) / 64
+    direct = np.exp(1j * np.outer(z, np.sin(phi)))
+    assert np.abs(greens._exp_i_z_sin(z, 64) - direct).max() < 1e-12
+
+
 @pytest.mark.parametrize("Xi", [1e-3, 0.1, 5.0, 1e3])
 def test_bessel_series_stable_at_large_arguments(Xi):
     """Issue 6: no overflow, underflow or cancellation at z up to 1e4 (thousands of harmonics)."""
