@@ -474,6 +474,14 @@ def near_trail(
     return pieces
 
 
+def _powers(u: NDArray[np.complex128], n: int) -> NDArray[np.complex128]:
+    """u^0, u^1, .., u^(n-1) along a new last axis, by running products."""
+    out = np.empty((*u.shape, n), dtype=complex)
+    out[..., 0] = 1.0
+    out[..., 1:] = u[..., None]
+    return np.cumprod(out, axis=-1, out=out)
+
+
 def _odd_fast_len(n: int) -> int:
     """Smallest odd 3-5-7-smooth integer >= n: an odd period keeps the q-grid (and its
     alias zones) symmetric, q <-> -q, so that mirror-image phases get mirror-image kernels."""
@@ -632,9 +640,10 @@ class KernelAssembler:
 
         Q = 2 pi K / (ns h) for the consecutive integers K = k + m ns (k the FFT
         frequency index, m the zone). With K = K0 + B b + r the exponential
-        factorises, exp(-i Q a) = u^K0 u^(B b) u^r (u = exp(-2 pi i a / (ns h))),
-        each factor a direct exponential: the sum is one complex matrix product
-        of (b, g) by (g, r), with ~2 sqrt(5 ns) exponentials per node instead of 5 ns.
+        factorises, exp(-i Q a) = u^K0 (u^B)^b u^r (u = exp(-2 pi i a / (ns h))):
+        the sum is one complex matrix product of (b, g) by (g, r). u^K0, u and u^B
+        are direct exponentials, their powers running products (``_powers``: about
+        sqrt(5 ns) products each, relative error ~ sqrt(5 ns) 1e-16).
         """
         ns, K = self.ns, self._K
         K0, total = int(K.min()), int(K.max() - K.min() + 1)
@@ -645,11 +654,8 @@ class KernelAssembler:
         chunk = 4096
         for s in range(0, a_g.size, chunk):
             a, w = a_g[s : s + chunk], W_g[s : s + chunk]
-            left = (w * np.exp(1j * theta * K0 * a))[None, :] * np.exp(
-                1j * theta * B * np.arange(nb)[:, None] * a[None, :]
-            )
-            right = np.exp(1j * theta * np.arange(B)[None, :] * a[:, None])
-            out += (left @ right).ravel()
+            left = (w * np.exp(1j * theta * K0 * a))[:, None] * _powers(np.exp(1j * theta * B * a), nb)
+            out += (left.T @ _powers(np.exp(1j * theta * a), B)).ravel()
         return out[K - K0]
 
     def _pieces(self, i: int) -> list:
@@ -699,7 +705,6 @@ class KernelAssembler:
 
     def _correct_near(self, K: FloatArray, pieces: list) -> None:
         """On patches of offsets, replace the hat quadrature of the near trail by exact quadrature."""
-        h = self.h
         for a_g, W_g, centre in pieces:
             if a_g.size == 0:
                 continue
@@ -710,14 +715,23 @@ class KernelAssembler:
                 continue
             py = min(self.ny - 1, PATCH_CELLS)
             exact = self._patch_exact(ix, py, a_g, W_g)
-            # hat weights of the piece (deposit on the sub-lattice) and their hat quadrature
-            f = a_g / h
-            m0 = np.floor(f).astype(np.int64)
-            frac = f - m0
-            m = np.concatenate([m0, m0 + 1])
-            wm = np.concatenate([W_g * (1.0 - frac), W_g * frac])
-            cols = ix[:, None] * SUBCELLS + m[None, :] - self._m_lo
-            if cols.min() < 0 or cols.max() >= self._K_sub.shape[1]:
-                raise RuntimeError("internal: near-trail patch outside the sub-lattice kernel")
-            approx = np.einsum("yxm,m->xy", self._K_sub[: py + 1][:, cols], wm)
-            K[ix + self.reach, : py + 1] += exact - approx
+            K[ix + self.reach, : py + 1] += exact - self._patch_hat(ix, py, a_g, W_g)
+
+    def _patch_hat(self, ix: NDArray[np.int64], py: int, a_g: FloatArray, W_g: FloatArray) -> FloatArray:
+        """The hat quadrature (T31) of a near-trail piece on the patch, shape (ix.size, py + 1).
+
+        The piece's exact hat weights on the sub-lattice (its deposit, sub-lattice points
+        m_first ..) correlated with the hat-averaged coefficient rows: one window of the rows
+        per offset.
+        """
+        f = a_g / self.h
+        m0 = np.floor(f).astype(np.int64)
+        frac = f - m0
+        first = int(m0.min())
+        dep = np.bincount(m0 - first, W_g * (1.0 - frac), minlength=int(m0.max()) - first + 2)
+        dep[1:] += np.bincount(m0 - first, W_g * frac, minlength=dep.size - 1)
+        start = ix * SUBCELLS + first - self._m_lo
+        if start.min() < 0 or start.max() + dep.size > self._K_sub.shape[1]:
+            raise RuntimeError("internal: near-trail patch outside the sub-lattice kernel")
+        rows = np.lib.stride_tricks.sliding_window_view(self._K_sub[: py + 1], dep.size, axis=1)
+        return (rows[:, start] @ dep).T
