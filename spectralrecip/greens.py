@@ -276,7 +276,8 @@ def _exp_i_z_sin(z: FloatArray, n: int) -> NDArray[np.complex128]:
 
 
 def _memory_symbol_nonneg(z: FloatArray, wt: FloatArray, Xi: FloatArray) -> NDArray[np.complex128]:
-    """M_j(z, wt) for z >= 0: all J_k by one FFT over the angle, all phases by one FFT over k."""
+    """M_j(z, wt) for z >= 0: all J_k by one FFT over the angle, all phases by one FFT over k
+    (folded to the phase grid's period: docs/theory.md §6.5)."""
     z = np.asarray(z, dtype=float).ravel()
     wt = np.atleast_1d(np.asarray(wt, dtype=float))
     Xi = np.atleast_1d(np.asarray(Xi, dtype=float))
@@ -290,6 +291,9 @@ def _memory_symbol_nonneg(z: FloatArray, wt: FloatArray, Xi: FloatArray) -> NDAr
         pos = (wt - theta0) * n / (2.0 * np.pi)
         on_grid = np.abs(pos - np.rint(pos)) < 1e-9 * n
         grid_index = np.rint(pos[on_grid]).astype(np.int64) % n
+        # the grid phases are multiples of `step` angle samples: the FFT over k needs only
+        # the n / step sums of c_k over k = r (mod n / step)
+        step = int(np.gcd.reduce(np.append(grid_index, n)))
         off_phase = np.exp(-1j * np.outer(k, wt[~on_grid]))
         chunk = max(1, 2**21 // n)
         for start in range(0, sel.size, chunk):
@@ -300,9 +304,10 @@ def _memory_symbol_nonneg(z: FloatArray, wt: FloatArray, Xi: FloatArray) -> NDAr
             shift = np.exp(1j * np.outer(zc, np.sin(wt)))  # exp(i z sin theta)
             for j, xi in enumerate(Xi):
                 c = Jk * (np.exp(-1j * k * theta0) / (1.0 - 1j * k * xi))
-                # all phases on theta0 + 2 pi m / n at once: a second FFT over k
+                # all phases on theta0 + 2 pi m / n at once: a second (folded) FFT over k
                 S = np.empty((idx.size, wt.size), dtype=complex)
-                S[:, on_grid] = sfft.fft(c, axis=1)[:, grid_index]
+                folded = c.reshape(idx.size, step, n // step).sum(axis=1)
+                S[:, on_grid] = sfft.fft(folded, axis=1)[:, grid_index // step]
                 if off_phase.shape[1]:
                     S[:, ~on_grid] = (c * np.exp(1j * k * theta0)) @ off_phase
                 out[j, :, idx] = S * shift  # advanced indexing puts idx first
