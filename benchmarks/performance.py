@@ -1,23 +1,33 @@
-"""Cost of a phase in FFT pairs, scaling with the grid, pyfftw against numpy (issue 5, part 3).
+"""The paper loop against the FFT pair, threads under load, cost of a phase in FFT pairs, scaling
+with the grid, pyfftw against numpy (issues 5 and 12).
 
-Run: python benchmarks/performance.py [--out DIR]   (outside the test suite)
-Writes benchmarks/performance.md, headed by the command and the commit.
+Run: python benchmarks/performance.py [--out DIR] [--repeat N]   (outside the test suite)
+Writes benchmarks/performance.md, headed by the command, the commit and the machine.
 """
 
 import argparse
+import contextlib
+import os
+import platform
+import subprocess
+import sys
 import time
 import tomllib
+import warnings
 from pathlib import Path
 
 import _provenance
 import numpy as np
+import xarray as xr
 
 import spectralrecip as sr
 from spectralrecip import engine
-from spectralrecip.convolution import Convolver
+from spectralrecip.convolution import Convolver, compute_threads
 from spectralrecip.greens import KernelAssembler
 
 ROOT = Path(__file__).resolve().parents[1]
+#: repeats of the all-cores configuration in the threads table (tens of seconds a run when loaded)
+SLOW_REPEAT = 2
 
 
 def fft_pair_time(n: int, backend: str, repeat: int = 200) -> float:
@@ -61,10 +71,115 @@ def counted_solve(sc: sr.Scene):
     return ds, sum(c.calls for c in calls)
 
 
-def main(out_dir: Path | None = None) -> None:
-    cmd = _provenance.command("performance.py", ["--out", str(out_dir)] if out_dir else [])
-    lines = ["# Performance (one FFTW thread)", "", _provenance.markdown(cmd).rstrip("\n"), ""]
+def machine() -> str:
+    """CPU model, cores and the load averages (1, 5, 15 min) now, as one Markdown line."""
+    model = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as f:
+            model = next(line.split(":", 1)[1].strip() for line in f if line.startswith("model name"))
+    except (OSError, StopIteration):
+        pass
+    return f"{model}, {os.cpu_count()} cores, {platform.system()}; {load()}"
+
+
+def load() -> str:
+    """The load averages (1, 5, 15 min) as ``uptime`` prints them."""
+    one, five, fifteen = os.getloadavg()
+    return f"load average {one:.2f}, {five:.2f}, {fifteen:.2f}"
+
+
+def loop_time(sc: sr.Scene, threads: int | None, repeat: int) -> tuple[float, xr.Dataset]:
+    """Best of ``repeat`` wall times of ``sr.solve(sc, threads=threads)``, s, and the last result."""
+    best, ds = np.inf, None
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the paper's case warns (ValidityWarning) on every run
+        for _ in range(repeat):
+            t = time.perf_counter()
+            ds = sr.solve(sc, threads=threads)
+            best = min(best, time.perf_counter() - t)
+    return best, ds
+
+
+class Busy:
+    """A second CPU-bound process (``while True: pass``) for the duration of a ``with`` block."""
+
+    def __enter__(self) -> "Busy":
+        self.proc = subprocess.Popen([sys.executable, "-c", "while True: pass"])
+        time.sleep(1.0)  # let it start spinning
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.proc.kill()
+        self.proc.wait()
+
+
+def paper_loop(repeat: int) -> list[str]:
+    """The default scene's loop (``spectralrecip run`` with no scene) against the FFT pair of its grid."""
+    sc = sr.load_scene()
+    loop_time(sc, None, 1)  # plans, wisdom and caches, as a second run would find them
+    lines = [
+        "## The paper loop (`spectralrecip run`'s default scene) against the FFT pair",
+        "",
+        f"`sr.solve(sr.load_scene())`, which `spectralrecip run` calls: {len(sc.wt)} phases, "
+        f"{sc.grid.cells:g} cells across 2 a0, default settings (tolerance {sc.solver.tolerance:g}, "
+        f'`initial = "{sc.solver.initial}"`), the error estimate included; best of {repeat}, '
+        "default threads; the FFT pair (one padded forward + inverse pair of the contact grid, "
+        "pyfftw, plans cached) measured right after it in the same run.",
+        "",
+        "| phases solved / mirrored | n | padded | loop s | kernel set-up s | FFT pair ms | "
+        "loop in FFT pairs | machine then |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    t, ds = loop_time(sc, None, repeat)
+    n = ds.attrs["n"]
+    pair = min(fft_pair_time(n, "pyfftw") for _ in range(3))
+    padded = Convolver((n, n)).padded_shape
+    lines.append(
+        f"| {ds.attrs['phases_solved']} / {ds.attrs['phases_mirrored']} | {n} | {padded[0]}x{padded[1]} | "
+        f"{t:.3f} | {ds.attrs['kernel_setup_time']:.3f} | {pair * 1e3:.3f} | {t / pair:.0f} | {load()} |"
+    )
+    return lines + [""]
+
+
+def threads_under_load(repeat: int) -> list[str]:
+    """The paper loop with default, one and all threads, as found and with a second CPU-bound process."""
+    sc = sr.load_scene()
+    ncpu = os.cpu_count() or 1
+    configs = [("default", None), ("1", 1), (str(ncpu), ncpu)]
+    lines = [
+        "## Threads under load (the paper loop, s, best of each)",
+        "",
+        f"`sr.solve(sr.load_scene(), threads=T)`: T sets the FFTW and the BLAS threads together "
+        f"(threadpoolctl); the default is `compute_threads(None)` = {compute_threads(None)} here "
+        "(pyfftw's `NUM_THREADS`, env PYFFTW_NUM_THREADS). The machine is shared with other jobs: "
+        '"as found" is whatever they ran; "+1 busy process" adds a `python -c "while True: pass"` '
+        f"started by this benchmark and killed after. Configurations interleaved, best of {repeat} each "
+        f"({min(repeat, SLOW_REPEAT)} for {ncpu} threads).",
+        "",
+        "| machine | load at start | " + " | ".join(f"threads {c}" for c, _ in configs) + " |",
+        "|---|---|" + "---|" * len(configs),
+    ]
+    for label, busy in (("as found", False), ("+1 busy process", True)):
+        with Busy() if busy else contextlib.nullcontext():
+            at_start = load()
+            best = {c: np.inf for c, _ in configs}
+            for r in range(repeat):
+                for c, th in configs:
+                    if th is None or th == 1 or r < SLOW_REPEAT:
+                        best[c] = min(best[c], loop_time(sc, th, 1)[0])
+        lines.append(f"| {label} | {at_start} | " + " | ".join(f"{best[c]:.3f}" for c, _ in configs) + " |")
+    return lines + [""]
+
+
+def main(out_dir: Path | None = None, repeat: int = 5) -> None:
+    args = (["--out", str(out_dir)] if out_dir else []) + ["--repeat", str(repeat)]
+    cmd = _provenance.command("performance.py", args)
+    lines = ["# Performance", "", _provenance.markdown(cmd).rstrip("\n"), f"Machine: {machine()}.", ""]
+    lines += paper_loop(repeat)
+    lines += threads_under_load(repeat)
     lines += [
+        "One FFTW thread below.",
+        "",
         "## Cost per phase in FFT pairs (tolerance 1e-8, 16 phases over a cycle)",
         "",
         "| case | cells | n | padded | FFT pair ms | kernel setup s | kernel s/phase | contact solve s/phase | "
@@ -141,5 +256,6 @@ def main(out_dir: Path | None = None) -> None:
 if __name__ == "__main__":
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=None, help="folder for performance.md")
+    ap.add_argument("--repeat", type=int, default=5, help="repeats of the paper loop (best of)")
     a = ap.parse_args()
-    main(a.out.resolve() if a.out else None)
+    main(a.out.resolve() if a.out else None, a.repeat)
