@@ -19,6 +19,7 @@ from pathlib import Path
 import _provenance
 import numpy as np
 import xarray as xr
+from threadpoolctl import threadpool_limits
 
 import spectralrecip as sr
 from spectralrecip import engine
@@ -195,10 +196,12 @@ def main(out_dir: Path | None = None, repeat: int = 5) -> None:
             solved = ds.attrs["phases_solved"]
             wt = np.asarray(sc.wt)[:solved]
             A = KernelAssembler(sc.material, sc.motion, (n, n), ds.attrs["dx"], wt)
-            t = time.perf_counter()
-            for i in range(solved):
-                A.kernel(i)
-            kernel = (time.perf_counter() - t) / solved
+            # BLAS threads as inside sr.solve (unlimited, a busy machine slowed the products 100x)
+            with threadpool_limits(limits=compute_threads(None), user_api="blas"):
+                t = time.perf_counter()
+                for i in range(solved):
+                    A.kernel(i)
+                kernel = (time.perf_counter() - t) / solved
             per_phase = float(ds.solve_time.sum()) / solved - kernel
             padded = Convolver((n, n)).padded_shape
             lines.append(
