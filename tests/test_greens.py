@@ -7,7 +7,7 @@ import pytest
 import scipy.integrate
 import scipy.special
 
-from spectralrecip import greens
+from spectralrecip import bessel, greens
 from spectralrecip.material import Material
 from spectralrecip.motion import Reciprocating, Sliding
 from spectralrecip.reference import hereditary_compliance, hereditary_kernel, hereditary_memory
@@ -291,7 +291,7 @@ def test_quarter_period_exponentials_equal_the_direct_ones():
     z = np.array([0.0, 0.7, -3.0, 150.0])
     phi = 2.0 * np.pi * np.arange(64) / 64
     direct = np.exp(1j * np.outer(z, np.sin(phi)))
-    assert np.abs(greens._exp_i_z_sin(z, 64) - direct).max() < 1e-12
+    assert np.abs(bessel._exp_i_z_sin(z, 64) - direct).max() < 1e-12
 
 
 @pytest.mark.parametrize("Xi", [1e-3, 0.1, 5.0, 1e3])
