@@ -29,7 +29,9 @@ def _angle_points(kmax: NDArray[np.int64]) -> NDArray[np.int64]:
     return (2 ** np.ceil(np.log2(n))).astype(np.int64)
 
 
-def memory_symbol(z: FloatArray, wt: FloatArray, Xi: FloatArray) -> NDArray[np.complex128]:
+def memory_symbol(
+    z: FloatArray, wt: FloatArray, Xi: FloatArray, dz: float | None = None
+) -> NDArray[np.complex128]:
     """Reciprocating memory symbol M_j(z, wt) from its Bessel series.
 
     M_j(z, theta) = exp(i z sin theta) sum_k J_k(z) exp(-i k theta) / (1 - i k Xi_j)
@@ -42,6 +44,9 @@ def memory_symbol(z: FloatArray, wt: FloatArray, Xi: FloatArray) -> NDArray[np.c
         Phases theta = omega t, rad.
     Xi : array of float
         omega tau_j of each creep term.
+    dz : float, optional
+        A step of which every z is an integer multiple (a wavenumber grid, to rounding): the
+        exponentials of the series then come mostly from products (``_exp_i_outer``).
 
     Returns
     -------
@@ -55,28 +60,52 @@ def memory_symbol(z: FloatArray, wt: FloatArray, Xi: FloatArray) -> NDArray[np.c
     z = np.asarray(z, dtype=float).ravel()
     wt = np.atleast_1d(np.asarray(wt, dtype=float))
     zabs, inverse = np.unique(np.abs(z), return_inverse=True)
-    both = _memory_symbol_nonneg(zabs, np.concatenate([wt, wt + np.pi]), Xi)
+    both = _memory_symbol_nonneg(zabs, np.concatenate([wt, wt + np.pi]), Xi, dz)
     out = both[:, : wt.size, inverse]
     neg = z < 0
     out[:, :, neg] = both[:, wt.size :, inverse[neg]]
     return out
 
 
-def _exp_i_z_sin(z: FloatArray, n: int) -> NDArray[np.complex128]:
+#: every ANCHOR-th multiple of the wavenumber step gets exact exponentials (``_exp_i_outer``)
+ANCHOR = 16
+
+
+def _exp_i_outer(z: FloatArray, s: FloatArray, dz: float | None) -> NDArray[np.complex128]:
+    """exp(i z_j s_m), shape (z.size, s.size).
+
+    When every z is a multiple K dz of the step dz (within 1e-9 dz), with K = A + r,
+    A the multiple of ``ANCHOR`` below K: exp(i z s) = exp(i A dz s) exp(i r dz s), the
+    exact exponentials taken only at the anchors A and at r < ANCHOR, one product per value.
+    """
+    if dz is None or z.size < 2 * ANCHOR:
+        return np.exp(1j * np.outer(z, s))
+    K = np.rint(z / dz).astype(np.int64)
+    if np.max(np.abs(z - K * dz)) > 1e-9 * dz:
+        return np.exp(1j * np.outer(z, s))
+    anchors, which = np.unique(K - K % ANCHOR, return_inverse=True)
+    at_anchor = np.exp(1j * np.outer(anchors * dz, s))
+    rest = np.exp(1j * np.outer(np.arange(ANCHOR) * dz, s))
+    return at_anchor[which] * rest[K % ANCHOR]
+
+
+def _exp_i_z_sin(z: FloatArray, n: int, dz: float | None = None) -> NDArray[np.complex128]:
     """exp(i z sin phi_m) at phi_m = 2 pi m / n (n a multiple of 4), shape (z.size, n).
 
-    Only the quarter m <= n/4 is evaluated: sin(pi - phi) = sin(phi) gives m <= n/2, and
-    sin(phi + pi) = -sin(phi) the second half as the complex conjugate.
+    Only the quarter m <= n/4 is evaluated (``_exp_i_outer``, dz as there): sin(pi - phi) =
+    sin(phi) gives m <= n/2, and sin(phi + pi) = -sin(phi) the second half as the complex conjugate.
     """
     q = n // 4
     out = np.empty((z.size, n), dtype=complex)
-    out[:, : q + 1] = np.exp(1j * np.outer(z, np.sin(2.0 * np.pi * np.arange(q + 1) / n)))
+    out[:, : q + 1] = _exp_i_outer(z, np.sin(2.0 * np.pi * np.arange(q + 1) / n), dz)
     out[:, q + 1 : 2 * q + 1] = out[:, q - 1 :: -1]
     out[:, 2 * q + 1 :] = np.conj(out[:, 1 : 2 * q])
     return out
 
 
-def _memory_symbol_nonneg(z: FloatArray, wt: FloatArray, Xi: FloatArray) -> NDArray[np.complex128]:
+def _memory_symbol_nonneg(
+    z: FloatArray, wt: FloatArray, Xi: FloatArray, dz: float | None = None
+) -> NDArray[np.complex128]:
     """M_j(z, wt) for z >= 0: all J_k by one FFT over the angle, all phases by one FFT over k
     (folded to the phase grid's period: docs/theory.md §6.5)."""
     z = np.asarray(z, dtype=float).ravel()
@@ -101,7 +130,7 @@ def _memory_symbol_nonneg(z: FloatArray, wt: FloatArray, Xi: FloatArray) -> NDAr
             idx = sel[start : start + chunk]
             zc = z[idx]
             # all J_k(z) at once: Fourier coefficients of exp(i z sin phi)
-            Jk = sfft.fft(_exp_i_z_sin(zc, n), axis=1) / n
+            Jk = sfft.fft(_exp_i_z_sin(zc, n, dz), axis=1) / n
             shift = np.exp(1j * np.outer(zc, np.sin(wt)))  # exp(i z sin theta)
             for j, xi in enumerate(Xi):
                 c = Jk * (np.exp(-1j * k * theta0) / (1.0 - 1j * k * xi))

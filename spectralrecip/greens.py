@@ -216,7 +216,9 @@ class KernelAssembler:
         else:
             Xi = mot.omega * np.asarray(mat.tau)
             self.harmonics_evaluated = int(np.sum(2 * harmonic_count(Qf * mot.xi0) + 1)) * Xi.size
-            M = memory_symbol(-Qf * mot.xi0, self.wt, Xi)  # (nterms, nwt, nq)
+            # Q = 2 pi K / (ns h) for integers K: z on the step 2 pi xi0 / (ns h)
+            dz = 2.0 * np.pi * mot.xi0 / (self.ns * self.h)
+            M = memory_symbol(-Qf * mot.xi0, self.wt, Xi, dz)  # (nterms, nwt, nq)
             spec = np.tensordot(C, M, axes=1)
         return spec.reshape(self.wt.size, *self._Q.shape)
 

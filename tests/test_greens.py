@@ -294,6 +294,15 @@ def test_quarter_period_exponentials_equal_the_direct_ones():
     assert np.abs(bessel._exp_i_z_sin(z, 64) - direct).max() < 1e-12
 
 
+def test_memory_symbol_on_a_wavenumber_grid_equals_the_direct_one():
+    """With the grid step given (exponentials from anchored products) M equals the direct series."""
+    dz = 0.37
+    z = np.arange(-3000, 3001) * dz
+    wt = np.linspace(-np.pi / 2, 1.5 * np.pi, 16, endpoint=False)
+    direct = greens.memory_symbol(z, wt, [5.0])
+    assert np.abs(greens.memory_symbol(z, wt, [5.0], dz) - direct).max() < 1e-13
+
+
 @pytest.mark.parametrize("Xi", [1e-3, 0.1, 5.0, 1e3])
 def test_bessel_series_stable_at_large_arguments(Xi):
     """Issue 6: no overflow, underflow or cancellation at z up to 1e4 (thousands of harmonics)."""
