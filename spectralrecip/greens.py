@@ -30,7 +30,9 @@ creep memory; mu_j^(q) = M_j(-q)), and the memory kernel is
    with K_el sampled on the sub-lattice, done by FFT along x.
 
 The result is the kernel K(theta) on the lattice offsets of the contact domain,
-for a linear (padded) convolution in ``convolution.py``.
+for a linear (padded) convolution in ``convolution.py``. The pieces live in
+``bessel`` (step 1), ``influence`` (the cell coefficients of step 3) and ``trail``
+(the trail's support and its near pieces); their names are re-exported here.
 
 References
 ----------
@@ -47,8 +49,31 @@ import numpy as np
 import scipy.fft as sfft
 from numpy.typing import NDArray
 
+from .bessel import (  # noqa: F401  (re-exported: the Bessel series, docs/theory.md §6.5)
+    harmonic_count,
+    memory_symbol,
+    sliding_symbol,
+    symbol_lower_bound,
+)
+from .influence import (  # noqa: F401  (re-exported: the elastic coefficients, §6.2)
+    _corner_x,
+    _corner_x_shifted,
+    _legendre,
+    cell_influence,
+    love_hat_average,
+    love_hat_average_rows,
+    love_influence,
+)
 from .material import Material
 from .motion import Motion, Sliding
+from .trail import (  # noqa: F401  (re-exported: the trail in real space, §6.4)
+    MEMORY_TOL,
+    _gauss,
+    _memory_breaks,
+    _panel_nodes,
+    near_trail,
+    trail_support,
+)
 
 log = logging.getLogger(__name__)
 
@@ -58,8 +83,6 @@ FloatArray = NDArray[np.float64]
 SUBCELLS = 2
 #: alias zones summed on each side when turning M_j into trail weights
 ZONES = 2
-#: relative weight below which the tail of the creep memory is dropped
-MEMORY_TOL = 1e-14
 #: largest trail, in sub-cells, that the assembly accepts (memory bound)
 MAX_TRAIL_POINTS = 2**20
 #: half-width (cells) of the near trail, integrated exactly in real space
@@ -68,328 +91,12 @@ NEAR_CELLS = 8
 PATCH_CELLS = 12
 
 
-# --------------------------------------------------------------------------- elastic part
-def _corner(X: FloatArray, Y: FloatArray) -> FloatArray:
-    """Antiderivative F with d2F/dXdY = 1/sqrt(X^2 + Y^2): X asinh(Y/|X|) + Y asinh(X/|Y|)."""
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t1 = np.where(X != 0.0, X * np.arcsinh(Y / np.abs(X)), 0.0)
-        t2 = np.where(Y != 0.0, Y * np.arcsinh(X / np.abs(Y)), 0.0)
-    return t1 + t2
-
-
-def love_influence(x: FloatArray, y: FloatArray, dx: float, dy: float, nu: float) -> FloatArray:
-    """Displacement at (x, y) from unit uniform pressure on a cell, for unit modulus E = 1.
-
-    u = (1 - nu^2) / pi * int_cell dA' / |x - x'| (Johnson eq. 3.25), the cell
-    being [-dx/2, dx/2] x [-dy/2, dy/2]. Multiply by a compliance 1/E.
-    """
-    x = np.asarray(x, dtype=float)
-    y = np.asarray(y, dtype=float)
-    a, b = 0.5 * dx, 0.5 * dy
-    s = _corner(x + a, y + b) - _corner(x + a, y - b) - _corner(x - a, y + b) + _corner(x - a, y - b)
-    return (1.0 - nu**2) / np.pi * s
-
-
-def _corner_x(X: FloatArray, Y: FloatArray) -> FloatArray:
-    """G = int F dX for the corner function F of ``_corner``:
-    X^2/2 asinh(Y/|X|) + X Y asinh(X/|Y|) - Y sqrt(X^2 + Y^2)/2 (continuous, even in X)."""
-    r = np.hypot(X, Y)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t1 = np.where(X != 0.0, 0.5 * X**2 * np.arcsinh(Y / np.abs(X)), 0.0)
-        t2 = np.where(Y != 0.0, X * Y * np.arcsinh(X / np.abs(Y)), 0.0)
-    return t1 + t2 - 0.5 * Y * r
-
-
-def cell_influence(x: FloatArray, y: FloatArray, dx: float, dy: float, nu: float) -> FloatArray:
-    """Love's influence averaged over the target cell along x, for unit modulus E = 1.
-
-    (1/dx) int_{-dx/2}^{dx/2} love_influence(x + s, y) ds: the displacement of
-    a target cell averaged along x (Galerkin in x), sampled at its centre line
-    in y (collocation in y), from unit uniform pressure on a source cell
-    (docs/theory.md §6.6, eq. (T34)). With this projection the discrete symbol of
-    any kernel 1/E(q_x) applied to cells is a sum over alias zones of the
-    continuous symbol with non-negative weights sinc^2(q_x dx/2) (q_y zones:
-    the elastic collocation sum, positive), so its real part keeps the sign of
-    the continuous one: no spurious odd-even mode where a short memory trail
-    shifts the source by a fraction of a cell. Closed form from the second
-    antiderivative of 1/r (``_corner_x``).
-    """
-    x = np.asarray(x, dtype=float)
-    y = np.asarray(y, dtype=float)
-    b = 0.5 * dy
-
-    def second_difference(Y: FloatArray) -> FloatArray:
-        return _corner_x(x + dx, Y) - 2.0 * _corner_x(x, Y) + _corner_x(x - dx, Y)
-
-    return (1.0 - nu**2) / (np.pi * dx) * (second_difference(y + b) - second_difference(y - b))
-
-
-def love_hat_average(
-    x: FloatArray, y: FloatArray, dx: float, dy: float, nu: float, h: float, order: int = 8
-) -> FloatArray:
-    """The cell influence (``cell_influence``) averaged against the hat function of half-width h at x.
-
-    (1/h) int hat((x' - x)/h) K(x', y) dx'. The x-averaged coefficient K is
-    kinked only at x' = 0 and +-dx (on the source row); with
-    h = dx / (even number) these are sub-lattice points, so K is analytic on
-    each half of every hat and Gauss-Legendre of the given order is accurate
-    there. Paired with hat-function trail weights this makes the trail
-    quadrature exact for a trail density that is linear on the sub-lattice,
-    whatever the kinks of K.
-    """
-    t, w = np.polynomial.legendre.leggauss(order)
-    s = 0.5 * (t + 1.0)  # nodes on (0, 1)
-    ws = 0.5 * w
-    out = np.zeros(np.broadcast(np.asarray(x), np.asarray(y)).shape)
-    for si, wi in zip(s, ws, strict=True):
-        weight = wi * (1.0 - si)  # hat value at distance si*h from the centre
-        for side in (-1.0, 1.0):
-            out = out + weight * cell_influence(x + side * si * h, y, dx, dy, nu)
-    return out
-
-
-# --------------------------------------------------------------------------- Bessel series
-def harmonic_count(z: FloatArray) -> NDArray[np.int64]:
-    """Highest harmonic |k| kept at argument z: |J_k(z)| < 1e-16 beyond it."""
-    az = np.abs(np.asarray(z, dtype=float))
-    return np.ceil(az + 12.0 * np.cbrt(az) + 15.0).astype(np.int64)
-
-
-def _angle_points(kmax: NDArray[np.int64]) -> NDArray[np.int64]:
-    """Number of angle samples: a power of two >= 2 kmax + 2 (no aliasing of J_k) and >= 64."""
-    n = np.maximum(2 * kmax + 2, 64)
-    return (2 ** np.ceil(np.log2(n))).astype(np.int64)
-
-
-def memory_symbol(z: FloatArray, wt: FloatArray, Xi: FloatArray) -> NDArray[np.complex128]:
-    """Reciprocating memory symbol M_j(z, wt) from its Bessel series.
-
-    M_j(z, theta) = exp(i z sin theta) sum_k J_k(z) exp(-i k theta) / (1 - i k Xi_j)
-
-    Parameters
-    ----------
-    z : array of float
-        z = q_x xi0 (dimensionless wavenumber).
-    wt : array of float
-        Phases theta = omega t, rad.
-    Xi : array of float
-        omega tau_j of each creep term.
-
-    Returns
-    -------
-    complex array, shape (len(Xi), len(wt), len(z)). M_j(0, theta) = 1.
-
-    Notes
-    -----
-    Since J_k(-z) = (-1)^k J_k(z), M(-z, theta) = M(z, theta + pi): the series is
-    evaluated only for the distinct |z|, at the phases wt and wt + pi.
-    """
-    z = np.asarray(z, dtype=float).ravel()
-    wt = np.atleast_1d(np.asarray(wt, dtype=float))
-    zabs, inverse = np.unique(np.abs(z), return_inverse=True)
-    both = _memory_symbol_nonneg(zabs, np.concatenate([wt, wt + np.pi]), Xi)
-    out = both[:, : wt.size, inverse]
-    neg = z < 0
-    out[:, :, neg] = both[:, wt.size :, inverse[neg]]
-    return out
-
-
-def _memory_symbol_nonneg(z: FloatArray, wt: FloatArray, Xi: FloatArray) -> NDArray[np.complex128]:
-    """M_j(z, wt) for z >= 0: all J_k by one FFT over the angle, all phases by one FFT over k."""
-    z = np.asarray(z, dtype=float).ravel()
-    wt = np.atleast_1d(np.asarray(wt, dtype=float))
-    Xi = np.atleast_1d(np.asarray(Xi, dtype=float))
-    out = np.empty((Xi.size, wt.size, z.size), dtype=complex)
-    npoints = _angle_points(harmonic_count(z))
-    theta0 = wt[0]
-    for n in np.unique(npoints):
-        n = int(n)
-        sel = np.flatnonzero(npoints == n)
-        k = np.fft.fftfreq(n, 1.0 / n)
-        pos = (wt - theta0) * n / (2.0 * np.pi)
-        on_grid = np.abs(pos - np.rint(pos)) < 1e-9 * n
-        grid_index = np.rint(pos[on_grid]).astype(np.int64) % n
-        off_phase = np.exp(-1j * np.outer(k, wt[~on_grid]))
-        phi = 2.0 * np.pi * np.arange(n) / n
-        chunk = max(1, 2**21 // n)
-        for start in range(0, sel.size, chunk):
-            idx = sel[start : start + chunk]
-            zc = z[idx]
-            # all J_k(z) at once: Fourier coefficients of exp(i z sin phi)
-            Jk = sfft.fft(np.exp(1j * np.outer(zc, np.sin(phi))), axis=1) / n
-            shift = np.exp(1j * np.outer(zc, np.sin(wt)))  # exp(i z sin theta)
-            for j, xi in enumerate(Xi):
-                c = Jk * (np.exp(-1j * k * theta0) / (1.0 - 1j * k * xi))
-                # all phases on theta0 + 2 pi m / n at once: a second FFT over k
-                S = np.empty((idx.size, wt.size), dtype=complex)
-                S[:, on_grid] = sfft.fft(c, axis=1)[:, grid_index]
-                if off_phase.shape[1]:
-                    S[:, ~on_grid] = (c * np.exp(1j * k * theta0)) @ off_phase
-                out[j, :, idx] = S * shift  # advanced indexing puts idx first
-    return out
-
-
-def sliding_symbol(q: FloatArray, v: float, tau: FloatArray) -> NDArray[np.complex128]:
-    """Steady-sliding memory symbol M_j(q) = 1 / (1 - i q v tau_j), shape (len(tau), len(q))."""
-    q = np.asarray(q, dtype=float).ravel()
-    tau = np.atleast_1d(np.asarray(tau, dtype=float))
-    return 1.0 / (1.0 - 1j * v * np.outer(tau, q))
-
-
-def symbol_lower_bound(material: Material, motion: Motion, wt: FloatArray | float, dx: float) -> FloatArray:
-    """Least eigenvalue that the continuous symbol allows for the assembled kernel's symmetric part.
-
-    L = 2 (1 - nu^2) min_k min(0, Re g(k, wt)) / |k|, g = 1/Einf + sum_j C_j M_j(k xi0, wt)
-    (docs/theory.md §6.6, eq. (T36a)), in length/pressure, per phase, over |k| <= 8 pi/dx on
-    4000 points each side: the real part of the discrete symbol of the x-Galerkin,
-    y-collocation kernel (``cell_influence``) is an average of Re g(k) 2 (1 - nu^2)/|k| over
-    the alias zones of k with weights in [0, 1] (summing to 1), so every block of the kernel
-    on a set of cells has its symmetric part's eigenvalues >= L. L = 0 where Re g >= 0 at
-    every k. Reciprocating motion; all phases from one Bessel-series evaluation.
-    """
-    wt = np.atleast_1d(np.asarray(wt, dtype=float))
-    k = np.linspace(0.0, 8.0 * np.pi / dx, 4001)[1:]
-    k = np.concatenate([-k[::-1], k])
-    Xi = motion.omega * np.asarray(material.tau)
-    M = memory_symbol(k * motion.xi0, wt, Xi)  # (terms, phases, k)
-    g = 1.0 / material.Einf + np.tensordot(np.asarray(material.C), M.real, axes=1)
-    return 2.0 * (1.0 - material.nu**2) * np.min(np.minimum(g, 0.0) / np.abs(k), axis=1)
-
-
-# --------------------------------------------------------------------------- trail support
-def trail_support(motion: Motion, material: Material, wt: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Interval [a_lo, a_hi] holding all but MEMORY_TOL of the trail measure, per phase.
-
-    The trail coordinate is a = x_c(t) - x_c(t'), t' <= t (the past positions of
-    the centre seen from the current one); creep memory older than
-    tau_j ln(1/MEMORY_TOL) is dropped (a full period at most).
-    """
-    wt = np.atleast_1d(np.asarray(wt, dtype=float))
-    tau_max = max(material.tau)
-    span_t = tau_max * np.log(1.0 / MEMORY_TOL)
-    if isinstance(motion, Sliding):
-        hi = motion.v * span_t
-        return np.zeros_like(wt), np.full_like(wt, hi)
-    psi_max = min(2.0 * np.pi, motion.omega * span_t)
-    psi = np.linspace(0.0, psi_max, 4097)
-    a = motion.xi0 * (np.sin(wt)[:, None] - np.sin(wt[:, None] - psi[None, :]))
-    lo, hi = a.min(axis=1), a.max(axis=1)
-    # the extremes of sin at the turning points inside the window
-    for turn, sgn in ((np.pi / 2, 1.0), (-np.pi / 2, -1.0)):
-        # theta - psi = turn (mod 2 pi) with 0 <= psi <= psi_max
-        p = np.mod(wt - turn, 2.0 * np.pi)
-        inside = p <= psi_max
-        val = motion.xi0 * (np.sin(wt) - sgn)
-        lo = np.where(inside, np.minimum(lo, val), lo)
-        hi = np.where(inside, np.maximum(hi, val), hi)
-    return lo, hi
-
-
-def _gauss(edges: FloatArray, order: int = 8) -> tuple[FloatArray, FloatArray]:
-    """Composite Gauss-Legendre nodes and weights on the panels given by sorted edges."""
-    t, w = np.polynomial.legendre.leggauss(order)
-    lo, hi = edges[:-1], edges[1:]
-    keep = hi > lo
-    lo, hi = lo[keep], hi[keep]
-    mid, half = 0.5 * (hi + lo), 0.5 * (hi - lo)
-    return (mid[:, None] + half[:, None] * t).ravel(), (half[:, None] * w).ravel()
-
-
-def _level_crossings(wt: float, xi0: float, levels: FloatArray) -> FloatArray:
-    """psi in [0, 2 pi) where a(psi) = xi0 (sin wt - sin(wt - psi)) equals a level, and the turning points."""
-    s = np.sin(wt) - levels / xi0
-    s = s[np.abs(s) <= 1.0]
-    phi = np.concatenate([np.arcsin(s), np.pi - np.arcsin(s), [np.pi / 2, -np.pi / 2]])
-    return np.unique(np.mod(wt - phi, 2.0 * np.pi))
-
-
-def _memory_breaks(scale: float, upto: float) -> FloatArray:
-    """Geometric breakpoints scale * 2^-k near 0, to resolve exp(-s/scale) from its start."""
-    b = scale * 2.0 ** -np.arange(1, 13)
-    return b[b < upto]
-
-
-def _panel_nodes(cross: FloatArray, lo: float, hi: float, longest: float) -> tuple[FloatArray, FloatArray]:
-    """Gauss nodes on [lo, hi], panels broken at the given points and at most ``longest`` long."""
-    edges = np.unique(np.concatenate([[lo, hi], cross[(cross > lo) & (cross < hi)]]))
-    fine = [
-        np.linspace(a, b, int(np.ceil((b - a) / longest)) + 1)
-        for a, b in zip(edges[:-1], edges[1:], strict=True)
-    ]
-    return _gauss(np.unique(np.concatenate(fine)))
-
-
-def near_trail(
-    motion: Motion, material: Material, wt: float, h: float, reach: float, extent: float
-) -> list[tuple[FloatArray, FloatArray, float]]:
-    """Pieces of the trail integrated exactly in real space: [(a_g, W_g, a_centre), ...].
-
-    Two kinds of places put a non-smooth trail density right on top of the
-    sharp peak of K_el(d + a) for some lattice offset d (a = -d):
-    the current position a = 0, where the density jumps (recent past on one
-    side, the previous cycle on the other), and the turning points, where it
-    has an inverse square-root singularity. Each piece is the part of the
-    trail within ``reach`` of such a place (turning points only if
-    |a_t| <= extent + reach). Panels break wherever a(psi) crosses a sub-lattice
-    point m h, so both the hat functions and K_el(d + a) (kinked at the cell
-    edges, odd multiples of h) are smooth on every panel. Weights include C_j.
-    """
-    C = np.asarray(material.C)
-    tau = np.asarray(material.tau)
-    horizon = np.log(1.0 / MEMORY_TOL)  # memory older than tau * horizon is dropped
-    if isinstance(motion, Sliding):
-        t_end = min(reach / motion.v, tau.max() * horizon)
-        cross = np.concatenate(
-            [np.arange(0.0, reach + h / 2, h) / motion.v, _memory_breaks(tau.min(), t_end)]
-        )
-        t, w = _panel_nodes(cross, 0.0, t_end, tau.min())
-        weight = w * ((np.exp(-t[:, None] / tau[None, :]) / tau[None, :]) @ C)
-        return [(motion.v * t, weight, 0.0)]
-    xi0, two_pi = motion.xi0, 2.0 * np.pi
-    Xi = motion.omega * tau
-    psi_mem = min(two_pi, Xi.max() * horizon)
-    longest = min(np.pi / 32, Xi.min())
-
-    def a_of(p: FloatArray) -> FloatArray:
-        return xi0 * (np.sin(wt) - np.sin(wt - p))
-
-    def levels(centre: float) -> FloatArray:
-        m = np.arange(np.ceil((centre - reach) / h), np.floor((centre + reach) / h) + 1)
-        return m * h
-
-    # the current position: recent past [0, psi1] and end of the previous cycle [psi2, 2 pi]
-    cross0 = _level_crossings(wt, xi0, levels(0.0))
-    out_far = cross0[np.abs(a_of(cross0)) >= reach * (1.0 - 1e-12)]
-    if out_far.size and out_far.min() < out_far.max():
-        windows = [((0.0, out_far.min()), cross0, 0.0), ((out_far.max(), two_pi), cross0, 0.0)]
-        taken = [(0.0, out_far.min()), (out_far.max(), two_pi)]
-    else:
-        windows, taken = [((0.0, two_pi), cross0, 0.0)], [(0.0, two_pi)]
-    # turning points away from the current position, within the offsets in use
-    dpsi = np.arccos(max(-1.0, 1.0 - reach / xi0))
-    for turn, sgn in ((np.pi / 2, 1.0), (-np.pi / 2, -1.0)):
-        psi_t = float(np.mod(wt - turn, two_pi))
-        a_t = xi0 * (np.sin(wt) - sgn)
-        if abs(a_t) > extent + reach or any(lo <= psi_t <= hi for lo, hi in taken):
-            continue
-        lo, hi = max(0.0, psi_t - dpsi), min(two_pi, psi_t + dpsi)
-        for t_lo, t_hi in taken:  # keep the pieces disjoint
-            if t_lo <= lo <= t_hi:
-                lo = t_hi
-            if t_lo <= hi <= t_hi:
-                hi = t_lo
-        if hi > lo:
-            windows.append(((lo, hi), _level_crossings(wt, xi0, levels(a_t)), a_t))
-            taken.append((lo, hi))
-    pieces = []
-    for (lo, hi), cross, centre in windows:
-        hi = min(hi, psi_mem)  # no older than the memory
-        if hi <= lo:
-            continue
-        psi, w = _panel_nodes(np.concatenate([cross, _memory_breaks(Xi.min(), hi)]), lo, hi, longest)
-        memory = np.exp(-psi[:, None] / Xi[None, :]) / (Xi * -np.expm1(-two_pi / Xi))[None, :]
-        pieces.append((a_of(psi), w * (memory @ C), centre))
-    return pieces
+def _powers(u: NDArray[np.complex128], n: int) -> NDArray[np.complex128]:
+    """u^0, u^1, .., u^(n-1) along a new last axis, by running products."""
+    out = np.empty((*u.shape, n), dtype=complex)
+    out[..., 0] = 1.0
+    out[..., 1:] = u[..., None]
+    return np.cumprod(out, axis=-1, out=out)
 
 
 def _odd_fast_len(n: int) -> int:
@@ -488,10 +195,8 @@ class KernelAssembler:
         m_lo = -self.reach * SUBCELLS + int(centre.min()) - self.ns // 2 - 1
         m_hi = self.reach * SUBCELLS + int(centre.max()) + self.ns // 2 + 1
         self._m_lo = m_lo
-        xs = np.arange(m_lo, m_hi + 1) * h
-        ys = np.arange(self.ny) * self.dx
-        Y_sub, X_sub = np.meshgrid(ys, xs, indexing="ij")  # rows: y offsets; columns: sub-lattice x
-        K_sub = love_hat_average(X_sub, Y_sub, self.dx, self.dx, mat.nu, h)
+        # rows: y offsets; columns: sub-lattice x
+        K_sub = love_hat_average_rows((m_lo, m_hi), self.ny, self.dx, mat.nu, SUBCELLS)
         self._K_sub = K_sub
         self._lf = sfft.next_fast_len(K_sub.shape[1] + self.ns, real=True)
         self._Kf = sfft.rfft(K_sub, n=self._lf, axis=1)
@@ -511,7 +216,9 @@ class KernelAssembler:
         else:
             Xi = mot.omega * np.asarray(mat.tau)
             self.harmonics_evaluated = int(np.sum(2 * harmonic_count(Qf * mot.xi0) + 1)) * Xi.size
-            M = memory_symbol(-Qf * mot.xi0, self.wt, Xi)  # (nterms, nwt, nq)
+            # Q = 2 pi K / (ns h) for integers K: z on the step 2 pi xi0 / (ns h)
+            dz = 2.0 * np.pi * mot.xi0 / (self.ns * self.h)
+            M = memory_symbol(-Qf * mot.xi0, self.wt, Xi, dz)  # (nterms, nwt, nq)
             spec = np.tensordot(C, M, axes=1)
         return spec.reshape(self.wt.size, *self._Q.shape)
 
@@ -552,9 +259,10 @@ class KernelAssembler:
 
         Q = 2 pi K / (ns h) for the consecutive integers K = k + m ns (k the FFT
         frequency index, m the zone). With K = K0 + B b + r the exponential
-        factorises, exp(-i Q a) = u^K0 u^(B b) u^r (u = exp(-2 pi i a / (ns h))),
-        each factor a direct exponential: the sum is one complex matrix product
-        of (b, g) by (g, r), with ~2 sqrt(5 ns) exponentials per node instead of 5 ns.
+        factorises, exp(-i Q a) = u^K0 (u^B)^b u^r (u = exp(-2 pi i a / (ns h))):
+        the sum is one complex matrix product of (b, g) by (g, r). u^K0, u and u^B
+        are direct exponentials, their powers running products (``_powers``: about
+        sqrt(5 ns) products each, relative error ~ sqrt(5 ns) 1e-16).
         """
         ns, K = self.ns, self._K
         K0, total = int(K.min()), int(K.max() - K.min() + 1)
@@ -565,11 +273,8 @@ class KernelAssembler:
         chunk = 4096
         for s in range(0, a_g.size, chunk):
             a, w = a_g[s : s + chunk], W_g[s : s + chunk]
-            left = (w * np.exp(1j * theta * K0 * a))[None, :] * np.exp(
-                1j * theta * B * np.arange(nb)[:, None] * a[None, :]
-            )
-            right = np.exp(1j * theta * np.arange(B)[None, :] * a[:, None])
-            out += (left @ right).ravel()
+            left = (w * np.exp(1j * theta * K0 * a))[:, None] * _powers(np.exp(1j * theta * B * a), nb)
+            out += (left.T @ _powers(np.exp(1j * theta * a), B)).ravel()
         return out[K - K0]
 
     def _pieces(self, i: int) -> list:
@@ -599,24 +304,26 @@ class KernelAssembler:
 
         K is the x-averaged cell coefficient (``cell_influence``): a second
         difference along x (points ix dx, spacing dx) and a first difference
-        along y (the cell edges) of the second corner function G. Neighbouring
-        offsets share their points, so G is evaluated once per point and node,
-        and the weighted sum over the nodes is taken before the differences.
+        along y (the cell edges (iy -+ 1/2) dx) of the second corner function G.
+        Neighbouring offsets share their points, so G is evaluated once per point
+        and node, and the weighted sum over the nodes is taken before the
+        differences; G comes shifted by X^2/2 ln|X| (``_corner_x_shifted``), which
+        the difference in y removes. G is odd in Y, so the lowest edge, -dx/2, is
+        the mirror of +dx/2: its shifted value is -H(dx/2) + sum_g W_g X^2 ln|X|.
         """
         dx = self.dx
         xp = np.arange(ix[0] - 1, ix[-1] + 2) * dx  # x points of the second differences
-        ye = (np.arange(py + 2) - 0.5) * dx
-        H = np.zeros((xp.size, ye.size))
-        chunk = max(1, 2_000_000 // H.size)
-        for k in range(0, a_g.size, chunk):
-            a, w = a_g[k : k + chunk], W_g[k : k + chunk]
-            H += np.tensordot(w, _corner_x((xp[None, :] + a[:, None])[..., None], ye[None, None, :]), 1)
+        ye = (np.arange(1, py + 2) - 0.5) * dx  # the cell edges above y = 0
+        Xa = np.abs(xp[:, None] + a_g[None, :])  # (x points, nodes)
+        H = _corner_x_shifted(Xa, W_g, ye)  # (edges, x points)
+        lnX = np.log(np.where(Xa > 0.0, Xa, 1.0))  # X^2 ln|X| -> 0 at X = 0
+        lowest = -H[0] + (Xa * Xa * lnX) @ W_g
+        H = np.vstack([lowest, H]).T  # (x points, edges from -dx/2)
         D = H[2:] - 2.0 * H[1:-1] + H[:-2]
         return (1.0 - self.material.nu**2) / (np.pi * dx) * (D[:, 1:] - D[:, :-1])
 
     def _correct_near(self, K: FloatArray, pieces: list) -> None:
         """On patches of offsets, replace the hat quadrature of the near trail by exact quadrature."""
-        h = self.h
         for a_g, W_g, centre in pieces:
             if a_g.size == 0:
                 continue
@@ -627,14 +334,23 @@ class KernelAssembler:
                 continue
             py = min(self.ny - 1, PATCH_CELLS)
             exact = self._patch_exact(ix, py, a_g, W_g)
-            # hat weights of the piece (deposit on the sub-lattice) and their hat quadrature
-            f = a_g / h
-            m0 = np.floor(f).astype(np.int64)
-            frac = f - m0
-            m = np.concatenate([m0, m0 + 1])
-            wm = np.concatenate([W_g * (1.0 - frac), W_g * frac])
-            cols = ix[:, None] * SUBCELLS + m[None, :] - self._m_lo
-            if cols.min() < 0 or cols.max() >= self._K_sub.shape[1]:
-                raise RuntimeError("internal: near-trail patch outside the sub-lattice kernel")
-            approx = np.einsum("yxm,m->xy", self._K_sub[: py + 1][:, cols], wm)
-            K[ix + self.reach, : py + 1] += exact - approx
+            K[ix + self.reach, : py + 1] += exact - self._patch_hat(ix, py, a_g, W_g)
+
+    def _patch_hat(self, ix: NDArray[np.int64], py: int, a_g: FloatArray, W_g: FloatArray) -> FloatArray:
+        """The hat quadrature (T31) of a near-trail piece on the patch, shape (ix.size, py + 1).
+
+        The piece's exact hat weights on the sub-lattice (its deposit, sub-lattice points
+        m_first ..) correlated with the hat-averaged coefficient rows: one window of the rows
+        per offset.
+        """
+        f = a_g / self.h
+        m0 = np.floor(f).astype(np.int64)
+        frac = f - m0
+        first = int(m0.min())
+        dep = np.bincount(m0 - first, W_g * (1.0 - frac), minlength=int(m0.max()) - first + 2)
+        dep[1:] += np.bincount(m0 - first, W_g * frac, minlength=dep.size - 1)
+        start = ix * SUBCELLS + first - self._m_lo
+        if start.min() < 0 or start.max() + dep.size > self._K_sub.shape[1]:
+            raise RuntimeError("internal: near-trail patch outside the sub-lattice kernel")
+        rows = np.lib.stride_tricks.sliding_window_view(self._K_sub[: py + 1], dep.size, axis=1)
+        return (rows[:, start] @ dep).T
