@@ -90,6 +90,7 @@ def hertz_pressure(n: int, dx: float) -> np.ndarray:
 
 def run_spectralrecip(n: int, dx: float, start: str) -> dict:
     import spectralrecip as sr
+    from spectralrecip import greens
 
     scene = sr.load_scene(
         {
@@ -106,6 +107,7 @@ def run_spectralrecip(n: int, dx: float, start: str) -> dict:
     t = time.perf_counter()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # the contact may reach the tight domain's edge cells: reported
+        greens.clear_kernel_sets()  # cold kernels: each run builds its own
         ds = sr.solve(scene, threads=1)
     wall = time.perf_counter() - t
     return {

@@ -22,6 +22,7 @@ import _provenance
 import numpy as np
 
 import spectralrecip as sr
+from spectralrecip import greens
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -71,6 +72,7 @@ def main() -> None:
             t0 = time.perf_counter()
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
+                greens.clear_kernel_sets()  # cold kernels: each run builds its own
                 ds = sr.solve(s)
             out[method] = (ds, time.perf_counter() - t0)
         tp, t_tp = out["timeparametric"]

@@ -22,6 +22,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import spectralrecip as sr
+from spectralrecip import greens
 from spectralrecip.validity import DOUBTFUL_RATIO
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -56,9 +57,11 @@ def main(
     rows = []
     for Gamma in (float(g) for g in gammas.split(",")):
         t = time.perf_counter()
+        greens.clear_kernel_sets()  # cold kernels: each run builds its own
         tp = sr.solve(scene(Gamma, cells, n_phases))
         t_tp = time.perf_counter() - t
         t = time.perf_counter()
+        greens.clear_kernel_sets()  # cold kernels: each run builds its own
         ex = sr.solve(scene(Gamma, cells, n_phases, method="march"))
         t_ex = time.perf_counter() - t
         scale = float(np.abs(ex.mu).max())
@@ -134,6 +137,7 @@ def main(
 def startup_transient(cells: float, n_phases: int, fig_dir: Path) -> str:
     """The paper's case marched from rest: the figure, and a line for the table's file."""
     # start-up transient of the paper case, marched from rest
+    greens.clear_kernel_sets()  # cold kernels: each run builds its own
     rest = sr.solve(scene(0.2186, cells, n_phases, method="march", start="rest"))
     fig, ax = plt.subplots(figsize=(7, 3.5), constrained_layout=True)
     T = 2 * np.pi / rest.attrs["omega"]

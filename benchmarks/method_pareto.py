@@ -27,6 +27,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import spectralrecip as sr
+from spectralrecip import greens
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -39,6 +40,7 @@ def _solve(cells: float, phases: int, **solver):  # noqa: ANN003, ANN202
     t0 = time.perf_counter()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # the statuses are in the table
+        greens.clear_kernel_sets()  # cold kernels: each run builds its own
         ds = sr.solve(scene)
     return ds, time.perf_counter() - t0
 

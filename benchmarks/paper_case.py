@@ -16,6 +16,7 @@ from pathlib import Path
 import _provenance
 
 import spectralrecip as sr
+from spectralrecip import greens
 from spectralrecip.reference import hertz
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -42,9 +43,11 @@ def main(cells_list: list[int], out_dir: Path | None = None) -> None:
             "output": {"fields": ["pressure"]},
         }
         t = time.perf_counter()
+        greens.clear_kernel_sets()  # cold kernels: each run builds its own
         ds = sr.solve(sr.load_scene(d))
         run = time.perf_counter() - t
         d["material"]["Einf"] = 1.0
+        greens.clear_kernel_sets()  # cold kernels: each run builds its own
         el = sr.solve(sr.load_scene({**d, "phases": {"wt": [0.0]}}))
         H = hertz(base.Fn, 1.0, 1.0 / 0.75)
         errs = (

@@ -22,7 +22,7 @@ import xarray as xr
 from threadpoolctl import threadpool_limits
 
 import spectralrecip as sr
-from spectralrecip import engine
+from spectralrecip import engine, greens
 from spectralrecip.convolution import Convolver, compute_threads
 from spectralrecip.greens import KernelAssembler
 
@@ -66,6 +66,7 @@ def counted_solve(sc: sr.Scene):
 
     engine.Convolver = Counting
     try:
+        greens.clear_kernel_sets()  # cold kernels: each run builds its own
         ds = sr.solve(sc)
     finally:
         engine.Convolver = original
@@ -96,6 +97,7 @@ def loop_time(sc: sr.Scene, threads: int | None, repeat: int) -> tuple[float, xr
         warnings.simplefilter("ignore")  # the paper's case warns (ValidityWarning) on every run
         for _ in range(repeat):
             t = time.perf_counter()
+            greens.clear_kernel_sets()  # cold kernels: each run builds its own
             ds = sr.solve(sc, threads=threads)
             best = min(best, time.perf_counter() - t)
     return best, ds

@@ -31,6 +31,7 @@ import _provenance  # noqa: E402
 import numpy as np  # noqa: E402
 
 import spectralrecip as sr  # noqa: E402
+from spectralrecip import greens  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 COLUMNS = (
@@ -82,6 +83,7 @@ def run_case(Gamma: float, Xi: float, Einf: float, cells: float, phases: int, re
         for r in range(repeat):
             for method in ("timeparametric", "periodic", "march")[: 3 if r == 0 else 2]:
                 t0 = time.perf_counter()
+                greens.clear_kernel_sets()  # cold kernels: each run builds its own
                 out[method] = sr.solve(scene(Gamma, Xi, Einf, cells, phases, method))
                 runs[method].append(time.perf_counter() - t0)
     times = {m: float(np.median(v)) for m, v in runs.items()}
@@ -209,6 +211,7 @@ def main() -> None:
     with warnings.catch_warnings():  # warm-up (imports, FFT plans), not timed
         warnings.simplefilter("ignore")
         for method in ("timeparametric", "periodic", "march"):
+            greens.clear_kernel_sets()  # cold kernels: each run builds its own
             sr.solve(scene(0.22, args.Xi, args.Einf, 8, 8, method))
     rows = []
     for Gamma in (float(g) for g in args.gammas.split(",")):

@@ -25,6 +25,7 @@ import _provenance  # noqa: E402
 import numpy as np  # noqa: E402
 
 import spectralrecip as sr  # noqa: E402
+from spectralrecip import greens  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -40,6 +41,7 @@ def solve(cells: float, phases: int, Xi: float, gamma: float) -> tuple[object, f
     d["output"] = {"fields": [], "track": False}
     d["solver"].update(method="periodic", error_estimate=False)
     t0 = time.perf_counter()
+    greens.clear_kernel_sets()  # cold kernels: each run builds its own
     ds = sr.solve(sr.scene_from_dict(d))
     return ds, time.perf_counter() - t0
 

@@ -24,6 +24,7 @@ import _provenance
 import numpy as np
 
 import spectralrecip as sr
+from spectralrecip import greens
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -38,6 +39,7 @@ def _solve(scene: sr.Scene, **solver) -> tuple[object, float]:
     t0 = time.perf_counter()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # validity and convergence warnings: the statuses are in the table
+        greens.clear_kernel_sets()  # cold kernels: each run builds its own
         ds = sr.solve(scene)
     return ds, time.perf_counter() - t0
 

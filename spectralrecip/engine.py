@@ -20,7 +20,7 @@ from .convolution import compute_threads
 from .error_estimate import add_error_estimate
 from .failures import warn_if_failed
 from .frame import IndenterFrame
-from .greens import KernelAssembler
+from .greens import kernel_set
 from .march import march
 from .material import Material
 from .motion import Reciprocating, Sliding
@@ -65,7 +65,7 @@ def initial_pressure(
 
     def level(material: Material):  # noqa: ANN202
         def solve(n_c: int, dx_c: float, p: np.ndarray, delta: float | None, tol: float):  # noqa: ANN202
-            assembler = KernelAssembler(material, scene.motion, (n_c, n_c), dx_c, np.array([wt]))
+            assembler = kernel_set(material, scene.motion, (n_c, n_c), dx_c, np.array([wt]))
             op = ContactOperator(n_c, dx_c, backend, threads)
             op.set_kernel(assembler.kernel(0), n_c - 1, assembler.symmetric)
             sol = op.solve(scene, IndenterFrame.of(scene, n_c, dx_c).height, (p, delta), tol)
@@ -179,9 +179,8 @@ def solve(
         reach = max(reach, kmax + ic)
         lmax = int(math.floor((mot.xi0 + margin) / dx))
         X_lab = np.arange(-lmax, lmax + 1) * dx
-    t0 = time.perf_counter()
-    assembler = KernelAssembler(mat, mot, (n, n), dx, wt[to_solve], reach=reach)
-    t_setup = time.perf_counter() - t0
+    assembler = kernel_set(mat, mot, (n, n), dx, wt[to_solve], reach=reach)
+    t_setup = assembler.setup_time
     log.info(
         "time-parametric solve: %d phases (%d solved, %d mirrored), grid %d x %d, dx = %.4g (%.3g cells "
         "across 2 a0); kernel set-up %.2f s",
@@ -242,6 +241,7 @@ def solve(
         "phases_solved": int(to_solve.size),
         "phases_mirrored": int(wt.size - to_solve.size),
         "kernel_setup_time": t_setup,
+        "kernels_reused": int(assembler.reused),
         "initial": scene.solver.initial,
         "initial_time": t_start_guess,
         "initial_levels": "; ".join(

@@ -58,6 +58,11 @@ METHOD_ERROR = {
     "march": "time-step error (in the grid part)",
 }
 
+#: the cycle tolerance of the periodic run that estimates a time-parametric run's modelling error
+#: (its sweeps stop when the pressures change by less than this of max p: 1e-3 moves mu by ~1e-8
+#: in the paper's case at 16 cells, against a modelling error of 1.8e-2)
+ESTIMATE_CYCLE_TOLERANCE = 1e-3
+
 Rerun = Callable[[Scene], xr.Dataset]
 
 
@@ -201,7 +206,9 @@ def _method_part(
         other = replace(coarse_scene, solver=replace(coarse_scene.solver, periodic_phases=lattice))
         words = f"twice the difference against {lattice} phases (spacing halved) on the coarse grid"
     else:
-        other = replace(coarse_scene, solver=replace(coarse_scene.solver, method="periodic"))
+        # an estimate needs two digits: the periodic fixed point to 10x the default cycle tolerance
+        opts = replace(coarse_scene.solver, method="periodic", cycle_tolerance=ESTIMATE_CYCLE_TOLERANCE)
+        other = replace(coarse_scene, solver=opts)
         words = "difference from the exact periodic solution (method = 'periodic') on the coarse grid"
     run, note = _run(other, rerun)
     if run is None:

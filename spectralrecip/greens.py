@@ -354,3 +354,75 @@ class KernelAssembler:
             raise RuntimeError("internal: near-trail patch outside the sub-lattice kernel")
         rows = np.lib.stride_tricks.sliding_window_view(self._K_sub[: py + 1], dep.size, axis=1)
         return (rows[:, start] @ dep).T
+
+
+#: kernel sets kept per process (the error estimate's runs, a sweep worker's cases), and the most
+#: memory they may take together (bytes); a set larger than that is not kept
+KERNEL_CACHE_SETS = 6
+KERNEL_CACHE_BYTES = 256 * 2**20
+
+
+class KernelSet:
+    """The kernels K(theta_i) of a ``KernelAssembler``, each computed once and kept.
+
+    ``kernel_set`` returns the same set to every run of a process with the same material, motion,
+    grid, phases, reach and kernel settings (``SUBCELLS``, ``ZONES``, ``MEMORY_TOL``): the coarse
+    runs of an error estimate (time-parametric and periodic share theirs), or sweep cases that
+    differ only in the load, the indenter or the solver's tolerances on a grid fixed by
+    ``[grid] n, dx``. ``reused`` says whether this set was built by an earlier run.
+    """
+
+    def __init__(self, assembler: KernelAssembler, setup_time: float) -> None:
+        self.assembler = assembler
+        self.setup_time = setup_time
+        self.symmetric = assembler.symmetric
+        self.reused = False
+        self._kernels: dict[int, FloatArray] = {}
+
+    @property
+    def harmonics_evaluated(self) -> int:
+        return self.assembler.harmonics_evaluated
+
+    def kernel(self, i: int) -> FloatArray:
+        """K(theta_i) (``KernelAssembler.kernel``), computed on first use; do not modify it."""
+        if i not in self._kernels:
+            self._kernels[i] = self.assembler.kernel(i)
+            self._kernels[i].flags.writeable = False
+        return self._kernels[i]
+
+    def nbytes(self) -> int:
+        return sum(k.nbytes for k in self._kernels.values())
+
+
+_KERNEL_SETS: dict[tuple, KernelSet] = {}
+
+
+def kernel_set(
+    material: Material, motion: Motion, n: tuple[int, int], dx: float, wt: FloatArray, reach: int | None = None
+) -> KernelSet:
+    """The kernel set of these arguments (``KernelAssembler``), shared within the process."""
+    import time
+
+    from . import trail
+
+    wt = np.atleast_1d(np.asarray(wt, dtype=float))
+    key = (material, motion, tuple(n), float(dx), wt.tobytes(), reach, SUBCELLS, ZONES, trail.MEMORY_TOL)
+    if key in _KERNEL_SETS:
+        found = _KERNEL_SETS.pop(key)  # most recently used last
+        _KERNEL_SETS[key] = found
+        found.reused = True
+        return found
+    t0 = time.perf_counter()
+    made = KernelSet(KernelAssembler(material, motion, n, dx, wt, reach=reach), 0.0)
+    made.setup_time = time.perf_counter() - t0
+    _KERNEL_SETS[key] = made
+    while len(_KERNEL_SETS) > KERNEL_CACHE_SETS or (
+        len(_KERNEL_SETS) > 1 and sum(s.nbytes() for s in _KERNEL_SETS.values()) > KERNEL_CACHE_BYTES
+    ):
+        _KERNEL_SETS.pop(next(iter(_KERNEL_SETS)))
+    return made
+
+
+def clear_kernel_sets() -> None:
+    """Forget the kept kernel sets (a benchmark's cold runs; memory)."""
+    _KERNEL_SETS.clear()

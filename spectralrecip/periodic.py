@@ -38,7 +38,7 @@ from .contact_operator import BoxConvolvers, dense_block, full_kernel
 from .convolution import Convolver
 from .fixed_point import anderson
 from .frame import IndenterFrame
-from .greens import KernelAssembler
+from .greens import kernel_set
 from .history import History, history_deposits, lattice_length
 from .motion import Reciprocating
 from .phases import mirror_sources, mirrored_record, phase_lattice
@@ -81,7 +81,7 @@ class _Phases:
         self.frame = IndenterFrame.of(scene, n, dx)
         self.x, self.h = self.frame.x, self.frame.height
         t0 = time.perf_counter()
-        self.assembler = KernelAssembler(scene.material, scene.motion, (n, n), dx, wt_solved)
+        self.assembler = kernel_set(scene.material, scene.motion, (n, n), dx, wt_solved)
         self.K_full = [full_kernel(self.assembler.kernel(k), n - 1, n) for k in range(wt_solved.size)]
         self.kernel_time = time.perf_counter() - t0
         self.conv = Convolver((n, n), backend=backend, threads=threads)

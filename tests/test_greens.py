@@ -7,12 +7,13 @@ import pytest
 import scipy.integrate
 import scipy.special
 
+import spectralrecip as sr
 from spectralrecip import bessel, greens
 from spectralrecip.material import Material
 from spectralrecip.motion import Reciprocating, Sliding
 from spectralrecip.reference import hereditary_compliance, hereditary_kernel, hereditary_memory
 
-from .conftest import a0_paper
+from .conftest import a0_paper, make_scene
 
 MIRROR_TIE = (
     "bug: greens.near_trail picks its exact pieces with ties at |a_t| = extent + reach or a turning point "
@@ -312,3 +313,26 @@ def test_bessel_series_stable_at_large_arguments(Xi):
         ref = hereditary_memory(z, wt, Xi)
         assert np.isfinite(M).all()
         assert np.max(np.abs(M - ref) / np.abs(ref)) < 1e-9  # measured <= 4e-11
+
+
+def test_kernel_sets_are_shared_within_a_process_and_keyed_on_what_they_depend_on(monkeypatch):
+    """A second solve of the same kernels (here: the same scene at another load, on a grid fixed by
+    n and dx) reuses the first one's set and gives the same loop as with fresh kernels; a change of
+    the sub-lattice (a kernel setting) makes a new set."""
+    import tomllib
+
+    greens.clear_kernel_sets()
+    d = tomllib.loads(make_scene(n_phases=8, cells=12, fields=[]).text)
+    a0 = sr.load_scene(d).a0
+    d["grid"] = {"n": 19, "dx": a0 / 6}
+    d["solver"]["error_estimate"] = False
+    first = sr.solve(sr.scene_from_dict(d))
+    d["load"]["Fn"] *= 1.1
+    again = sr.solve(sr.scene_from_dict(d))
+    assert first.attrs["kernels_reused"] == 0 and again.attrs["kernels_reused"] == 1
+    greens.clear_kernel_sets()
+    fresh = sr.solve(sr.scene_from_dict(d))
+    assert fresh.attrs["kernels_reused"] == 0
+    np.testing.assert_array_equal(again.mu.values, fresh.mu.values)
+    monkeypatch.setattr(greens, "SUBCELLS", 4)
+    assert sr.solve(sr.scene_from_dict(d)).attrs["kernels_reused"] == 0
