@@ -15,6 +15,7 @@ from numpy.typing import NDArray
 
 from . import greens
 from .greens import cell_influence
+from .trail import term_breaks
 
 log = logging.getLogger(__name__)
 
@@ -36,17 +37,23 @@ def _history_nodes(material, motion, nphases: int, dx: float) -> tuple[FloatArra
 
     Panels break at the hat nodes psi = k 2 pi / N (where the hats are kinked) and at
     the memory's geometric breakpoints, and are at most ``PANEL_CELLS`` cells of motion,
-    a quarter of the shortest Xi and one phase interval long; memory older than
+    a quarter of the longest Xi and one phase interval long, and a quarter of each shorter term's
+    Xi where that term lives (``trail.term_breaks``); memory older than
     Xi_max ln(1/MEMORY_TOL) is dropped, as in ``greens``. Weights include C_j.
     """
     C = np.asarray(material.C)
     Xi = motion.omega * np.asarray(material.tau)
     dpsi = 2.0 * np.pi / nphases
     psi_mem = min(2.0 * np.pi, float(Xi.max()) * np.log(1.0 / greens.MEMORY_TOL))  # older: dropped
-    longest = min(PANEL_CELLS * dx / motion.xi0, dpsi, 0.25 * float(Xi.min()))
+    longest = min(PANEL_CELLS * dx / motion.xi0, dpsi, 0.25 * float(Xi.max()))
     hats = np.arange(nphases + 1) * dpsi
     breaks = np.concatenate(
-        [hats[hats < psi_mem], [psi_mem], greens._memory_breaks(float(Xi.min()), psi_mem)]
+        [
+            hats[hats < psi_mem],
+            [psi_mem],
+            greens._memory_breaks(float(Xi.min()), psi_mem),
+            term_breaks(Xi, longest, psi_mem, fraction=0.25),  # shorter terms: a quarter of their Xi
+        ]
     )
     edges = np.unique(breaks)
     fine = [

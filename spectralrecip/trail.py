@@ -73,6 +73,21 @@ def _memory_breaks(scale: float, upto: float) -> FloatArray:
     return b[b < upto]
 
 
+def term_breaks(scales: FloatArray, longest: float, upto: float, fraction: float = 1.0) -> FloatArray:
+    """Breakpoints k fraction s_j (k = 1, 2, ...) for each memory scale s_j shorter than ``longest``/
+    ``fraction``, while exp(-psi/s_j) is above MEMORY_TOL and below ``upto``: panels as short as each
+    term needs where it lives, so that their number grows linearly with the terms instead of the
+    shortest term setting the length of every panel of the memory."""
+    horizon = np.log(1.0 / MEMORY_TOL)
+    out = [
+        np.arange(1, int(np.ceil(horizon / fraction)) + 1) * fraction * s
+        for s in np.unique(np.asarray(scales, dtype=float))
+        if fraction * s < longest
+    ]
+    b = np.concatenate(out) if out else np.zeros(0)
+    return b[b < upto]
+
+
 def _panel_nodes(cross: FloatArray, lo: float, hi: float, longest: float) -> tuple[FloatArray, FloatArray]:
     """Gauss nodes on [lo, hi], panels broken at the given points and at most ``longest`` long."""
     edges = np.unique(np.concatenate([[lo, hi], cross[(cross > lo) & (cross < hi)]]))
@@ -106,15 +121,19 @@ def near_trail(
     if isinstance(motion, Sliding):
         t_end = min(reach / motion.v, tau.max() * horizon)
         cross = np.concatenate(
-            [np.arange(0.0, reach + h / 2, h) / motion.v, _memory_breaks(tau.min(), t_end)]
+            [
+                np.arange(0.0, reach + h / 2, h) / motion.v,
+                _memory_breaks(tau.min(), t_end),
+                term_breaks(tau, tau.max(), t_end),
+            ]
         )
-        t, w = _panel_nodes(cross, 0.0, t_end, tau.min())
+        t, w = _panel_nodes(cross, 0.0, t_end, tau.max())
         weight = w * ((np.exp(-t[:, None] / tau[None, :]) / tau[None, :]) @ C)
         return [(motion.v * t, weight, 0.0)]
     xi0, two_pi = motion.xi0, 2.0 * np.pi
     Xi = motion.omega * tau
     psi_mem = min(two_pi, Xi.max() * horizon)
-    longest = min(np.pi / 32, Xi.min())
+    longest = min(np.pi / 32, Xi.max())  # shorter terms: their own breakpoints (``term_breaks``)
 
     def a_of(p: FloatArray) -> FloatArray:
         return xi0 * (np.sin(wt) - np.sin(wt - p))
@@ -152,7 +171,8 @@ def near_trail(
         hi = min(hi, psi_mem)  # no older than the memory
         if hi <= lo:
             continue
-        psi, w = _panel_nodes(np.concatenate([cross, _memory_breaks(Xi.min(), hi)]), lo, hi, longest)
+        breaks = [cross, _memory_breaks(Xi.min(), hi), term_breaks(Xi, longest, hi)]
+        psi, w = _panel_nodes(np.concatenate(breaks), lo, hi, longest)
         memory = np.exp(-psi[:, None] / Xi[None, :]) / (Xi * -np.expm1(-two_pi / Xi))[None, :]
         pieces.append((a_of(psi), w * (memory @ C), centre))
     return pieces
