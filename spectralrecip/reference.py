@@ -69,6 +69,7 @@ def hereditary_kernel(
     Xi: float,
     wt: float,
     panels: int = 4000,
+    end: float = 2.0 * np.pi,
 ) -> NDArray:
     """Sphere-frame kernel at lattice offsets from the hereditary integral in real space.
 
@@ -78,10 +79,11 @@ def hereditary_kernel(
     and K_el the cell coefficient of the time-parametric kernel (Love's, averaged
     over the target cell along x: ``greens.cell_influence``) at the shifted points:
     an independent evaluation of what ``greens.KernelAssembler`` assembles in
-    wavenumber space. One creep term.
+    wavenumber space. One creep term; uniform Gauss panels over the memory [0, end] (older memory
+    is dropped: give end = 45 Xi for a short memory, whose exp(-psi/Xi) is below 3e-20 beyond).
     """
     X, Y = np.meshgrid(np.asarray(ix) * dx, np.asarray(iy) * dx, indexing="ij")
-    psi, w = _gauss_panels(2.0 * np.pi, panels)
+    psi, w = _gauss_panels(min(end, 2.0 * np.pi), panels)  # memory older than ``end`` dropped
     weight = w * np.exp(-psi / Xi) / Xi / (-np.expm1(-2.0 * np.pi / Xi))
     shift = xi0 * (np.sin(wt) - np.sin(wt - psi))
     K = cell_influence(X, Y, dx, dx, nu) / Einf

@@ -1,6 +1,8 @@
 """Relaxation inputs (a Prony series, a fitted master curve) converted to the creep spectrum
 (spectralrecip/relaxation.py, docs/theory.md §2.3), against independent evaluations."""
 
+import warnings
+
 import numpy as np
 import pytest
 
@@ -112,3 +114,66 @@ def test_master_curve_that_violates_kramers_kronig_is_refused(tmp_path):
         sr.scene_from_dict(_scene_dict({"kind": "table", "file": str(path)}))
     with pytest.raises(ValueError, match="cannot read the master curve"):
         sr.scene_from_dict(_scene_dict({"kind": "table", "file": str(tmp_path / "none.csv")}))
+
+
+def _twenty_terms():
+    """20 relaxation terms over tau = 1e-4 .. 1e4 (equal weights, Einf/E0 = 11), as a DMA fit gives."""
+    tau = np.logspace(-4, 4, 20)
+    return Material.prony(1.0, tuple(np.full(20, 0.5)), tuple(tau), nu=0.5)
+
+
+@pytest.mark.slow
+def test_twenty_term_kernel_against_the_hereditary_integral_term_by_term():
+    """The assembled kernel of a 20-term spectrum (times over eight decades, the near trail's panels
+    sized per term) against the real-space hereditary integral summed term by term (``reference``:
+    each term's memory integrated on panels of its own, independent of ``greens``), at a phase after
+    a reversal and at mid-stroke; the tolerances of the one-term check (test_greens)."""
+    from spectralrecip import greens
+    from spectralrecip.motion import Reciprocating
+    from spectralrecip.reference import hereditary_kernel
+
+    mat, xi0 = _twenty_terms(), 10.0
+    wts = [-0.45 * np.pi, 0.0]
+    A = greens.KernelAssembler(mat, Reciprocating(xi0=xi0, omega=1.0), (11, 11), 1.0, wts)
+    ix, iy = np.arange(-10, 11), np.arange(11)
+    for i, wt in enumerate(wts):
+        ref = hereditary_kernel(ix, iy, 1.0, 0.5, mat.Einf, 0.0, xi0, 1.0, wt, panels=1)
+        for c, x in zip(mat.C, mat.tau, strict=True):
+            end = min(2 * np.pi, 45 * x)
+            panels = int(min(1000, max(200, np.ceil(end / (0.05 * min(x, 1.0))))))
+            ref = ref + hereditary_kernel(ix, iy, 1.0, 0.5, np.inf, c, xi0, x, wt, panels=panels, end=end)
+        err = A.kernel(i) - ref
+        assert np.max(np.abs(err)) < 1e-2 * np.max(np.abs(ref)), np.max(np.abs(err)) / np.max(np.abs(ref))
+        assert np.sqrt(np.mean(err**2)) < 1e-3 * np.max(np.abs(ref))
+
+
+def _twenty_term_run(top: float, method: str, cells: float, phases: int, estimate: bool):
+    relax = [{"E": 0.5, "tau": float(t)} for t in np.logspace(-4, top, 20)]
+    d = _scene_dict({"kind": "prony", "E0": 1.0, "nu": 0.5, "relax": relax})
+    d["phases"] = {"n": phases}
+    d["grid"]["cells"] = cells
+    d["solver"] = {"method": method, "error_estimate": estimate}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", sr.ValidityWarning)
+        warnings.simplefilter("ignore", sr.ConvergenceWarning)
+        return sr.solve(sr.scene_from_dict(d))
+
+
+@pytest.mark.slow
+def test_twenty_term_loops_by_the_three_methods():
+    """20-term materials under the paper's sphere, load and stroke. Over tau = 1e-4 .. 1e4 (12
+    cells, 8 phases) the time-parametric and periodic runs solve every phase; the march cannot
+    reach the periodic state there (its slowest term remembers ~1600 cycles, beyond its 30
+    Anderson-accelerated cycles) and says so ('periodic_not_reached'). Over tau = 1e-4 .. 1e2 (16
+    cells, 16 phases) the march solves every phase, and the periodic loop is within its own total
+    error estimate (grid + phase interpolation) of it at 90% or more of the phases."""
+    for method in ("timeparametric", "periodic"):
+        ds = _twenty_term_run(4, method, 12, 8, False)
+        assert ds.recip.all_converged(), (method, ds.status.values)
+    slow = _twenty_term_run(4, "march", 12, 8, False)
+    assert set(np.asarray(slow.status.values, str)) == {"periodic_not_reached"}
+    march = _twenty_term_run(2, "march", 16, 16, False)
+    per = _twenty_term_run(2, "periodic", 16, 16, True)
+    assert march.recip.all_converged() and per.recip.all_converged()
+    covered = np.abs(per.mu.values - march.mu.values) <= per.mu_error.values
+    assert covered.mean() >= 0.9, (np.abs(per.mu.values - march.mu.values), per.mu_error.values)
