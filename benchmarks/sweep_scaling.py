@@ -21,6 +21,7 @@ import _provenance
 import numpy as np
 
 import spectralrecip as sr
+from spectralrecip.greens import clear_kernel_sets
 
 ROOT = Path(__file__).resolve().parents[1]
 CASE = ROOT / "cases" / "putignano2016.toml"
@@ -57,6 +58,7 @@ def timed(base: dict, axes: dict, workers: int, repeat: int) -> tuple[float, obj
         best, ds = np.inf, None
         load_before = os.getloadavg()
         for _ in range(repeat):
+            client.run(clear_kernel_sets)  # cold kernels in every repeat (a worker keeps its sets)
             t0 = time.perf_counter()
             run = sr.sweep(base, axes, client, progress=False)
             wall = time.perf_counter() - t0
@@ -73,7 +75,7 @@ def kernel_share(base: dict, Xi: float, Gamma: float) -> tuple[float, float, flo
 
     from threadpoolctl import threadpool_limits
 
-    from spectralrecip.engine import mirror_sources
+    from spectralrecip.phases import mirror_sources
     from spectralrecip.greens import KernelAssembler
     from spectralrecip.sweepfile import make_spec
 
@@ -82,12 +84,13 @@ def kernel_share(base: dict, Xi: float, Gamma: float) -> tuple[float, float, flo
     with threadpool_limits(limits=1), warnings.catch_warnings():  # one thread, as a sweep's worker
         warnings.simplefilter("ignore", sr.ValidityWarning)
         warnings.simplefilter("ignore", sr.ConvergenceWarning)  # failed phases: in the case counts above
+        clear_kernel_sets()
         t0 = time.perf_counter()
         sr.solve(scene, threads=1)
         t_solve = time.perf_counter() - t0
         n, dx = scene.grid.resolve(scene.a0)
         wt = np.asarray(scene.wt)
-        solved = wt[mirror_sources(wt, scene.solver.mirror) < 0]
+        solved = wt[mirror_sources(wt, scene.mirrored) < 0]
         t0 = time.perf_counter()
         assembler = KernelAssembler(scene.material, scene.motion, (n, n), dx, solved)
         t_setup = time.perf_counter() - t0
@@ -175,12 +178,12 @@ def main() -> None:
         "",
     ]
     lines += [
-        "## What sharing the kernels would save (not implemented)",
+        "## What a case that shares the kernels saves",
         "",
         "The kernels (Bessel-series trail spectra of all the solved phases, then one kernel per phase) do "
-        "not depend on the load or R: cases differing only in those could share them with the grid in "
-        "absolute units ([grid] n, dx). Their share of one case, measured in this process on one thread "
-        "(the solve includes its own kernels):",
+        "not depend on the load or the indenter: cases differing only in those share them on a worker "
+        "when the grid is in absolute units ([grid] n, dx; greens.kernel_set). Their share of one case, "
+        "measured in this process on one thread (the solve includes its own kernels, built cold):",
         "",
         "| Xi | Gamma | solve (s) | kernel set-up (s) | per-phase kernels (s) | share |",
         "|---|---|---|---|---|---|",
