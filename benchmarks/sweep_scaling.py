@@ -75,8 +75,8 @@ def kernel_share(base: dict, Xi: float, Gamma: float) -> tuple[float, float, flo
 
     from threadpoolctl import threadpool_limits
 
-    from spectralrecip.phases import mirror_sources
     from spectralrecip.greens import KernelAssembler
+    from spectralrecip.phases import mirror_sources
     from spectralrecip.sweepfile import make_spec
 
     (case,) = make_spec(base, {"Xi": [Xi], "Gamma": [Gamma]}).cases()
