@@ -22,7 +22,7 @@ import xarray as xr
 from threadpoolctl import threadpool_limits
 
 import spectralrecip as sr
-from spectralrecip import engine, greens
+from spectralrecip import contact_operator, greens
 from spectralrecip.convolution import Convolver, compute_threads
 from spectralrecip.greens import KernelAssembler
 
@@ -57,19 +57,19 @@ def scene(Einf: float, cells: float, n_phases: int = 16) -> sr.Scene:
 def counted_solve(sc: sr.Scene):
     """Solve, counting the convolution calls (one FFT pair each) of the contact solves."""
     calls = []
-    original = engine.Convolver
+    original = contact_operator.Convolver
 
     class Counting(original):
         def __init__(self, *a, **k):
             super().__init__(*a, **k)
             calls.append(self)
 
-    engine.Convolver = Counting
+    contact_operator.Convolver = Counting
     try:
         greens.clear_kernel_sets()  # cold kernels: each run builds its own
         ds = sr.solve(sc)
     finally:
-        engine.Convolver = original
+        contact_operator.Convolver = original
     return ds, sum(c.calls for c in calls)
 
 

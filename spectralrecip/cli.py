@@ -114,7 +114,6 @@ def _table(ds) -> list[str]:  # noqa: ANN001 - an xarray.Dataset
 _METHOD_WORDS = {
     "timeparametric": "time-parametric approximation",
     "periodic": "phase interpolation",
-    "march": "time step (in the grid part)",
 }
 
 
@@ -144,6 +143,8 @@ def _quantity_error(ds, name: str) -> str:  # noqa: ANN001
         return line
     method = str(ds.attrs.get("solver_method", "timeparametric"))
     grid = float(np.nanmax(ds[f"{name}_error_grid"].values))
+    if method == "march":  # its coarse run halves the time step with the cells: one part
+        return f"{line}: grid and time step ~ {grid:.1e}"
     part = ds[f"{name}_error_method"].values
     words = _METHOD_WORDS.get(method, "method")
     if not np.isfinite(part).any():
