@@ -224,10 +224,14 @@ class Turned:
         """Checked on the turned profile at a ring of points (exact symmetries give equality to
         round-off): h(-x, y) = h(x, y)."""
         t = np.linspace(0.0, 2.0 * np.pi, 37)[:-1]
-        r = self.R * np.array([0.1, 0.5, 1.0])[:, None]
+        reach = min(self.R, 0.99 * getattr(self.base, "extent", np.inf))  # inside a height map
+        r = reach * np.array([0.1, 0.5, 1.0])[:, None]
         x, y = r * np.cos(t), r * np.sin(t)
-        h = self.height(x, y)
-        return bool(np.allclose(self.height(-x, y), h, rtol=1e-12, atol=1e-12 * float(np.abs(h).max())))
+        try:
+            h, h_mirror = self.height(x, y), self.height(-x, y)
+        except ValueError:  # points beyond a height map: not shown symmetric, so solved, not copied
+            return False
+        return bool(np.allclose(h_mirror, h, rtol=1e-12, atol=1e-12 * float(np.abs(h).max())))
 
     def _base_point(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         c, s = math.cos(math.radians(self.angle)), math.sin(math.radians(self.angle))
@@ -351,6 +355,11 @@ class HeightMap:
         self.mirror_symmetric = bool(
             np.allclose(self.heights[::-1], self.heights, rtol=0, atol=1e-12 * float(np.ptp(h)))
         )
+
+    @property
+    def extent(self) -> float:
+        """The half-width of the square the map covers around its centre, length units."""
+        return float(min(self.x[-1], self.y[-1]))
 
     @property
     def R(self) -> float:

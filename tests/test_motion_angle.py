@@ -58,3 +58,16 @@ def test_an_oblique_stroke_on_a_turned_ellipsoid_has_a_transverse_force():
 def test_angle_is_checked():
     with pytest.raises(ValueError, match="motion.angle = nan: must be finite"):
         _scene(float("nan"))
+
+
+def test_a_turned_height_map_keeps_its_symmetry_inside_the_map(tmp_path):
+    """A sphere given as a height map smaller than its equivalent sphere's radius, stroked at 30
+    degrees: the mirror check stays inside the map, finds the symmetry, and the loop is the 0-degree
+    one (the bicubic map of a paraboloid is exact, so turning it changes nothing)."""
+    x = np.arange(-0.5, 0.5 + 1e-12, 0.01)
+    X, Y = np.meshgrid(x, x, indexing="ij")
+    np.save(tmp_path / "m.npy", (X**2 + Y**2) / 2.0)
+    ind = {"shape": "map", "file": str(tmp_path / "m.npy"), "spacing": 0.01}
+    turned, ref = sr.solve(_scene(30.0, ind)), sr.solve(_scene(0.0, ind))
+    assert turned.attrs["phases_mirrored"] == ref.attrs["phases_mirrored"] > 0
+    np.testing.assert_allclose(turned.mu.values, ref.mu.values, rtol=1e-8, atol=1e-13)
