@@ -398,7 +398,12 @@ _KERNEL_SETS: dict[tuple, KernelSet] = {}
 
 
 def kernel_set(
-    material: Material, motion: Motion, n: tuple[int, int], dx: float, wt: FloatArray, reach: int | None = None
+    material: Material,
+    motion: Motion,
+    n: tuple[int, int],
+    dx: float,
+    wt: FloatArray,
+    reach: int | None = None,
 ) -> KernelSet:
     """The kernel set of these arguments (``KernelAssembler``), shared within the process."""
     import time

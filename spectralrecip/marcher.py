@@ -25,8 +25,6 @@ FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
 
 
-
-
 @dataclass
 class _Lab:
     """The lab grid and the contact window."""

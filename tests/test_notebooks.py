@@ -15,7 +15,13 @@ NAMES = sorted(p.stem for p in NOTEBOOKS.glob("*.ipynb"))
 
 
 def test_notebooks_found():
-    assert NAMES == ["master_curve", "parameter_study", "pressure_evolution", "sliding_comparison", "sweep_map"]
+    assert NAMES == [
+        "master_curve",
+        "parameter_study",
+        "pressure_evolution",
+        "sliding_comparison",
+        "sweep_map",
+    ]
 
 
 @pytest.mark.slow
