@@ -154,8 +154,10 @@ def _quantity_error(ds, name: str) -> str:  # noqa: ANN001
     share = f" ({100 * model / scale:.2g}% of max|{label}|)" if scale > 0 and model > 0 else ""
     exact = " (exact here)" if str(ds.attrs.get("error_estimate_method", "")).startswith("none:") else ""
     line = f"{line}: grid ~ {grid:.1e} + {words} ~ {model:.1e}{share}{exact}"
-    if method == "timeparametric" and model > grid and "track_displacement" not in ds:  # periodic: no track
+    if method == "timeparametric" and model > grid:
         line += ': use [solver] method = "periodic"'
+        if "track_displacement" in ds:  # the periodic method computes no track profile yet
+            line += " (with [output] track = false)"
     return line
 
 
