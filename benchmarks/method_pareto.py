@@ -25,6 +25,7 @@ from pathlib import Path
 import _provenance
 import matplotlib.pyplot as plt
 import numpy as np
+from error_vs_time import pareto  # the Pareto front of benchmarks/error_vs_time.py
 
 import spectralrecip as sr
 from spectralrecip import greens
@@ -69,17 +70,6 @@ def _runs(label: str, cells: float, phases: int, ref, report: int, **solver) -> 
     est = est.isel(wt=slice(None, None, step))
     ds["mu_error"] = est["mu_error"]
     return _row(label, cells, ds, ref, t_run, t_est)
-
-
-def pareto(points: list[tuple[float, float]]) -> list[int]:
-    """Indices of the points not beaten in both time and error, in order of time."""
-    order = sorted(range(len(points)), key=lambda i: points[i][0])
-    front, best = [], np.inf
-    for i in order:
-        if points[i][1] < best:
-            front.append(i)
-            best = points[i][1]
-    return front
 
 
 def main() -> None:

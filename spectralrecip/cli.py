@@ -110,13 +110,6 @@ def _table(ds) -> list[str]:  # noqa: ANN001 - an xarray.Dataset
     return lines
 
 
-#: the modelling error of each method, in the words of the summary
-_METHOD_WORDS = {
-    "timeparametric": "time-parametric approximation",
-    "periodic": "phase interpolation",
-}
-
-
 def _error_line(ds) -> str | None:  # noqa: ANN001
     """The estimated errors, max over the phases: the total and its two parts, in words."""
     if "mu_error" not in ds:
@@ -146,7 +139,9 @@ def _quantity_error(ds, name: str) -> str:  # noqa: ANN001
     if method == "march":  # its coarse run halves the time step with the cells: one part
         return f"{line}: grid and time step ~ {grid:.1e}"
     part = ds[f"{name}_error_method"].values
-    words = _METHOD_WORDS.get(method, "method")
+    from .error_estimate import METHOD_PART
+
+    words = METHOD_PART.get(method, "method")
     if not np.isfinite(part).any():
         return f"{line}: grid ~ {grid:.1e}, {words} not available"
     model = float(np.nanmax(part))

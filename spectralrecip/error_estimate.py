@@ -51,11 +51,11 @@ log = logging.getLogger(__name__)
 
 #: the quantities that carry an error estimate
 NAMES = ("mu", "penetration", "contact_area")
-#: what each method's modelling error is called in the words of the CLI and the long names
-METHOD_ERROR = {
-    "timeparametric": "time-parametric approximation error",
-    "periodic": "phase-interpolation error",
-    "march": "time-step error (in the grid part)",
+#: what each method's modelling error is called, in the CLI and the long names (the march has
+#: none of its own: its time step is halved with the cells, in the grid part)
+METHOD_PART = {
+    "timeparametric": "time-parametric approximation",
+    "periodic": "phase interpolation",
 }
 
 #: the cycle tolerance of the periodic run that estimates a time-parametric run's modelling error
@@ -78,7 +78,7 @@ def add_error_estimate(ds: xr.Dataset, scene: Scene, edges: np.ndarray, rerun: R
     grid = _grid_part(ds, coarse, edges)
     model, model_note = _method_part(ds, scene, (coarse_scene, coarse), method, rerun)
     units = {"mu": "1", "penetration": scene.units.length, "contact_area": combine((scene.units.length, 2))}
-    what = METHOD_ERROR.get(method, "modelling error")
+    what = f"{METHOD_PART[method]} error" if method in METHOD_PART else "time-step error (in the grid part)"
     for name in NAMES:
         total = grid[name] + model[name]
         ds[f"{name}_error_grid"] = (

@@ -44,11 +44,13 @@ K. L. Johnson, Contact Mechanics (1985), eq. 3.25 (uniform pressure on a rectang
 from __future__ import annotations
 
 import logging
+import time
 
 import numpy as np
 import scipy.fft as sfft
 from numpy.typing import NDArray
 
+from . import trail as _trail
 from .bessel import (  # noqa: F401  (re-exported: the Bessel series, docs/theory.md §6.5)
     harmonic_count,
     memory_symbol,
@@ -406,12 +408,8 @@ def kernel_set(
     reach: int | None = None,
 ) -> KernelSet:
     """The kernel set of these arguments (``KernelAssembler``), shared within the process."""
-    import time
-
-    from . import trail
-
     wt = np.atleast_1d(np.asarray(wt, dtype=float))
-    key = (material, motion, tuple(n), float(dx), wt.tobytes(), reach, SUBCELLS, ZONES, trail.MEMORY_TOL)
+    key = (material, motion, tuple(n), float(dx), wt.tobytes(), reach, SUBCELLS, ZONES, _trail.MEMORY_TOL)
     if key in _KERNEL_SETS:
         found = _KERNEL_SETS.pop(key)  # most recently used last
         _KERNEL_SETS[key] = found

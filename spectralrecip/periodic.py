@@ -416,7 +416,7 @@ def solve_periodic(
     )
     for j in np.flatnonzero(source >= 0):
         records[j] = mirrored_record(records[source[j]], float(wt[source[j]]))
-    extra = _attrs(scene, n, dx, phases, stats, t_dep, solved.size, wt.size, history)
+    extra = _attrs(scene, phases, stats, t_dep, solved.size, wt.size, history)
     x = phases.x
     ds = to_dataset(scene, x, x.copy(), [records[i] for i in report], extra_attrs=extra)
     ds.attrs["method"] = "exact periodic state in the indenter frame, phase-coupled (docs/theory.md §11)"
@@ -424,7 +424,7 @@ def solve_periodic(
     return ds
 
 
-def _attrs(scene, n, dx, phases, stats, t_dep, nsolved, nwt, history) -> dict:  # noqa: ANN001
+def _attrs(scene, phases, stats, t_dep, nsolved, nwt, history) -> dict:  # noqa: ANN001
     """The run's numerical settings and the time of its parts (s)."""
     return {
         **phases.frame.attrs(scene, "periodic", phases.backend),

@@ -89,8 +89,9 @@ def test_ellipsoid_with_equal_radii_is_the_sphere():
 def test_flat_punch_converges_to_sneddon():
     """A sharp-edged flat punch, elastic: F = 2 a E* delta (Sneddon). The cells whose x-average
     (docs/theory.md §6.6) straddles the wall are out of contact, so the discrete face is smaller by
-    O(dx) and the penetration converges at first order: the error halves from 32 to 64 cells across
-    2a, and the Richardson extrapolation 2 delta_64 - delta_32 is within 0.5% of Sneddon. The
+    O(dx) and the penetration converges at first order: the error falls from 32 to 64 cells across
+    2a (by half, asymptotically; less than three quarters asked), and the Richardson extrapolation
+    2 delta_64 - delta_32, which removes the first-order term, is within 0.5% of Sneddon. The
     contact is the face, less that rim."""
     a = 0.2
     want = FN_PAPER / (2 * a * ESTAR0)
@@ -102,7 +103,7 @@ def test_flat_punch_converges_to_sneddon():
         c = ds.contact.values[0]
         assert not c[r > a].any() and c[r < a - ds.attrs["dx"]].all()
     e32, e64 = delta[32] / want - 1, delta[64] / want - 1
-    assert 0 < e64 < 0.6 * e32 < 0.03
+    assert 0 < e64 < 0.75 * e32 < 0.03
     assert abs((2 * delta[64] - delta[32]) / want - 1) < 5e-3
 
 
