@@ -22,7 +22,6 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import spectralrecip as sr
-from spectralrecip import greens
 from spectralrecip.reference import hertz
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -35,13 +34,18 @@ CASES = {
 
 
 def scene(
-    Einf: float, cells: float, tolerance: float, n_phases: int, method: str = "timeparametric"
+    Einf: float,
+    cells: float,
+    tolerance: float,
+    n_phases: int,
+    method: str = "timeparametric",
+    subcells: int = 2,
 ) -> sr.Scene:
     d = tomllib.loads(sr.load_scene().text)
     d["material"]["Einf"] = Einf
     d["grid"]["cells"] = cells
     d["phases"] = {"n": n_phases}
-    d["solver"] = {"tolerance": tolerance, "error_estimate": False, "method": method}
+    d["solver"] = {"tolerance": tolerance, "error_estimate": False, "method": method, "subcells": subcells}
     d["output"] = {"fields": [], "track": False}
     return sr.scene_from_dict(d)
 
@@ -49,9 +53,8 @@ def scene(
 def _child(args: tuple) -> dict:
     """One run in a fresh process: wall time, peak resident memory, the results."""
     case, cells, tolerance, subcells, n_phases, method = args
-    greens.SUBCELLS = subcells
     t = time.perf_counter()
-    ds = sr.solve(scene(CASES[case]["Einf"], cells, tolerance, n_phases, method))
+    ds = sr.solve(scene(CASES[case]["Einf"], cells, tolerance, n_phases, method, subcells))
     wall = time.perf_counter() - t
     keep = ds[["mu", "penetration", "contact_area", "converged", "iterations", "linear_iterations"]]
     keep.attrs = {k: ds.attrs[k] for k in ("Fn", "R", "Estar0", "cells")}

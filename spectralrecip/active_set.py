@@ -48,21 +48,11 @@ from .contact_checks import (
     _finish,
 )
 from .fischer_burmeister import _after_failure
+from .tuning import DENSE_FIRST, DENSE_LIMIT, INEXACT_TOLERANCE  # defaults of [solver] options, LU cap
 
 FloatArray = NDArray[np.float64]
 #: a bounding-box convolver factory: shape -> (p -> K p on that box)
 Restrict = Callable[[tuple[int, int]], Callable[[FloatArray], FloatArray]]
-
-
-#: largest contact set (cells) for the dense fallback of a stalled GMRES solve
-DENSE_LIMIT = 6000
-
-
-#: contact sets up to this size are solved directly (LU beats ~100 GMRES steps there;
-#: measured with the bounding-box products, paper loop, 64 phases: at 32 cells 0.44 s
-#: (400) vs 0.45 s (800) vs 0.69 s (GMRES only); at 64 cells LU for 400..800-cell sets
-#: was slower: 2.4 s (800) vs 1.5 s (GMRES only, as 400 there))
-DENSE_FIRST = 400
 
 
 #: the GMRES products use a convolution on the bounding box of the contact set when
@@ -71,10 +61,6 @@ DENSE_FIRST = 400
 LOCAL_FRACTION = 0.6
 
 
-#: linear-solve tolerance while the contact set is still moving (inexact Newton; the last solve
-#: on the stable set is to the full tolerance). Measured, paper loop at 64 cells, 64 phases:
-#: GMRES steps 3127 -> 2039, solve time 2.1 s -> 1.6 s, mu and penetration equal to 10 digits
-INEXACT_TOLERANCE = 1e-4
 #: projected CG (symmetric operators) tightens the tolerance by this factor each time the set is
 #: stable (1e-4, 1e-6, 1e-8, ...; GMRES goes to the tolerance at once). Measured, elastic Hertz at
 #: tolerance 1e-8, CG steps on the finest grid, 141^2 / 281^2 cells the contact nearly fills:
@@ -345,6 +331,8 @@ def solve_phase(
     symmetric: bool = False,
     time_limit: float | None = None,
     factors: Factors | None = None,
+    dense_first: int = DENSE_FIRST,
+    inexact_tolerance: float = INEXACT_TOLERANCE,
 ) -> PhaseSolution:
     """Solve the load-controlled contact problem for one compliance operator.
 
@@ -384,6 +372,13 @@ def solve_phase(
     factors : Factors, optional
         LU factors of earlier solves with the same operator and ``block``: the small
         sets solved directly reuse them (the same solution, without refactorising).
+    dense_first : int
+        Contact sets of up to this many cells are solved by LU (``[solver] dense_first``,
+        default ``tuning.DENSE_FIRST``; 0: Krylov solves on every set, LU only when they stall).
+    inexact_tolerance : float
+        Linear-solve tolerance while the contact set still moves (inexact Newton; the stable set
+        is then solved to ``tolerance``): ``[solver] inexact_tolerance``, default
+        ``tuning.INEXACT_TOLERANCE``; 0: every solve to ``tolerance``.
 
     Besides ``max_iterations`` the iteration stops on a repeated active set
     ("cycling") and when ``STALL_ITERATIONS`` iterations bring no fewer violating
@@ -411,10 +406,10 @@ def solve_phase(
     seen: set[bytes] = set()
     solved = active.copy()
     converged, message, status, linear_total, it = False, "", "max_iterations", 0, 0
-    dense_first, best, best_it = DENSE_FIRST, np.inf, 0
+    best, best_it = np.inf, 0
     # inexact Newton: the contact set is found with loose linear solves, then solved to the tolerance
-    # (CG: by steps of INEXACT_STEP, ``INEXACT_TOLERANCE``)
-    linear_tol = max(tolerance, INEXACT_TOLERANCE)
+    # (CG: by steps of INEXACT_STEP, ``inexact_tolerance``)
+    linear_tol = max(tolerance, inexact_tolerance)
     for it in range(1, max_iterations + 1):
         x0 = np.concatenate([p[active], [delta]])
         box, op_box = _local(op, restrict, active, pressure_scale, length_scale)
@@ -452,7 +447,7 @@ def solve_phase(
         if violations == 0 and linear_tol > tolerance:  # stable when solved loosely: now more accurately
             best, best_it = np.inf, it
             seen.clear()
-            if not lin.direct:  # CG tightens by steps, GMRES at once (its step count: INEXACT_TOLERANCE)
+            if not lin.direct:  # CG tightens by steps, GMRES at once (its step count: inexact_tolerance)
                 linear_tol = max(tolerance, linear_tol * INEXACT_STEP) if symmetric else tolerance
                 continue
             # an LU solve is exact on its set: solving it again would give the same p; only the

@@ -138,4 +138,6 @@ class ContactOperator:
             restrict=self.boxes,
             symmetric=self.symmetric,
             time_limit=scene.solver.time_limit,
+            dense_first=scene.solver.dense_first,
+            inexact_tolerance=scene.solver.inexact_tolerance,
         )

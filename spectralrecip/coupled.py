@@ -53,7 +53,15 @@ class Phases:
         self.line = TrackLine.of(scene, n, dx) if scene.output.track else None
         self.reach = n - 1 if self.line is None else self.line.reach
         t0 = time.perf_counter()
-        self.assembler = kernel_set(scene.material, scene.motion, (n, n), dx, wt_solved, reach=self.reach)
+        self.assembler = kernel_set(
+            scene.material,
+            scene.motion,
+            (n, n),
+            dx,
+            wt_solved,
+            reach=self.reach,
+            subcells=scene.solver.subcells,
+        )
         self.K_full = [full_kernel(self.assembler.kernel(k), self.reach, n) for k in range(wt_solved.size)]
         self.kernel_time = time.perf_counter() - t0
         self.conv = Convolver((n, n), backend=backend, threads=threads)
@@ -186,6 +194,8 @@ class Phases:
             symmetric=self.assembler.symmetric,
             time_limit=opts.time_limit,
             factors=self.factors[k],
+            dense_first=opts.dense_first,
+            inexact_tolerance=opts.inexact_tolerance,
         )
         sol.displacement = sol.displacement + history
         self.solve_time[k] += time.perf_counter() - t0

@@ -54,7 +54,9 @@ def initial_pressure(
 
     def level(material: Material):  # noqa: ANN202
         def solve(n_c: int, dx_c: float, p: np.ndarray, delta: float | None, tol: float):  # noqa: ANN202
-            assembler = kernel_set(material, scene.motion, (n_c, n_c), dx_c, np.array([wt]))
+            assembler = kernel_set(
+                material, scene.motion, (n_c, n_c), dx_c, np.array([wt]), subcells=scene.solver.subcells
+            )
             op = ContactOperator(n_c, dx_c, backend, threads)
             op.set_kernel(assembler.kernel(0), n_c - 1, assembler.symmetric)
             sol = op.solve(scene, IndenterFrame.of(scene, n_c, dx_c).height, (p, delta), tol)
@@ -170,7 +172,7 @@ def solve(
     to_solve = np.flatnonzero(source < 0)
     line = TrackLine.of(scene, n, dx) if scene.output.track else None
     reach = n - 1 if line is None else line.reach
-    assembler = kernel_set(mat, mot, (n, n), dx, wt[to_solve], reach=reach)
+    assembler = kernel_set(mat, mot, (n, n), dx, wt[to_solve], reach=reach, subcells=scene.solver.subcells)
     t_setup = assembler.setup_time
     log.info(
         "time-parametric solve: %d phases (%d solved, %d mirrored), grid %d x %d, dx = %.4g (%.3g cells "

@@ -105,7 +105,7 @@ class IndenterFrame:
         self, scene: Scene, method: str, backend: str, kernel: bool = True
     ) -> dict[str, float | int | str]:
         """The numerical settings every method's Dataset carries (``kernel``: with those of the
-        time-parametric kernel, ``greens.SUBCELLS`` and ``greens.ZONES``; the march has none)."""
+        time-parametric kernel, ``[solver] subcells`` and ``greens.ZONES``; the march has none)."""
         out: dict[str, float | int | str] = {
             "solver_method": method,
             "cells": float(2.0 * scene.a0 / self.dx),
@@ -117,6 +117,6 @@ class IndenterFrame:
             "tolerance": scene.solver.tolerance,
         }
         if kernel:
-            subcells = scene.material.solid.trail_subcells(self.dx, greens.SUBCELLS)
+            subcells = scene.material.solid.trail_subcells(self.dx, scene.solver.subcells)
             out.update(subcells=subcells, alias_zones=greens.ZONES)
         return out

@@ -23,7 +23,7 @@ creep memory; mu_j^(q) = M_j(-q)), and the memory kernel is
    ``tests/test_greens.py``), and for all phases at once (a second FFT over k).
 2. From M_j on a periodic q-grid (period > the trail's support, so the trail
    never wraps) with ``ZONES`` alias zones, the hat-function weights of the
-   trail on a sub-lattice h = dx / ``SUBCELLS`` follow by one inverse FFT.
+   trail on a sub-lattice h = dx / ``subcells`` follow by one inverse FFT.
 3. The elastic part K_el is the exact influence coefficient of a uniform-pressure
    cell (Love's rectangle solution) on an isolated half-space: no periodic images
    of its 1/r tail. The memory kernel is the correlation of the trail weights
@@ -76,13 +76,12 @@ from .trail import (  # noqa: F401  (re-exported: the trail in real space, §6.4
     near_trail,
     trail_support,
 )
+from .tuning import SUBCELLS  # the default sub-lattice refinement of the trail, h = dx / SUBCELLS
 
 log = logging.getLogger(__name__)
 
 FloatArray = NDArray[np.float64]
 
-#: sub-lattice refinement of the trail quadrature (h = dx / SUBCELLS)
-SUBCELLS = 2
 #: alias zones summed on each side when turning M_j into trail weights
 ZONES = 2
 #: largest trail, in sub-cells, that the assembly accepts (memory bound)
@@ -132,6 +131,9 @@ class KernelAssembler:
     reach : int, optional
         Largest |x| offset in cells for which the kernel is wanted (default
         n[0] - 1, the contact domain; larger for the lab-frame track profile).
+    subcells : int
+        Sub-lattice refinement of the trail quadrature, h = dx / subcells (``[solver] subcells``,
+        default ``tuning.SUBCELLS``; docs/theory.md §6.4).
 
     Notes
     -----
@@ -149,6 +151,7 @@ class KernelAssembler:
         dx: float,
         wt: FloatArray,
         reach: int | None = None,
+        subcells: int = SUBCELLS,
     ) -> None:
         self.material = material
         self.motion = motion
@@ -161,10 +164,10 @@ class KernelAssembler:
         iy = np.arange(self.ny) * self.dx
         X, Y = np.meshgrid(ix, iy, indexing="ij")
         self.solid = material.solid
-        #: sub-lattice refinement of the trail: ``SUBCELLS``, or finer for a thin layer
-        #: (``Layer.trail_subcells``: the sub-cell no longer than h/4)
+        #: sub-lattice refinement of the trail: ``subcells`` (``[solver] subcells``), or finer for a
+        #: thin layer (``Layer.trail_subcells``: the sub-cell no longer than h/4)
         self.subcells = (
-            SUBCELLS if self.solid.singular is self.solid else self.solid.trail_subcells(self.dx, SUBCELLS)
+            subcells if self.solid.singular is self.solid else self.solid.trail_subcells(self.dx, subcells)
         )
         self._elastic = self.solid.cell_x(X, Y, self.dx, self.dx)
         # steady sliding at v = 0 is the relaxed elastic contact: no trail
@@ -381,7 +384,7 @@ class KernelSet:
     """The kernels K(theta_i) of a ``KernelAssembler``, each computed once and kept.
 
     ``kernel_set`` returns the same set to every run of a process with the same material, motion,
-    grid, phases, reach and kernel settings (``SUBCELLS``, ``ZONES``, ``MEMORY_TOL``): the coarse
+    grid, phases, reach and kernel settings (``subcells``, ``ZONES``, ``MEMORY_TOL``): the coarse
     runs of an error estimate (time-parametric and periodic share theirs), or sweep cases that
     differ only in the load, the indenter or the solver's tolerances on a grid fixed by
     ``[grid] n, dx``. ``reused`` says whether this set was built by an earlier run.
@@ -419,17 +422,18 @@ def kernel_set(
     dx: float,
     wt: FloatArray,
     reach: int | None = None,
+    subcells: int = SUBCELLS,
 ) -> KernelSet:
     """The kernel set of these arguments (``KernelAssembler``), shared within the process."""
     wt = np.atleast_1d(np.asarray(wt, dtype=float))
-    key = (material, motion, tuple(n), float(dx), wt.tobytes(), reach, SUBCELLS, ZONES, _trail.MEMORY_TOL)
+    key = (material, motion, tuple(n), float(dx), wt.tobytes(), reach, subcells, ZONES, _trail.MEMORY_TOL)
     if key in _KERNEL_SETS:
         found = _KERNEL_SETS.pop(key)  # most recently used last
         _KERNEL_SETS[key] = found
         found.reused = True
         return found
     t0 = time.perf_counter()
-    made = KernelSet(KernelAssembler(material, motion, n, dx, wt, reach=reach), 0.0)
+    made = KernelSet(KernelAssembler(material, motion, n, dx, wt, reach=reach, subcells=subcells), 0.0)
     made.setup_time = time.perf_counter() - t0
     _KERNEL_SETS[key] = made
     while len(_KERNEL_SETS) > KERNEL_CACHE_SETS or (

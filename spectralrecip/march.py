@@ -45,8 +45,6 @@ log = logging.getLogger(__name__)
 
 FloatArray = NDArray[np.float64]
 
-#: default largest indenter move per step, in cells
-STEP_CELLS = 1.0
 #: steady sliding is marched for this many (longest) creep times
 SLIDING_TAUS = 25.0
 #: most steps of a steady-sliding march
@@ -116,7 +114,8 @@ def march(
         Its phases ``wt`` are where the final cycle is reported.
     steps_per_cycle : int, optional
         Time steps per period (default: the indenter moves at most
-        ``STEP_CELLS`` cells per step; rounded up to a multiple of the phases).
+        ``[solver] step_cells`` cells per step, ``tuning.STEP_CELLS`` by default; rounded up to a
+        multiple of the phases).
     max_cycles : int
         Most cycles (sweeps) marched.
     cycle_tolerance : float
@@ -142,7 +141,7 @@ def march(
     n, dx = march_grid(scene)
     if steps_per_cycle is None:
         speed = float(np.max(_speed(mot, np.linspace(0.0, 2.0 * np.pi, 2049)))) / mot.omega
-        steps_per_cycle = max(16, int(math.ceil(2.0 * math.pi * speed / (STEP_CELLS * dx))))
+        steps_per_cycle = max(16, int(math.ceil(2.0 * math.pi * speed / (scene.solver.step_cells * dx))))
         on_grid = wt[0] + 2.0 * np.pi * np.arange(wt.size) / wt.size
         uniform = wt.size > 1 and bool(np.all(np.abs(wt - on_grid) <= PHASE_TOLERANCE))
         if uniform:  # the reported phases fall on the steps
@@ -331,7 +330,7 @@ def _march_sliding(
     """Steady sliding: march from rest at constant speed until the memory has faded.
 
     The march lasts ``SLIDING_TAUS`` times the longest creep time (the transient
-    decays like exp(-t/tau)); the indenter moves at most ``STEP_CELLS`` cells per
+    decays like exp(-t/tau)); the indenter moves at most ``[solver] step_cells`` cells per
     step (or ``steps`` steps in all).
     """
     t0 = time.perf_counter()
@@ -339,7 +338,7 @@ def _march_sliding(
     n, dx = march_grid(scene)
     t_end = SLIDING_TAUS * max(scene.material.tau) if scene.material.tau else 0.0
     if steps is None:
-        steps = max(1, int(math.ceil(mot.v * t_end / (STEP_CELLS * dx))))
+        steps = max(1, int(math.ceil(mot.v * t_end / (scene.solver.step_cells * dx))))
     if steps > MAX_SLIDING_STEPS:
         raise ValueError(
             f"march: steady sliding would need {steps} steps (v tau is {mot.v * max(scene.material.tau):.3g}, "

@@ -21,6 +21,7 @@ import numpy as np
 from .indenter import Ellipsoid, HeightMap, Indenter, Punch, Sphere, Turned, indenter_from_dict
 from .material import Material
 from .motion import Motion, Reciprocating, Sliding, Trajectory, motion_from_dict
+from .tuning import DENSE_FIRST, DENSE_LIMIT, INEXACT_TOLERANCE, STEP_CELLS, SUBCELLS
 from .validate import check_scene_dict, check_table, check_value
 
 FIELDS = ("pressure", "displacement", "contact")
@@ -32,6 +33,8 @@ PHASE_TOLERANCE = 1e-9
 #: ``[solver] method``: the time-parametric loop, the exact lab march, the exact periodic state
 #: in the indenter frame (docs/theory.md §11)
 METHODS = ("timeparametric", "march", "periodic")
+#: the ``[solver]`` tuning options (their defaults and measurements: ``spectralrecip.tuning``)
+TUNING = ("step_cells", "subcells", "dense_first", "inexact_tolerance")
 
 
 def _same_phase(a: np.ndarray | float, b: np.ndarray | float) -> np.ndarray:
@@ -83,7 +86,13 @@ class Grid:
 
 @dataclass(frozen=True)
 class Solver:
-    """Contact solver options: linear-solve tolerance, active-set iteration and time caps (s per phase)."""
+    """Contact solver options: linear-solve tolerance, active-set iteration and time caps (s per phase).
+
+    The numerical tuning options (``spectralrecip.tuning``, each default with its measurement):
+    ``step_cells`` (the march's largest move per step, cells), ``subcells`` (the time-parametric
+    trail's sub-lattice, h = dx / subcells), ``dense_first`` (contact sets of up to this many cells
+    solved by LU) and ``inexact_tolerance`` (linear-solve tolerance while the contact set moves).
+    """
 
     tolerance: float = 1e-10
     max_iterations: int = 100
@@ -97,9 +106,14 @@ class Solver:
     time_limit: float = 300.0
     initial: str = "nested"
     periodic_phases: int | None = None
+    step_cells: float = STEP_CELLS
+    subcells: int = SUBCELLS
+    dense_first: int = DENSE_FIRST
+    inexact_tolerance: float = INEXACT_TOLERANCE
 
     def __post_init__(self) -> None:
         check_table("solver", {key: getattr(self, key) for key in self.__dataclass_fields__})
+        self._check_tuning()
         if isinstance(self.time_limit, bool | np.bool_) or not (
             isinstance(self.time_limit, numbers.Real) and 0 < self.time_limit < math.inf
         ):
@@ -136,6 +150,18 @@ class Solver:
             raise ValueError(
                 f"solver: max_iterations must be a positive integer, got {self.max_iterations!r}"
             )
+
+    def _check_tuning(self) -> None:
+        if not (0 < self.step_cells <= 8):
+            raise ValueError(f"solver: step_cells must lie in (0, 8] cells, got {self.step_cells!r}")
+        if int(self.subcells) != self.subcells or not (1 <= self.subcells <= 64):
+            raise ValueError(f"solver: subcells must be an integer in [1, 64], got {self.subcells!r}")
+        if int(self.dense_first) != self.dense_first or not (0 <= self.dense_first <= DENSE_LIMIT):
+            raise ValueError(
+                f"solver: dense_first must be an integer in [0, {DENSE_LIMIT}] cells, got {self.dense_first!r}"
+            )
+        if not (0 <= self.inexact_tolerance < 1):
+            raise ValueError(f"solver: inexact_tolerance must lie in [0, 1), got {self.inexact_tolerance!r}")
 
 
 @dataclass(frozen=True)
@@ -388,6 +414,9 @@ class Scene:
             d["solver"]["steps_per_cycle"] = self.solver.steps_per_cycle
         if self.solver.periodic_phases is not None:
             d["solver"]["periodic_phases"] = self.solver.periodic_phases
+        for key in TUNING:  # only where not the default (a default scene's text stays as it was)
+            if getattr(self.solver, key) != Solver.__dataclass_fields__[key].default:
+                d["solver"][key] = getattr(self.solver, key)
         return d
 
     def kept_fields(self) -> np.ndarray:

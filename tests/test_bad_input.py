@@ -42,6 +42,14 @@ CASES = [
     ("grid.cells", 6, ["cells = 6", "at least 8"]),
     ("material", "DELETE", ["[material]", "required"]),
     ("material.Einf", "DELETE", ["Einf", "required"]),
+    # the tuning options (spectralrecip/tuning.py), one case per rule
+    ("solver.step_cells", 0.0, ["step_cells", "0.0", "(0, 8]"]),
+    ("solver.step_cells", "one", ["solver.step_cells", "'one'", "must be a number"]),
+    ("solver.subcells", 0, ["subcells", "got 0", "[1, 64]"]),
+    ("solver.subcells", 2.5, ["solver.subcells", "2.5", "integer"]),
+    ("solver.dense_first", -1, ["dense_first", "-1", "[0, 6000]"]),
+    ("solver.inexact_tolerance", 1.0, ["inexact_tolerance", "1.0", "[0, 1)"]),
+    ("solver.dense_frist", 0, ["dense_frist", "did you mean 'dense_first'"]),
 ]
 
 

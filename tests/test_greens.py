@@ -171,7 +171,7 @@ def test_kernel_matches_real_space_hereditary_kernel(xi0):
         assert np.sqrt(np.mean(err**2)) < 1e-3 * np.max(np.abs(ref))
 
 
-def test_kernel_converges_second_order_in_subcells(monkeypatch):
+def test_kernel_converges_second_order_in_subcells():
     mat = Material.standard(1.0, 11.0, 5.0, 0.5)
     mot = Reciprocating(xi0=10.0, omega=1.0)
     ref = hereditary_kernel(
@@ -179,8 +179,7 @@ def test_kernel_converges_second_order_in_subcells(monkeypatch):
     )
     errs = []
     for u in (2, 4):
-        monkeypatch.setattr(greens, "SUBCELLS", u)
-        K = greens.KernelAssembler(mat, mot, (11, 11), 1.0, [0.3 * np.pi]).kernel(0)
+        K = greens.KernelAssembler(mat, mot, (11, 11), 1.0, [0.3 * np.pi], subcells=u).kernel(0)
         errs.append(np.sqrt(np.mean((K - ref) ** 2)))
     assert errs[0] / errs[1] > 3.0  # ~4 for second order
 
@@ -315,7 +314,7 @@ def test_bessel_series_stable_at_large_arguments(Xi):
         assert np.max(np.abs(M - ref) / np.abs(ref)) < 1e-9  # measured <= 4e-11
 
 
-def test_kernel_sets_are_shared_within_a_process_and_keyed_on_what_they_depend_on(monkeypatch):
+def test_kernel_sets_are_shared_within_a_process_and_keyed_on_what_they_depend_on():
     """A second solve of the same kernels (here: the same scene at another load, on a grid fixed by
     n and dx) reuses the first one's set and gives the same loop as with fresh kernels; a change of
     the sub-lattice (a kernel setting) makes a new set."""
@@ -334,5 +333,6 @@ def test_kernel_sets_are_shared_within_a_process_and_keyed_on_what_they_depend_o
     fresh = sr.solve(sr.scene_from_dict(d))
     assert fresh.attrs["kernels_reused"] == 0
     np.testing.assert_array_equal(again.mu.values, fresh.mu.values)
-    monkeypatch.setattr(greens, "SUBCELLS", 4)
-    assert sr.solve(sr.scene_from_dict(d)).attrs["kernels_reused"] == 0
+    d["solver"]["subcells"] = 4
+    finer = sr.solve(sr.scene_from_dict(d))
+    assert finer.attrs["kernels_reused"] == 0 and finer.attrs["subcells"] == 4

@@ -66,11 +66,10 @@ def test_steady_sliding_march_equals_steady_solution():
     assert abs(float(ex.mu_history[0])) < abs(float(ex.mu_history[-1]))
 
 
-def test_halving_the_step_changes_mu_little(monkeypatch):
+def test_halving_the_step_changes_mu_little():
     scene = make_scene(n_phases=8, cells=16)
     coarse = sr.solve(with_march(scene))
-    monkeypatch.setattr(march_mod, "STEP_CELLS", march_mod.STEP_CELLS / 2)
-    fine = sr.solve(with_march(scene))
+    fine = sr.solve(with_march(scene, step_cells=scene.solver.step_cells / 2))
     assert fine.attrs["steps_per_cycle"] >= 2 * coarse.attrs["steps_per_cycle"] - 1
     # stated (README): at one cell per step, halving the step changes mu by < 5e-3 of max|mu|
     # (measured 1.9e-3 at 16 cells, 4.3e-3 at 12)

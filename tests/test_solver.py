@@ -1,5 +1,7 @@
 """The contact solver: its checks are honest on failure; an independent residual check."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -159,15 +161,12 @@ def test_cg_out_of_iterations_is_not_called_indefinite():
     assert not sol.converged and sol.status == "linear_solve_failed"
 
 
-def test_inexact_active_set_search_gives_the_exact_answer(monkeypatch):
+def test_inexact_active_set_search_gives_the_exact_answer():
     """Loose GMRES while the set moves, then the full tolerance: the same solution as exact solves."""
-    from spectralrecip import active_set
-
-    monkeypatch.setattr(active_set, "DENSE_FIRST", 0)  # GMRES on every set
     scene = make_scene(wt=[-0.45 * np.pi, 0.0], cells=20, fields=["pressure"])
-    loose = sr.solve(scene)
-    monkeypatch.setattr(active_set, "INEXACT_TOLERANCE", 0.0)
-    exact = sr.solve(scene)
+    gmres = replace(scene.solver, dense_first=0)  # GMRES on every set
+    loose = sr.solve(replace(scene, solver=gmres))
+    exact = sr.solve(replace(scene, solver=replace(gmres, inexact_tolerance=0.0)))
     assert bool(loose.converged.all()) and bool(exact.converged.all())
     assert int(loose.linear_iterations.sum()) < int(exact.linear_iterations.sum())
     scale = float(exact.pressure.max())
