@@ -9,9 +9,10 @@ the package, so that any module may import it.
 
 #: ``[solver] step_cells``: the largest indenter move per march step, in cells (dx) of the march's
 #: lab grid (docs/theory.md §8); the steps per cycle are 2 pi max|v| / (omega step_cells dx), at
-#: least 16. The march's time-step error is first order in the step; at one cell per step, halving
-#: the step changes mu by < 5e-3 of max|mu| (measured, paper case: 1.9e-3 at 16 cells, 4.3e-3 at
-#: 12; ``tests/test_march.py``), below the grid error at those cells. Dimensionless (cells).
+#: least 16 (``[solver] steps_per_cycle`` overrides it). The march's only approximation in time is
+#: the stress linear over a step (§8); at one cell per step, halving the step changes mu by
+#: < 5e-3 of max|mu| (measured, paper case: 1.9e-3 at 16 cells, 4.3e-3 at 12;
+#: ``tests/test_march.py``). The cost per cycle grows like 1/step_cells. Dimensionless (cells).
 STEP_CELLS = 1.0
 
 #: ``[solver] subcells``: the sub-lattice refinement of the time-parametric kernel's trail
