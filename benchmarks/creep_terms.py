@@ -13,6 +13,7 @@ benchmarks/creep_terms.md headed by the command and the commit. Outside the test
 from __future__ import annotations
 
 import argparse
+import os
 import time
 import tomllib
 import warnings
@@ -59,7 +60,10 @@ def main() -> None:
         "",
         f"{args.cells:g} cells across 2 a0, {args.phases} phases (mirrored: half solved), times log-spaced "
         "over 1e-4 .. 1e4 (one term: the paper's solid); wall s per solved phase, error estimate off; "
-        "shared 2-core machine.",
+        f"OMP_NUM_THREADS={os.environ.get('OMP_NUM_THREADS', 'unset')}, on a 2-core machine shared with "
+        "other sessions (timings are indicative). The march is not timed: over tau up to 1e4 its slowest "
+        "term remembers ~1600 cycles, beyond its 30 Anderson-accelerated cycles "
+        "(tests/test_relaxation.py, 'periodic_not_reached').",
         "",
         "| terms | creep terms after conversion | kernel set-up s | time-parametric s/phase | "
         "periodic s/phase | statuses (time-parametric; periodic) |",
