@@ -1,7 +1,8 @@
-"""The contact solver at one phase, in four modules (this one re-exports their public names).
+"""The contact solver at one phase, in five modules (this one re-exports their public names).
 
 - ``active_set``: the primal-dual active-set (semismooth Newton) solve under load control,
-  ``solve_phase``, with its linear solves (GMRES, projected CG, LU with ``Factors``);
+  ``solve_phase``;
+- ``bordered``: its linear solves on a contact set (GMRES, projected CG, LU with ``Factors``);
 - ``fischer_burmeister``: after a failed iteration, Fischer-Burmeister Newton where the operator
   is positive definite, else the diagnosis "indefinite";
 - ``contact_checks``: ``PhaseSolution``, the statuses and the checks of a returned field;

@@ -95,16 +95,16 @@ def test_dense_solves_use_the_run_threads(monkeypatch):
     inside a dense solve with threadpoolctl, whatever the process default."""
     from threadpoolctl import threadpool_info
 
-    from spectralrecip import active_set
+    from spectralrecip import bordered
 
     seen: list[int] = []
-    original = active_set._dense_bordered
+    original = bordered._dense_bordered
 
     def spy(*args, **kw):  # noqa: ANN002, ANN003, ANN202
         seen.extend(i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas")
         return original(*args, **kw)
 
-    monkeypatch.setattr(active_set, "_dense_bordered", spy)
+    monkeypatch.setattr(bordered, "_dense_bordered", spy)
     sr.solve(make_scene(wt=[0.0], cells=16, fields=["pressure"]), threads=1)
     assert seen and set(seen) == {1}
 
