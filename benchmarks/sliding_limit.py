@@ -105,7 +105,8 @@ def main() -> None:
             )
             wall = time.perf_counter() - t0
             rel = np.abs(q / ref - 1.0)
-            ratio = prev / rel if prev is not None else np.full(3, np.nan)
+            with np.errstate(divide="ignore", invalid="ignore"):  # the area's difference may be 0
+                ratio = prev / rel if prev is not None else np.full(3, np.nan)
             rows.append(
                 f"| {method} | {gamma:g} | {args.pi_max * gamma:.3g} | {q[0]:.6f} | {rel[0]:.2e} | {ratio[0]:.2f} | "
                 f"{rel[1]:.2e} | {ratio[1]:.2f} | {rel[2]:.2e} | {wall:.2f} |"

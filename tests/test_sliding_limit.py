@@ -20,10 +20,11 @@ so that the march reaches the periodic state in two cycles from rest. Each metho
 the steady-sliding solution of its own discretisation where it has one: the march with the
 steady-sliding march from rest, the time-parametric method with its sliding kernel (T19, exact
 for steady sliding); the periodic method, which has no steady-sliding kind, with the latter (its
-kernel K_n is the time-parametric one, §11.2). Measured (16 cells; relative differences at
-Gamma = 0.2 / 0.1 / 0.05): mu 2.0e-2 / 3.8e-3 / 9.1e-4 (time-parametric), 1.9e-2 / 3.5e-3 / 7.0e-4
-(periodic), 2.0e-2 / 3.7e-3 / 4.2e-4 (march); penetration 1.1e-2 / 1.7e-3 / 4.0e-4 (time-parametric),
-1.1e-2 / 1.9e-3 / 4.6e-4 (periodic), 1.1e-2 / 2.0e-3 / 4.6e-4 (march).
+kernel K_n is the time-parametric one, §11.2). Measured (16 cells, these scenes;
+``benchmarks/sliding_limit.md``): at Gamma = 0.2 / 0.1 / 0.05 mu differs by 2.0e-2 / 3.8e-3 / 9.1e-4
+(time-parametric), 1.8e-2 / 3.0e-3 / 4.3e-4 (periodic), 2.0e-2 / 3.5e-3 / 4.2e-4 (march), the
+penetration by 1.1e-2 / 1.7e-3 / 4.0e-4, 1.1e-2 / 2.0e-3 / 4.8e-4, 1.1e-2 / 1.9e-3 / 4.6e-4: ratios
+4.2 to 8.4 per halving of Gamma. The bound Xi_max^2 / 3 is 5.3e-2 / 1.3e-2 at Gamma = 0.2 / 0.1.
 """
 
 import numpy as np
