@@ -137,3 +137,27 @@ def test_path_scene_round_trips_its_toml():
     back = sr.Scene(**{**scene.__dict__, "text": ""})
     assert sr.load_scene(__import__("tomllib").loads(back.text)).motion == scene.motion
     assert float(scene.motion.yc(0.5 * np.pi)) == pytest.approx(0.2)
+
+
+def test_tuning_options_round_trip_and_default_to_the_documented_constants():
+    """[solver] step_cells, subcells, dense_first, inexact_tolerance (spectralrecip/tuning.py): a scene
+    without them has the documented defaults and writes none of them; set, they survive the TOML."""
+    import dataclasses
+    import tomllib
+
+    from spectralrecip import tuning
+
+    plain = sr.load_scene(copy.deepcopy(BASE))
+    expected = {
+        "step_cells": tuning.STEP_CELLS,
+        "subcells": tuning.SUBCELLS,
+        "dense_first": tuning.DENSE_FIRST,
+        "inexact_tolerance": tuning.INEXACT_TOLERANCE,
+    }
+    assert {k: getattr(plain.solver, k) for k in expected} == expected
+    assert not set(expected) & set(tomllib.loads(plain.to_toml())["solver"])
+    d = copy.deepcopy(BASE)
+    d["solver"] = {"step_cells": 0.5, "subcells": 4, "dense_first": 0, "inexact_tolerance": 0.0}
+    scene = sr.load_scene(d)
+    back = sr.load_scene(tomllib.loads(dataclasses.replace(scene, text="").to_toml()))
+    assert back.solver == scene.solver and back.solver.subcells == 4 and back.solver.dense_first == 0
