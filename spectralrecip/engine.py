@@ -27,7 +27,7 @@ from .material import Material
 from .motion import Reciprocating, Sliding
 from .nested import flat_start, nested_start
 from .periodic import solve_periodic
-from .phases import mirror_sources, mirrored_record
+from .phases import mirror_sources, mirrored_record, refined_lattice
 from .results import PhaseRecord, to_dataset
 from .scene import Scene
 from .solver import SOLVED, PhaseSolution
@@ -254,12 +254,25 @@ def solve(
 
 
 def _solve_periodic(scene: Scene, **kw) -> xr.Dataset:  # noqa: ANN003
-    """``[solver] method = "periodic"``: ``periodic.solve_periodic``, then the error estimate."""
+    """``[solver] method = "periodic"``: ``periodic.solve_periodic``, then the error estimate; with the
+    estimate and no ``periodic_phases`` set, the lattice doubled while the estimated phase-interpolation
+    error of mu exceeds ``phase_tolerance`` of max |mu| (``phases.refined_lattice``, docs/theory.md §11.4)."""
     t_start = time.perf_counter()
     ds = solve_periodic(scene, **kw)
     if scene.solver.error_estimate:
-        edges = _march_edges(ds)
-        add_error_estimate(ds, scene, edges, _rerun(kw["backend"], kw["threads"]))
+        rerun = _memoised(_rerun(kw["backend"], kw["threads"]))
+        add_error_estimate(ds, scene, _march_edges(ds), rerun)
+        steps = [int(ds.attrs["periodic_phases"])]
+        while (lattice := refined_lattice(ds, scene.solver)) is not None:
+            finer = replace(scene, solver=replace(scene.solver, periodic_phases=lattice))
+            log.info(
+                "periodic: phase error above phase_tolerance, lattice %d -> %d phases", steps[-1], lattice
+            )
+            ds = solve_periodic(finer, **kw)
+            add_error_estimate(ds, finer, _march_edges(ds), rerun)
+            steps.append(lattice)
+        ds.attrs["periodic_lattices"] = " -> ".join(map(str, steps))
+        ds.attrs["scene"] = scene.to_toml()  # the scene as given: the lattice is the run's own choice
         ds.attrs["run_time"] = time.perf_counter() - t_start
     warn_if_failed(ds, "solve (periodic)", stacklevel=4)
     warn_if_coarse(ds, "solve (periodic)", stacklevel=4)
@@ -299,6 +312,23 @@ def _rerun(backend: str, threads: int | None) -> Callable[..., xr.Dataset]:
     rerun = functools.partial(solve, backend=backend, threads=threads)
     rerun.shares_sweep = True
     return rerun
+
+
+def _memoised(rerun: Callable[..., xr.Dataset]) -> Callable[..., xr.Dataset]:
+    """``rerun`` that solves each scene once (plain reruns, keyed by the scene's values): a refined
+    periodic lattice's grid part is the previous estimate's run at twice the phases."""
+    done: dict[str, xr.Dataset] = {}
+
+    def solve_once(scene: Scene, **kw: Any) -> xr.Dataset:
+        if kw:
+            return rerun(scene, **kw)
+        key = scene.to_toml()
+        if key not in done:
+            done[key] = rerun(scene)
+        return done[key]
+
+    solve_once.shares_sweep = getattr(rerun, "shares_sweep", False)
+    return solve_once
 
 
 def _march_edges(ds: xr.Dataset) -> np.ndarray:

@@ -12,8 +12,9 @@ from dataclasses import replace
 import numpy as np
 from numpy.typing import NDArray
 
+from .failures import failed_mask
 from .results import PhaseRecord
-from .scene import PHASE_TOLERANCE
+from .scene import PHASE_TOLERANCE, Solver
 
 FloatArray = NDArray[np.float64]
 
@@ -48,6 +49,30 @@ def phase_lattice(wt: FloatArray, requested: int | None = None) -> tuple[FloatAr
     k = np.rint(frac * N)
     on = np.abs(frac * N - k) * 2.0 * np.pi / N <= PHASE_TOLERANCE
     return wt[0] + 2.0 * np.pi * np.arange(N) / N, np.where(on, np.mod(k, N), -1).astype(np.int64)
+
+
+#: the automatic lattice is not refined beyond this many phases (``refined_lattice``): the history's
+#: cost grows as N^2 and 512 phases move the indenter 0.012 xi0 per phase
+LATTICE_MAX = 512
+
+
+def refined_lattice(ds, solver: Solver) -> int | None:  # noqa: ANN001
+    """The periodic method's next lattice, twice the one of ``ds``, or None (docs/theory.md §11.4).
+
+    Refine when the lattice is automatic (``solver.periodic_phases`` unset), every phase of ``ds``
+    converged, and the largest estimate of the phase-interpolation error (``mu_error_method``:
+    Richardson's twice the difference against twice as many phases on the coarse grid; phases
+    failed in a run of the estimate have none, NaN, and are left out) exceeds
+    ``solver.phase_tolerance`` times max |mu|, and twice the lattice is at most ``LATTICE_MAX``.
+    """
+    N = int(ds.attrs["periodic_phases"])
+    if solver.periodic_phases is not None or 2 * N > LATTICE_MAX or "mu_error_method" not in ds:
+        return None
+    err = np.asarray(ds["mu_error_method"].values)
+    if failed_mask(ds).any() or not np.isfinite(err).any():
+        return None
+    scale = float(np.max(np.abs(ds["mu"].values)))
+    return 2 * N if float(np.nanmax(err)) > solver.phase_tolerance * scale else None
 
 
 def mirror_sources(wt: np.ndarray, enabled: bool) -> np.ndarray:

@@ -97,6 +97,7 @@ class Solver:
     time_limit: float = 300.0
     initial: str = "nested"
     periodic_phases: int | None = None
+    phase_tolerance: float = 0.015
 
     def __post_init__(self) -> None:
         check_table("solver", {key: getattr(self, key) for key in self.__dataclass_fields__})
@@ -124,6 +125,8 @@ class Solver:
             int(self.periodic_phases) != self.periodic_phases or self.periodic_phases < 4
         ):
             raise ValueError(f"solver: periodic_phases must be an integer >= 4, got {self.periodic_phases!r}")
+        if not (0 < self.phase_tolerance < 1):
+            raise ValueError(f"solver: phase_tolerance must lie in (0, 1), got {self.phase_tolerance!r}")
         if int(self.max_cycles) != self.max_cycles or self.max_cycles < 1:
             raise ValueError(f"solver: max_cycles must be a positive integer, got {self.max_cycles!r}")
         if not (0 < self.cycle_tolerance < 1):
@@ -378,6 +381,7 @@ class Scene:
                 "error_estimate": self.solver.error_estimate,
                 "time_limit": self.solver.time_limit,
                 "initial": self.solver.initial,
+                "phase_tolerance": self.solver.phase_tolerance,
             },
             output={"fields": list(self.output.fields), "track": self.output.track},
             units={"length": self.units.length, "force": self.units.force, "time": self.units.time},

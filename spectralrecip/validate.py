@@ -67,6 +67,7 @@ SCHEMA: dict[str, dict[str, str]] = {
         "time_limit": "number",
         "initial": "str",
         "periodic_phases": "int",
+        "phase_tolerance": "number",
     },
     "output": {"fields": "strs", "track": "bool", "field_wt": "number|numbers"},
     "units": {"length": "str", "force": "str", "time": "str"},
