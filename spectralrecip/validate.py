@@ -67,6 +67,7 @@ SCHEMA: dict[str, dict[str, str]] = {
         "time_limit": "number",
         "initial": "str",
         "periodic_phases": "int",
+        "phase_tolerance": "number",
         "step_cells": "number",
         "subcells": "int",
         "dense_first": "int",
