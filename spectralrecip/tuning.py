@@ -18,7 +18,7 @@ STEP_CELLS = 1.0
 #: ``[solver] subcells``: the sub-lattice refinement of the time-parametric kernel's trail
 #: quadrature, h = dx / subcells (docs/theory.md §6.4). The error of the assembled kernel is second
 #: order in h: at h = dx/2 its largest error against the real-space hereditary kernel is 6e-3 of
-#: max|K|, rms 6e-4 (paper material, xi0 = 10 dx; ``tests/test_greens.py``), and the trail's
+#: max|K|, rms 6e-4 (paper material, xi0 = 3, 10, 40 dx; ``tests/test_greens.py``), and the trail's
 #: sub-lattice has subcells points per cell. A thin layer refines it further (``Layer.trail_subcells``).
 #: Dimensionless (sub-cells per cell), an integer in [1, 64].
 SUBCELLS = 2
