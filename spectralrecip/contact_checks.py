@@ -157,7 +157,9 @@ def odd_even_amplitude(p: FloatArray) -> float:
     top = float(np.max(p)) if p.size else 0.0
     if top <= 0.0:
         return 0.0
-    interior = ndimage.binary_erosion(p > 0, iterations=EDGE_CELLS)
+    # a single row (a line contact): eroded along x only
+    structure = None if p.ndim < 2 or p.shape[1] > 1 else np.ones((3, 1), dtype=bool)
+    interior = ndimage.binary_erosion(p > 0, structure=structure, iterations=EDGE_CELLS)
     amp = np.maximum(_alternation(p), _alternation(p.T).T)
     return float(amp[interior].max()) / top if interior.any() else 0.0
 

@@ -4,9 +4,7 @@ from __future__ import annotations
 
 import functools
 import logging
-import math
 import time
-import warnings
 from collections.abc import Callable
 from dataclasses import replace
 from typing import Any
@@ -22,6 +20,7 @@ from .error_estimate import add_error_estimate
 from .failures import warn_if_coarse, warn_if_failed
 from .frame import IndenterFrame, TrackLine
 from .greens import kernel_set
+from .line import solve_line
 from .march import march
 from .material import Material
 from .motion import Reciprocating, Sliding
@@ -139,6 +138,11 @@ def solve(
     (solved phases' wt, their PhaseSolutions) to ``_solutions``; a periodic run takes such a pair as
     ``_start`` instead of solving its own time-parametric start sweep (``periodic.solve_periodic``).
     """
+    if scene.line:  # a line contact: one-dimensional (the time-parametric method only, Scene checks)
+        ds = solve_line(scene, backend=backend, progress=progress)
+        warn_if_failed(ds, "solve (line contact)", stacklevel=3)
+        warn_if_coarse(ds, "solve (line contact)", stacklevel=3)
+        return ds
     if scene.solver.method == "periodic":
         return _solve_periodic(scene, backend=backend, threads=threads, progress=progress, start=_start)
     if scene.solver.method == "march":
@@ -242,7 +246,7 @@ def solve(
     if isinstance(mot, Reciprocating):
         extra["track_margin"] = 0.0 if line is None else line.margin
     ds = to_dataset(scene, x, x.copy(), records, X=None if line is None else line.X, extra_attrs=extra)
-    _add_validity(ds, scene, records, dx)
+    validity.add_validity(ds, scene, records, dx)
     if scene.solver.error_estimate:
         edges = np.array([_edge_cells(r.solution.contact[None])[0] for r in records])
         add_error_estimate(ds, scene, edges, _rerun(backend, threads))
@@ -264,33 +268,6 @@ def _solve_periodic(scene: Scene, **kw) -> xr.Dataset:  # noqa: ANN003
     warn_if_failed(ds, "solve (periodic)", stacklevel=4)
     warn_if_coarse(ds, "solve (periodic)", stacklevel=4)
     return ds
-
-
-def _add_validity(ds: xr.Dataset, scene: Scene, records: list, dx: float) -> None:
-    """validity_ratio (wt) and Gamma/(2 pi); a ValidityWarning when the assumption is doubtful."""
-    mot = scene.motion
-    if scene.material.elastic:  # no memory: the time-parametric solution is exact
-        Gamma = float(ds.attrs.get("Gamma", 0.0))
-        ratio, method = np.zeros(ds.sizes["wt"]), "elastic (exact)"
-    elif isinstance(mot, Reciprocating):
-        Gamma = float(ds.attrs["Gamma"])
-        pressure = np.stack([r.solution.pressure for r in records])
-        ratio, method = validity.validity_ratio(ds.wt.values, pressure, dx, mot.xi0, Gamma)
-    else:  # steady sliding: the pressure does not change in the indenter frame, exactly
-        Gamma, ratio, method = 0.0, np.zeros(ds.sizes["wt"]), "steady sliding (exact)"
-    ds["validity_ratio"] = (
-        ("wt",),
-        ratio,
-        {
-            "units": "1",
-            "long_name": "|d sigma/dt| / |v . grad sigma| in the indenter frame (constant-shape check)",
-        },
-    )
-    ds.attrs["Gamma_over_2pi"] = Gamma / (2.0 * math.pi)
-    ds.attrs["validity_method"] = method
-    ds.attrs["validity_doubtful"] = int(validity.doubtful(ratio))
-    if ds.attrs["validity_doubtful"]:
-        warnings.warn(validity.warning_text(ratio, Gamma), validity.ValidityWarning, stacklevel=4)
 
 
 def _rerun(backend: str, threads: int | None) -> Callable[..., xr.Dataset]:

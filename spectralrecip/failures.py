@@ -82,9 +82,10 @@ def coarse_text(ds: xr.Dataset) -> str:
     ok = ~failed_mask(ds)
     if not ok.any() or "contact_area" not in ds or "dx" not in ds.attrs:
         return ""
-    across = (
-        2.0 * np.sqrt(np.asarray(ds["contact_area"].values, dtype=float)[ok] / np.pi) / float(ds.attrs["dx"])
-    )
+    area = np.asarray(ds["contact_area"].values, dtype=float)[ok]
+    # a line contact's contact_area is its width (per unit length)
+    line = ds.attrs.get("geometry") == "line"
+    across = (area if line else 2.0 * np.sqrt(area / np.pi)) / float(ds.attrs["dx"])
     narrow = across < RESOLUTION_CELLS
     if not narrow.any():
         return ""

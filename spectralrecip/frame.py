@@ -71,6 +71,9 @@ class IndenterFrame:
     height: FloatArray
     slope_x: FloatArray
     slope_y: FloatArray
+    #: the cells' extent across x: None for square cells (dx), 1.0 for a line contact's row
+    #: (forces per unit length, docs/theory.md §13)
+    width: float | None = None
 
     @classmethod
     def of(
@@ -88,14 +91,15 @@ class IndenterFrame:
 
     def forces(self, pressure: FloatArray) -> tuple[float, float]:
         """(Ft, Ft_perp): -sum p dh/dx dA along the stroke and -sum p dh/dy dA across it (force units)."""
-        dA = self.dx * self.dx
+        dA = self.dx * (self.dx if self.width is None else self.width)
         return -float(np.sum(pressure * self.slope_x) * dA), -float(np.sum(pressure * self.slope_y) * dA)
 
     @staticmethod
     def check_edge(sol: PhaseSolution, where: str, half_width: float) -> None:
-        """ContactEdgeError when a converged contact reaches the edge of its grid (``where``: which phase)."""
+        """ContactEdgeError when a converged contact reaches the edge of its grid (``where``: which phase;
+        a single row, a line contact's, has edges along x only)."""
         c = sol.contact
-        if sol.converged and (c[[0, -1], :].any() or c[:, [0, -1]].any()):
+        if sol.converged and (c[[0, -1], :].any() or (c.shape[1] > 1 and c[:, [0, -1]].any())):
             raise ContactEdgeError(
                 f"the contact reaches the domain edge at {where} (half width {half_width:g} a0): "
                 "raise [grid] half_width"

@@ -206,6 +206,46 @@ class Punch:
 
 
 @dataclass(frozen=True)
+class Cylinder:
+    """Rigid cylinder of radius R, its axis along y, in the parabolic approximation h = x^2 / (2 R)
+    (length units): a line contact (plane strain, docs/theory.md §13). Its load ``Fn`` is a force
+    per unit length of the cylinder, and its contact size is the Hertz line half-width b."""
+
+    R: float
+    shape: ClassVar[str] = "cylinder"
+    mirror_symmetric: ClassVar[bool] = True
+    #: a line contact: the scene is one-dimensional (x only)
+    line: ClassVar[bool] = True
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "R", _positive("R", self.R))
+
+    def height(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Profile h(x) = x^2 / (2 R), length units (independent of y)."""
+        return x**2 / (2.0 * self.R) + 0.0 * y
+
+    def slope_x(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """dh/dx = x / R (the friction force per unit length, Ft = -int p dh/dx dx)."""
+        return x / self.R + 0.0 * y
+
+    def slope_y(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """dh/dy = 0."""
+        return 0.0 * (x + y)
+
+    def contact_radius(self, Fn: float, Estar: float) -> float:
+        """Hertz line contact half-width b = sqrt(4 F' R / (pi E*)), F' = Fn per unit length (eq. (T61))."""
+        return math.sqrt(4.0 * Fn * self.R / (math.pi * Estar))
+
+    def penetration_scale(self, Fn: float, Estar: float) -> float:
+        """The scale b^2 / R of the penetration (a line contact's penetration itself depends on the
+        reference depth, docs/theory.md §13.3)."""
+        return self.contact_radius(Fn, Estar) ** 2 / self.R
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"shape": self.shape, "R": self.R}
+
+
+@dataclass(frozen=True)
 class Turned:
     """An indenter seen in a frame turned by ``angle`` degrees: the height at (x, y) of this frame
     is the base's at the point (x cos a - y sin a, x sin a + y cos a), so that a stroke along this
@@ -263,6 +303,7 @@ class Turned:
 #: the shapes of ``[indenter] shape``, each with its keys (required, optional)
 SHAPES: dict[str, tuple[type | None, tuple[str, ...], tuple[str, ...]]] = {
     "sphere": (Sphere, ("R",), ()),
+    "cylinder": (Cylinder, ("R",), ()),
     "ellipsoid": (Ellipsoid, ("Rx", "Ry"), ("angle",)),
     "punch": (Punch, ("a",), ("edge",)),
     "map": (None, ("file", "spacing"), ()),

@@ -127,15 +127,29 @@ def _attrs(scene: Scene, extra: dict[str, float | int | str]) -> dict[str, objec
     return attrs
 
 
+def _line_meta(meta: dict[str, tuple[str, str]], units: dict[str, str]) -> None:
+    """The units and names of a line contact's per-unit-length quantities (docs/theory.md §13)."""
+    L, F = units["length"], units["force"]
+    per_length = combine((F, 1), (L, -1))
+    for name in ("Fn", "Ft", "Ft_x", "Ft_y"):
+        meta[name] = (per_length, meta[name][1] + ", per unit length of the cylinder")
+    meta["contact_area"] = (L, "contact width (contact area per unit length of the cylinder)")
+    meta["pressure"] = (units["pressure"], "contact pressure p (uniform along the cylinder)")
+
+
 def to_dataset(
     scene: Scene,
     x: NDArray[np.float64],
-    y: NDArray[np.float64],
+    y: NDArray[np.float64] | None,
     records: list[PhaseRecord],
     X: NDArray[np.float64] | None = None,
     extra_attrs: dict[str, float | int | str] | None = None,
 ) -> xr.Dataset:
-    """Gather the phase records into a Dataset (public contract: see README)."""
+    """Gather the phase records into a Dataset (public contract: see README).
+
+    ``y`` None: a line contact (docs/theory.md §13), its fields (wt, x) from the solutions' single
+    row, its loads, forces and contact width per unit length.
+    """
     units = {
         "length": scene.units.length,
         "force": scene.units.force,
@@ -143,9 +157,11 @@ def to_dataset(
         "pressure": combine((scene.units.force, 1), (scene.units.length, -2)),
     }
     meta = _meta(units)
+    if y is None:
+        _line_meta(meta, units)
     wt = np.asarray(scene.wt)
     sols = [r.solution for r in records]
-    dA = float((x[1] - x[0]) * (y[1] - y[0]))
+    dA = float((x[1] - x[0]) * (y[1] - y[0])) if y is not None else float(x[1] - x[0])
     data: dict[str, tuple] = {}
     stack = {
         "pressure": [s.pressure for s in sols],
@@ -157,7 +173,7 @@ def to_dataset(
         values = np.stack(stack[name])
         if not kept.all():
             values[~kept] = False if name == "contact" else np.nan
-        data[name] = (("wt", "x", "y"), values)
+        data[name] = (("wt", "x", "y"), values) if y is not None else (("wt", "x"), values[:, :, 0])
     Fn = np.array(
         [r.Fn if r.Fn is not None else s.pressure.sum() * dA for r, s in zip(records, sols, strict=True)]
     )
@@ -195,7 +211,7 @@ def to_dataset(
     }
     for name, values in per_phase.items():
         data[name] = (("wt",), values)
-    coords = {"wt": wt, "x": x, "y": y}
+    coords = {"wt": wt, "x": x, "y": y} if y is not None else {"wt": wt, "x": x}
     if X is not None:
         coords["X"] = X
         data["track_displacement"] = (("wt", "X"), np.stack([r.track for r in records]))
@@ -256,7 +272,7 @@ class RecipAccessor:
     def contact_edges(self) -> xr.DataArray:
         """Contact edges along the axes through the indenter centre, per phase.
 
-        Along each half-axis (+x, -x, +y, -y) the edge is where p^2, linear near a
+        Along each half-axis (+x, -x, +y, -y; +x and -x for a line contact) the edge is where p^2, linear near a
         smooth contact edge (p ~ sqrt(a - r)), extrapolates to zero from the
         last two cells in contact: a sub-cell estimate (measured on Hertz: 0.19%
         at 32 cells across 2 a0, 0.09% at 64). Distances from the centre, length
@@ -266,15 +282,20 @@ class RecipAccessor:
         if "pressure" not in ds:
             raise ValueError("contact_edges: needs the pressure field in the Dataset")
         p = ds["pressure"].values
-        x, y = ds["x"].values, ds["y"].values
-        ic, jc = x.size // 2, y.size // 2
+        x = ds["x"].values
+        ic = x.size // 2
+        if "y" not in ds.dims:  # a line contact: its two ends along x
+            p = p[:, :, None]
+        y = ds["y"].values if "y" in ds.dims else np.zeros(1)
+        jc = y.size // 2
         rays = {
             "+x": (lambda q: q[:, ic:, jc], x[ic:]),
             "-x": (lambda q: q[:, ic::-1, jc], -x[ic::-1]),
-            "+y": (lambda q: q[:, ic, jc:], y[jc:]),
-            "-y": (lambda q: q[:, ic, jc::-1], -y[jc::-1]),
         }
-        out = np.full((p.shape[0], 4), np.nan)
+        if "y" in ds.dims:
+            rays["+y"] = (lambda q: q[:, ic, jc:], y[jc:])
+            rays["-y"] = (lambda q: q[:, ic, jc::-1], -y[jc::-1])
+        out = np.full((p.shape[0], len(rays)), np.nan)
         for k, (take, r) in enumerate(rays.values()):
             prof = take(p)
             for i in range(p.shape[0]):

@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from .indenter import Ellipsoid, HeightMap, Indenter, Punch, Sphere, Turned, indenter_from_dict
+from .indenter import Cylinder, Ellipsoid, HeightMap, Indenter, Punch, Sphere, Turned, indenter_from_dict
 from .material import Material
 from .motion import Motion, Reciprocating, Sliding, Trajectory, motion_from_dict
 from .validate import check_scene_dict, check_table, check_value
@@ -226,7 +226,7 @@ class Scene:
         """Each part of the right class, and numbers where numbers belong."""
         parts = {
             "material": (self.material, Material),
-            "indenter": (self.indenter, Sphere | Ellipsoid | Punch | HeightMap),
+            "indenter": (self.indenter, Sphere | Ellipsoid | Punch | HeightMap | Cylinder),
             "motion": (self.motion, Reciprocating | Sliding | Trajectory),
             "grid": (self.grid, Grid),
             "solver": (self.solver, Solver),
@@ -290,6 +290,32 @@ class Scene:
         if isinstance(self.motion, Trajectory) and self.solver.method != "march":
             raise ValueError(
                 'motion: a path is solved by the exact march only: set [solver] method = "march"'
+            )
+        if self.line:
+            self._check_line()
+
+    def _check_line(self) -> None:
+        """What a line contact (a cylinder, docs/theory.md §13) supports so far: the time-parametric
+        method, a stroke along x on a half-plane, no track profile and no error estimate."""
+        if self.solver.method != "timeparametric":
+            raise ValueError(
+                f"solver: method = {self.solver.method!r} does not support a line contact (shape = "
+                '"cylinder") yet; use method = "timeparametric"'
+            )
+        if self.material.thickness is not None:
+            raise ValueError(
+                'material: a line contact (shape = "cylinder") on a layer (thickness) is not supported yet'
+            )
+        if isinstance(self.motion, Trajectory) or getattr(self.motion, "angle", 0.0):
+            raise ValueError(
+                "motion: a line contact moves along x, across the cylinder's axis: no angle or path"
+            )
+        if self.output.track:
+            raise ValueError('output: track is not available for a line contact (shape = "cylinder") yet')
+        if self.solver.error_estimate:
+            raise ValueError(
+                'solver: the error estimate is not available for a line contact (shape = "cylinder") yet; '
+                "set [solver] error_estimate = false"
             )
 
     def _check_explicit_grid(self) -> None:
@@ -417,9 +443,14 @@ class Scene:
 
     @property
     def a0(self) -> float:
-        """The indenter's elastic contact radius with the relaxed modulus E0* (Hertz for a sphere),
-        length units: the unit of the grid."""
+        """The indenter's elastic contact radius with the relaxed modulus E0* (Hertz for a sphere,
+        the Hertz half-width b for a cylinder), length units: the unit of the grid."""
         return self.indenter.contact_radius(self.Fn, self.material.reduced(self.material.E0))
+
+    @property
+    def line(self) -> bool:
+        """Is the scene a line contact (a cylinder: one-dimensional, plane strain, docs/theory.md §13)?"""
+        return isinstance(self.indenter, Cylinder)
 
     @property
     def stroke_indenter(self) -> Indenter:

@@ -20,8 +20,19 @@ Gamma/(2 pi |cos wt|) is used instead (attribute ``validity_method``).
 
 from __future__ import annotations
 
+import math
+import warnings
+from typing import TYPE_CHECKING
+
 import numpy as np
 from numpy.typing import NDArray
+
+from .motion import Reciprocating
+
+if TYPE_CHECKING:
+    import xarray as xr
+
+    from .scene import Scene
 
 FloatArray = NDArray[np.float64]
 
@@ -97,3 +108,31 @@ def validity_ratio(
 def doubtful(ratio: FloatArray) -> bool:
     """True when the ratio exceeds DOUBTFUL_RATIO over more than DOUBTFUL_FRACTION of the phases."""
     return bool(np.mean(np.asarray(ratio) > DOUBTFUL_RATIO) > DOUBTFUL_FRACTION)
+
+
+def add_validity(ds: xr.Dataset, scene: Scene, records: list, dx: float, stacklevel: int = 4) -> None:
+    """validity_ratio (wt) and Gamma/(2 pi) in ``ds``; a ValidityWarning when the assumption is doubtful
+    (``records``: the phases' ``results.PhaseRecord``; ``stacklevel`` of the warning)."""
+    mot = scene.motion
+    if scene.material.elastic:  # no memory: the time-parametric solution is exact
+        Gamma = float(ds.attrs.get("Gamma", 0.0))
+        ratio, method = np.zeros(ds.sizes["wt"]), "elastic (exact)"
+    elif isinstance(mot, Reciprocating):
+        Gamma = float(ds.attrs["Gamma"])
+        pressure = np.stack([r.solution.pressure for r in records])
+        ratio, method = validity_ratio(ds.wt.values, pressure, dx, mot.xi0, Gamma)
+    else:  # steady sliding: the pressure does not change in the indenter frame, exactly
+        Gamma, ratio, method = 0.0, np.zeros(ds.sizes["wt"]), "steady sliding (exact)"
+    ds["validity_ratio"] = (
+        ("wt",),
+        ratio,
+        {
+            "units": "1",
+            "long_name": "|d sigma/dt| / |v . grad sigma| in the indenter frame (constant-shape check)",
+        },
+    )
+    ds.attrs["Gamma_over_2pi"] = Gamma / (2.0 * math.pi)
+    ds.attrs["validity_method"] = method
+    ds.attrs["validity_doubtful"] = int(doubtful(ratio))
+    if ds.attrs["validity_doubtful"]:
+        warnings.warn(warning_text(ratio, Gamma), ValidityWarning, stacklevel=stacklevel)

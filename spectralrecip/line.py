@@ -1,0 +1,254 @@
+"""The line contact: a cylinder on a half-plane in plane strain, solved in one dimension (docs/theory.md §13).
+
+A scene whose indenter is a line (``[indenter] shape = "cylinder"``) needs no y: its grid is a row
+of n cells along x, its kernels come from the Bessel-series memory symbol in q_x only (the same
+``bessel.memory_symbol``, the same trail of ``greens.KernelAssembler``) with the plane-strain cell
+coefficients of ``plane_strain.PlaneStrain``, and its products are 1D padded FFTs. The fields are
+(wt, x); the load ``Fn`` and the forces are per unit length of the cylinder.
+
+The pieces are the 2D method's, in one dimension: ``LineKernelAssembler`` (the kernel K(theta) on
+the offsets of one row), ``LineConvolver`` (the linear 1D convolution) and ``LineOperator`` (what
+``solver.solve_phase`` needs: the product, the bounding-box products, the dense block). The arrays
+the solver sees have shape (n, 1), so that its checks run unchanged. ``solve_line`` is the
+time-parametric loop over the phases; the march and the periodic method refuse a line scene
+(``Scene``).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+
+import numpy as np
+import scipy.fft as sfft
+import xarray as xr
+from numpy.typing import NDArray
+
+from . import validity
+from .contact_operator import cell_height
+from .frame import IndenterFrame
+from .greens import SUBCELLS, KernelAssembler
+from .material import Material
+from .motion import Motion, Sliding
+from .phases import mirror_sources, mirrored_record
+from .plane_strain import PlaneStrain
+from .results import PhaseRecord, to_dataset
+from .scene import Scene
+from .solver import PhaseSolution, solve_phase
+
+log = logging.getLogger(__name__)
+
+FloatArray = NDArray[np.float64]
+
+
+def line_solid(scene: Scene) -> PlaneStrain:
+    """The scene's half-plane: Poisson ratio of the material, reference length the cylinder's R (§13.3)."""
+    return PlaneStrain(scene.material.nu, reference=scene.indenter.R)
+
+
+class LineKernelAssembler(KernelAssembler):
+    """Indenter-frame compliance kernels K(theta) of a line contact, on the x offsets of one row.
+
+    The assembly of ``greens.KernelAssembler`` (the memory symbol M_j(q_x xi0, theta), the trail on
+    a sub-lattice, the near trail integrated exactly) with the plane-strain coefficients of
+    ``solid`` and a single row y = 0. ``kernel(i)`` has shape (2 n - 1, 1), length per unit pressure.
+
+    Parameters
+    ----------
+    material, motion :
+        The scene's material and motion.
+    solid : PlaneStrain
+        The half-plane (``line_solid``).
+    n : int
+        Cells of the row (odd, centred on the indenter).
+    dx : float
+        Cell size, length units.
+    wt : array of float
+        The phases to assemble, rad.
+    """
+
+    def __init__(
+        self, material: Material, motion: Motion, solid: PlaneStrain, n: int, dx: float, wt: FloatArray
+    ) -> None:
+        self.material, self.motion, self.solid = material, motion, solid
+        self.nx, self.ny = int(n), 1
+        self.dx = float(dx)
+        self.wt = np.atleast_1d(np.asarray(wt, dtype=float))
+        self.reach = self.nx - 1
+        self.harmonics_evaluated = 0
+        self.subcells = SUBCELLS
+        ix = np.arange(-self.reach, self.reach + 1) * self.dx
+        self._elastic = solid.cell_x(ix, 0.0, self.dx, self.dx)[:, None]
+        self._at_rest = isinstance(motion, Sliding) and motion.v == 0.0
+        self.symmetric = material.elastic or self._at_rest
+        if not self.symmetric:
+            self._setup_trail()
+
+    def _patch_exact(self, ix: NDArray[np.int64], py: int, a_g: FloatArray, W_g: FloatArray) -> FloatArray:
+        """sum_g W_g cell_x(ix dx + a_g) (the near trail, exact: the closed form (T63)), shape (ix.size, 1)."""
+        X = ix[:, None] * self.dx + a_g[None, :]
+        return (self.solid.cell_x(X, 0.0, self.dx, self.dx) @ W_g)[:, None]
+
+
+class LineConvolver:
+    """u = K * p on a row of n cells, by real FFTs on a zero-padded row (linear convolution).
+
+    The kernel is given at the offsets -(n-1) .. n-1, shape (2n - 1, 1) (or (2n - 1,)); the
+    pressure and the result have shape (m, 1), m <= n (a shorter row: its first m cells).
+    Conventions as ``convolution.Convolver`` (unnormalised forward FFT, 1/N on the inverse).
+    """
+
+    def __init__(self, n: int) -> None:
+        self.n = int(n)
+        self.padded = sfft.next_fast_len(2 * self.n - 1, real=True)
+        self.kernel_hat: NDArray[np.complex128] | None = None
+        self.calls = 0
+
+    def set_kernel(self, kernel: FloatArray) -> None:
+        """Take the kernel at the offsets -(n-1) .. n-1 (zero offset in the middle)."""
+        k = np.asarray(kernel, dtype=float).reshape(-1)
+        if k.size != 2 * self.n - 1:
+            raise ValueError(f"kernel must have {2 * self.n - 1} offsets, got {k.size}")
+        wrapped = np.zeros(self.padded)
+        wrapped[: k.size] = k
+        self.kernel_hat = sfft.rfft(np.roll(wrapped, -(self.n - 1)))
+
+    def __call__(self, p: FloatArray) -> FloatArray:
+        """u_i = sum_j K(x_i - x_j) p_j on the row, shape (m, 1)."""
+        if self.kernel_hat is None:
+            raise RuntimeError("LineConvolver: set_kernel() first")
+        self.calls += 1
+        m = p.shape[0]
+        u = sfft.irfft(sfft.rfft(p[:, 0], n=self.padded) * self.kernel_hat, n=self.padded)
+        return u[:m, None]
+
+
+class LineOperator:
+    """The compliance of one phase on a row of n cells: product, bounding-box products, dense block."""
+
+    def __init__(self, n: int, dx: float) -> None:
+        self.n, self.dx = int(n), float(dx)
+        self.conv = LineConvolver(self.n)
+        self.K: FloatArray | None = None
+        self.symmetric = False
+        self._boxes: dict[int, LineConvolver] = {}
+
+    def set_kernel(self, K: FloatArray, symmetric: bool) -> None:
+        """Use the kernel K (offsets -(n-1) .. n-1, ``LineKernelAssembler.kernel``) for the next solves."""
+        self.K = np.asarray(K, dtype=float).reshape(-1)
+        self.conv.set_kernel(self.K)
+        self.symmetric = symmetric
+        self._boxes.clear()
+
+    def restrict(self, shape: tuple[int, int]) -> LineConvolver:
+        """The same product on the first ``shape[0]`` cells (a contact set's bounding box)."""
+        m = min(self.n, -(-shape[0] // 8) * 8)
+        if m not in self._boxes:
+            conv = LineConvolver(m)
+            c = self.n - 1
+            conv.set_kernel(self.K[c - m + 1 : c + m])
+            self._boxes[m] = conv
+        return self._boxes[m]
+
+    def block(self, active: NDArray[np.bool_]) -> FloatArray:
+        """Dense K_II on the contact cells: K(x_i - x_j) gathered from the offsets."""
+        i = np.flatnonzero(active[:, 0])
+        return self.K[i[:, None] - i[None, :] + (self.n - 1)]
+
+    def solve(
+        self, scene: Scene, h: FloatArray, start: tuple[FloatArray | None, float | None]
+    ) -> PhaseSolution:
+        """The contact problem of ``scene`` per unit length (load Fn, cell length dx, pressure scale
+        p0 = 2 Fn / (pi b), eq. (T61)) on the heights h (n, 1), from ``start`` = (pressure, penetration)."""
+        b = scene.a0
+        return solve_phase(
+            self.conv,
+            h,
+            scene.Fn,
+            self.dx,
+            2.0 * scene.Fn / (math.pi * b),
+            scene.penetration_scale,
+            tolerance=scene.solver.tolerance,
+            max_iterations=scene.solver.max_iterations,
+            p_init=start[0],
+            delta_init=start[1],
+            block=self.block,
+            restrict=self.restrict,
+            symmetric=self.symmetric,
+            time_limit=scene.solver.time_limit,
+        )
+
+
+def line_frame(scene: Scene) -> IndenterFrame:
+    """The row of cells of a line scene ([grid] with a0 the Hertz half-width b): heights averaged over
+    each cell along x (eq. (T34)) and slopes, shape (n, 1); forces per unit length."""
+    n, dx = scene.grid.resolve(scene.a0)
+    x = (np.arange(n) - (n - 1) // 2) * dx
+    X, Y = x[:, None], np.zeros((n, 1))
+    ind = scene.stroke_indenter
+    return IndenterFrame(
+        n, dx, x, cell_height(ind, X, Y, dx), ind.slope_x(X, Y), ind.slope_y(X, Y), width=1.0
+    )
+
+
+def solve_line(scene: Scene, *, backend: str = "pyfftw", progress=None) -> xr.Dataset:  # noqa: ANN001
+    """Solve a line scene by the time-parametric method at all its phases: a Dataset with (wt, x) fields.
+
+    As ``engine.solve`` for the time-parametric method (mirrored phases copied, each phase started
+    from the last converged one, the first from the solver's Hertz-like start), in one dimension.
+    ``backend`` is recorded only (the 1D products use scipy.fft).
+
+    Raises
+    ------
+    ContactEdgeError
+        If a converged contact reaches the end of the row.
+    """
+    t_start = time.perf_counter()
+    mat, mot = scene.material, scene.motion
+    frame = line_frame(scene)
+    n, dx, x, h = frame.n, frame.dx, frame.x, frame.height
+    wt = np.asarray(scene.wt)
+    source = mirror_sources(wt, scene.mirrored)
+    to_solve = np.flatnonzero(source < 0)
+    solid = line_solid(scene)
+    t0 = time.perf_counter()
+    assembler = LineKernelAssembler(mat, mot, solid, n, dx, wt[to_solve])
+    t_setup = time.perf_counter() - t0
+    op = LineOperator(n, dx)
+    records: list[PhaseRecord | None] = [None] * wt.size
+    p_prev, d_prev = None, None
+    for k, i in enumerate(to_solve):
+        t_phase = time.perf_counter()
+        op.set_kernel(assembler.kernel(k), assembler.symmetric)
+        sol = op.solve(scene, h, (p_prev, d_prev))
+        sol.solve_time = time.perf_counter() - t_phase
+        frame.check_edge(sol, f"wt = {wt[i]:.4f} rad", scene.grid.half_width)
+        Ft, _ = frame.forces(sol.pressure)
+        records[i] = PhaseRecord(solution=sol, Ft=Ft)
+        if sol.converged:
+            p_prev, d_prev = sol.pressure, sol.penetration
+        if progress is not None:
+            progress(k, to_solve.size, sol)
+    for j in np.flatnonzero(source >= 0):
+        records[j] = mirrored_record(records[source[j]], float(wt[source[j]]))
+    extra = {
+        **frame.attrs(scene, "timeparametric", backend),
+        "harmonics_evaluated": assembler.harmonics_evaluated,
+        "phases_solved": int(to_solve.size),
+        "phases_mirrored": int(wt.size - to_solve.size),
+        "kernel_setup_time": t_setup,
+        "initial": "hertz (line contact)",
+        "geometry": "line",
+        "line_contact": "plane strain: Fn, Ft per unit length of the cylinder; a0 is the Hertz half-width b",
+        "elastic_solid": solid.describe(),
+        "reference_length": solid.reference,
+        "penetration_reference": (
+            "the approach relative to the surface points at distance reference_length (= R) from a line "
+            "load (the plane-strain displacement -(2(1-nu^2)/(pi E)) F ln(|x|/reference_length))"
+        ),
+    }
+    ds = to_dataset(scene, x, None, records, extra_attrs=extra)
+    validity.add_validity(ds, scene, records, dx, stacklevel=5)
+    ds.attrs["run_time"] = time.perf_counter() - t_start
+    return ds
