@@ -1,0 +1,152 @@
+"""The checks of the line contact (docs/theory.md §13), as tables: what tests/test_line.py asserts, and more.
+
+Run: python benchmarks/line_checks.py [--out DIR]
+
+1. Hertz line contact: an elastic cylinder (F'/(R E0*) = 0.0375, nu = 0.5) reciprocating, 5 phases,
+   32, 64 and 128 cells across 2b: half-width b, peak pressure p0 and the penetration (reference
+   length R, eq. (T64)) against the closed form; and the relaxed limit Xi -> 0 (tau = 1e-5) at 64 cells.
+2. Mirror symmetry: the paper's material at Xi = 5, 32 cells, phases solved without the mirror copy.
+3. Steady rolling on a standard linear solid (Einf/E0 = 11, tau = 1), 64 cells across 2b, against
+   ``line_reference.steady_rolling`` (801 nodes; an independent discretisation, not Hunter's closed
+   form): mu and the contact's ends over v tau / b = 0.09 .. 14.
+4. The reciprocating kernel at mid-stroke of a long stroke (Gamma = 0.1) against steady rolling.
+
+Writes benchmarks/line_checks.md headed by the command and the commit. Outside the test suite.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+import warnings
+from pathlib import Path
+
+import _provenance
+import numpy as np
+
+import spectralrecip as sr
+from spectralrecip.line_reference import hertz_line, steady_rolling
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+from tests.test_line import ESTAR0, FN, R, _cell_ends, line_scene  # noqa: E402
+
+
+def hertz(rows: list[str]) -> None:
+    H = hertz_line(FN, R, ESTAR0, reference=R)
+    rows += [
+        "## 1. Hertz line contact",
+        "",
+        f"Elastic (and Xi -> 0: tau = 1e-5 with Einf/E0 = 11), F'/(R E0*) = 0.0375, b/R = {H.b:.4f}; "
+        "5 phases wt = -pi/2, -0.3, 0, 1.1, pi/2; the largest relative error over the phases. "
+        "b from ``ds.recip.contact_edges()`` (p^2 extrapolated to zero), p0 the largest cell pressure, "
+        "the penetration against (2F'/(pi E*))(ln(2R/b) + 1/2) (reference length R). Tolerance 2e-3.",
+        "",
+        "| material | cells across 2b | b | p0 | penetration | status | wall s |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    wt = [-np.pi / 2, -0.3, 0.0, 1.1, np.pi / 2]
+    cases = [("elastic", c, {}) for c in (32, 64, 128)] + [("Xi = 5e-5", 64, {"Einf": 11.0, "tau": 1e-5})]
+    for name, cells, mat in cases:
+        t0 = time.perf_counter()
+        ds = sr.solve(line_scene(cells=cells, wt=wt, **mat))
+        wall = time.perf_counter() - t0
+        eb = np.abs(ds.recip.contact_edges().values / H.b - 1).max()
+        ep = np.abs(ds.pressure.max("x").values / H.p0 - 1).max()
+        ed = np.abs(ds.penetration.values / H.delta - 1).max()
+        ok = "all converged" if bool(ds.converged.all()) else "FAILED phases"
+        rows.append(f"| {name} | {cells} | {eb:.2e} | {ep:.2e} | {ed:.2e} | {ok} | {wall:.2f} |")
+        print(rows[-1], flush=True)
+    rows.append("")
+
+
+def mirror(rows: list[str]) -> None:
+    wt = np.array([-0.4, 0.3, 1.2])
+    ds = sr.solve(line_scene(Einf=11.0, cells=32, wt=np.concatenate([wt, wt + np.pi]), mirror=False))
+    p = ds.pressure.values
+    dp = max(np.abs(p[k + 3] - p[k][::-1]).max() for k in range(3)) / p.max()
+    dF = max(abs(float(ds.Ft[k + 3] + ds.Ft[k])) for k in range(3)) / float(np.abs(ds.Ft).max())
+    rows += [
+        "## 2. Mirror symmetry",
+        "",
+        "Einf/E0 = 11, Xi = 5, xi0/R = 1, 32 cells, wt = -0.4, 0.3, 1.2 and the same + pi, each solved "
+        "(``[solver] mirror = false``). Tolerance 1e-8 (pressure), 1e-7 (Ft).",
+        "",
+        "| max abs(p(wt+pi, x) - p(wt, -x)) / max p | max abs(Ft(wt+pi) + Ft(wt)) / max abs(Ft) |",
+        "|---|---|",
+        f"| {dp:.1e} | {dF:.1e} |",
+        "",
+    ]
+    print(rows[-2], flush=True)
+
+
+def rolling(rows: list[str]) -> None:
+    b = line_scene(cells=16, wt=[0.0]).a0
+    rows += [
+        "## 3. Steady rolling on a standard linear solid",
+        "",
+        "Einf/E0 = 11, tau = 1, 64 cells across 2b (E0's b), against ``steady_rolling`` with 801 nodes on "
+        "[-1.5 b, 1.5 b] (nodal hats, collocation, the memory integral by real-space quadrature: an "
+        "independent discretisation; not Hunter's closed form). The package's ends are the outer faces "
+        "of the first and last contact cells (within half a cell, 1.6% of b); the reference's, p^2 "
+        "extrapolated between its nodes. Tolerance: mu 2%, ends 2% of b. `under_resolved`: the leading "
+        "edge's relaxation layer v tau_R (tau_R = tau E0/Einf) is below the cell size, a failed phase.",
+        "",
+        "| v tau / b | mu (reference) | mu (package) | rel. diff | x- / b (ref) | x+ / b (ref) "
+        "| diff x- / b | diff x+ / b | status |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for v in (0.02, 0.05, 0.1, 0.2, 0.3, 0.5, 1.0, 2.0, 3.0):
+        ds = sr.solve(line_scene(Einf=11.0, tau=1.0, cells=64, motion={"kind": "sliding", "v": v}))
+        ref = steady_rolling(FN, R, 1.0, 11.0, 1.0, v, nodes=801)
+        mu = float(ds.mu[0])
+        ends = _cell_ends(ds)[0]
+        rows.append(
+            f"| {v / b:.3g} | {ref.mu:.5f} | {mu:.5f} | {mu / ref.mu - 1:+.1e} | {ref.ends[0] / b:+.4f} | "
+            f"{ref.ends[1] / b:+.4f} | {(ends[0] - ref.ends[0]) / b:+.4f} | {(ends[1] - ref.ends[1]) / b:+.4f} "
+            f"| {ds.status.values[0]} |"
+        )
+        print(rows[-1], flush=True)
+    rows.append("")
+
+
+def mid_stroke(rows: list[str]) -> None:
+    b = line_scene(cells=16, wt=[0.0]).a0
+    xi0, ell = 10.0 * b, 0.3
+    rows += [
+        "## 4. Mid-stroke of a long stroke against steady rolling",
+        "",
+        f"Reciprocating, xi0 = 10 b (Gamma = 0.1), omega tau = {ell / xi0:.3f} (v tau = 0.3 at mid-stroke), "
+        "the phase wt = 0, against ``steady_rolling`` at v = xi0 omega. Tolerance 1%.",
+        "",
+        "| cells across 2b | mu (steady reference) | mu (reciprocating, wt = 0) | rel. diff | status |",
+        "|---|---|---|---|---|",
+    ]
+    ref = steady_rolling(FN, R, 1.0, 11.0, ell / xi0, xi0, nodes=801)
+    for cells in (32, 64):
+        motion = {"kind": "reciprocating", "xi0": xi0, "omega": 1.0}
+        ds = sr.solve(line_scene(Einf=11.0, tau=ell / xi0, cells=cells, wt=[0.0], motion=motion))
+        mu = float(ds.mu[0])
+        rows.append(f"| {cells} | {ref.mu:.5f} | {mu:.5f} | {mu / ref.mu - 1:+.1e} | {ds.status.values[0]} |")
+        print(rows[-1], flush=True)
+    rows.append("")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", type=Path, default=None)
+    args = ap.parse_args()
+    cmd = _provenance.command(
+        "line_checks.py", _provenance.options({k: v for k, v in vars(args).items() if v})
+    )
+    out_dir = args.out or ROOT / "benchmarks"
+    rows = ["# A line contact: the checks", ""]
+    warnings.simplefilter("ignore")  # failed phases are reported in the tables' status columns
+    for part in (hertz, mirror, rolling, mid_stroke):
+        part(rows)
+    (out_dir / "line_checks.md").write_text(_provenance.markdown(cmd) + "\n".join(rows))
+
+
+if __name__ == "__main__":
+    main()
