@@ -36,6 +36,7 @@ from .plane_strain import PlaneStrain
 from .results import PhaseRecord, to_dataset
 from .scene import Scene
 from .solver import PhaseSolution, solve_phase
+from .trail import MEMORY_TOL, near_trail
 
 log = logging.getLogger(__name__)
 
@@ -66,11 +67,28 @@ class LineKernelAssembler(KernelAssembler):
         Cell size, length units.
     wt : array of float
         The phases to assemble, rad.
+    trail : {"real", "bessel"}
+        How the trail's hat weights are obtained: "real" (default), by Gauss quadrature along the
+        path in real space, panels broken at every sub-lattice crossing, i.e. the hereditary form
+        (docs/theory.md §3.4, (T16)) deposited exactly on the hats (§13.2); "bessel", from the
+        Bessel series M_j(q_x xi0, theta) on the alias-zone q-grid, as in 2D (§6.4, (T30)). The two
+        are the same kernel (``tests/test_line.py`` compares them); in 1D the real-space route is
+        the cheaper by far (no harmonics: ``harmonics_evaluated`` stays 0).
     """
 
     def __init__(
-        self, material: Material, motion: Motion, solid: PlaneStrain, n: int, dx: float, wt: FloatArray
+        self,
+        material: Material,
+        motion: Motion,
+        solid: PlaneStrain,
+        n: int,
+        dx: float,
+        wt: FloatArray,
+        trail: str = "real",
     ) -> None:
+        if trail not in ("real", "bessel"):
+            raise ValueError(f"trail must be 'real' or 'bessel', got {trail!r}")
+        self.trail = trail
         self.material, self.motion, self.solid = material, motion, solid
         self.nx, self.ny = int(n), 1
         self.dx = float(dx)
@@ -84,6 +102,26 @@ class LineKernelAssembler(KernelAssembler):
         self.symmetric = material.elastic or self._at_rest
         if not self.symmetric:
             self._setup_trail()
+
+    def _trail_spectra(self) -> NDArray[np.complex128] | None:
+        """The Bessel-series spectrum (``trail = "bessel"``), or None: the real-space route needs none."""
+        return super()._trail_spectra() if self.trail == "bessel" else None
+
+    def trail_weights(self, i: int, pieces: list | None = None) -> FloatArray:
+        """Hat weights of the trail at phase i on the sub-lattice (``KernelAssembler.trail_weights``);
+        ``trail = "real"``: the exact deposit of the whole trail's Gauss nodes (``trail.near_trail``
+        with a reach that holds all of it: one piece, panels broken at every sub-lattice crossing)."""
+        if self.trail == "bessel":
+            return super().trail_weights(i, pieces)
+        mot = self.motion
+        if isinstance(mot, Sliding):
+            whole = mot.v * max(self.material.tau) * np.log(1.0 / MEMORY_TOL) + self.h
+        else:
+            whole = 2.0 * mot.xi0 + self.h
+        W = np.zeros(self.ns)
+        for a_g, W_g, _ in near_trail(mot, self.material, self.wt[i], self.h, whole, whole):
+            W += self._deposit(a_g, W_g, i)
+        return W
 
     def _patch_exact(self, ix: NDArray[np.int64], py: int, a_g: FloatArray, W_g: FloatArray) -> FloatArray:
         """sum_g W_g cell_x(ix dx + a_g) (the near trail, exact: the closed form (T63)), shape (ix.size, 1)."""
@@ -242,6 +280,7 @@ def solve_line(scene: Scene, *, backend: str = "pyfftw", progress=None) -> xr.Da
         "geometry": "line",
         "line_contact": "plane strain: Fn, Ft per unit length of the cylinder; a0 is the Hertz half-width b",
         "elastic_solid": solid.describe(),
+        "line_trail": "real space: the trail's hat weights by quadrature along the path (docs/theory.md §13.2)",
         "reference_length": solid.reference,
         "penetration_reference": (
             "the approach relative to the surface points at distance reference_length (= R) from a line "

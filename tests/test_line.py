@@ -131,7 +131,7 @@ def test_relaxed_limit_small_Xi():
     """Xi -> 0 (tau = 1e-5, the paper's material): the relaxed Hertz line contact with E0, to 0.2%."""
     ds = sr.solve(line_scene(Einf=11.0, tau=1e-5, cells=64, wt=[-np.pi / 2, -0.3 * np.pi, 0.0]))
     H = hertz_line(FN, R, ESTAR0, reference=R)
-    assert ds.attrs["harmonics_evaluated"] > 0 and bool(ds.converged.all())
+    assert bool(ds.converged.all())
     np.testing.assert_allclose(ds.recip.contact_edges().values, H.b, rtol=2e-3)
     np.testing.assert_allclose(ds.pressure.max("x").values, H.p0, rtol=2e-3)
     np.testing.assert_allclose(ds.penetration.values, H.delta, rtol=2e-3)
@@ -203,3 +203,35 @@ def test_mid_stroke_of_a_long_stroke_is_steady_rolling():
     ref = steady_rolling(FN, R, 1.0, 11.0, ell / xi0, xi0, nodes=801)
     assert bool(ds.converged.all())
     assert float(ds.mu[0]) == pytest.approx(ref.mu, rel=0.01)
+
+
+def test_real_space_trail_equals_the_bessel_series():
+    """The 1D kernel with the trail's hat weights from real-space quadrature along the path (the
+    hereditary form, the default) and from the Bessel series on the alias-zone q-grid (as in 2D):
+    the paper's material at Xi = 5, 16 cells, 8 phases; they agree to 1e-4 of max |K_mem| (measured
+    1.8e-5 at 32 cells)."""
+    d = tomllib.loads(line_scene(Einf=11.0, cells=16).text)
+    scene = sr.scene_from_dict(d)
+    n, dx = scene.grid.resolve(scene.a0)
+    wt = np.linspace(-np.pi / 2, np.pi / 2, 8, endpoint=False)
+    real = LineKernelAssembler(scene.material, scene.motion, line_solid(scene), n, dx, wt)
+    bessel = LineKernelAssembler(scene.material, scene.motion, line_solid(scene), n, dx, wt, trail="bessel")
+    assert bessel.harmonics_evaluated > 0 and real.harmonics_evaluated == 0
+    elastic = real._elastic / scene.material.Einf
+    for i in range(wt.size):
+        Kb = bessel.kernel(i)
+        assert np.abs(real.kernel(i) - Kb).max() < 1e-4 * np.abs(Kb - elastic).max()
+
+
+def test_reference_length_shifts_the_kernel_by_the_relaxed_constant():
+    """Changing the reference length L adds the same constant to every offset of the kernel, with the
+    relaxed compliance (the trail's total weight is sum C_j, M_j(0) = 1; §13.3):
+    -(2 (1 - nu^2)/pi) dx ln(L1/L2) / E0, at every phase of the paper's material."""
+    scene = line_scene(Einf=11.0, cells=16)
+    n, dx = scene.grid.resolve(scene.a0)
+    wt = np.array([-1.2, 0.0, 0.9])
+    K1 = LineKernelAssembler(scene.material, scene.motion, PlaneStrain(0.5, 1.0), n, dx, wt)
+    K2 = LineKernelAssembler(scene.material, scene.motion, PlaneStrain(0.5, 3.0), n, dx, wt)
+    shift = -2.0 * 0.75 / np.pi * dx * np.log(1.0 / 3.0) / scene.material.E0
+    for i in range(wt.size):
+        np.testing.assert_allclose(K2.kernel(i) - K1.kernel(i), shift, rtol=1e-9)
