@@ -89,6 +89,7 @@ class LineKernelAssembler(KernelAssembler):
         if trail not in ("real", "bessel"):
             raise ValueError(f"trail must be 'real' or 'bessel', got {trail!r}")
         self.trail = trail
+        self._whole: tuple | None = None
         self.material, self.motion, self.solid = material, motion, solid
         self.nx, self.ny = int(n), 1
         self.dx = float(dx)
@@ -107,26 +108,31 @@ class LineKernelAssembler(KernelAssembler):
         """The Bessel-series spectrum (``trail = "bessel"``), or None: the real-space route needs none."""
         return super()._trail_spectra() if self.trail == "bessel" else None
 
+    def _whole_trail(self, i: int) -> tuple[FloatArray, FloatArray]:
+        """Gauss nodes a_g and weights W_g (C_j included) of the whole trail at phase i, kept for the
+        phase: ``trail.near_trail`` with a reach that holds all of it (one piece, panels broken at
+        every sub-lattice crossing, so that each hat is smooth on every panel)."""
+        if self._whole is None or self._whole[0] != i:
+            mot = self.motion
+            if isinstance(mot, Sliding):
+                whole = mot.v * max(self.material.tau) * np.log(1.0 / MEMORY_TOL) + self.h
+            else:
+                whole = 2.0 * mot.xi0 + self.h
+            pieces = near_trail(mot, self.material, self.wt[i], self.h, whole, whole)
+            a = np.concatenate([p[0] for p in pieces])
+            self._whole = (i, a, np.concatenate([p[1] for p in pieces]))
+        return self._whole[1], self._whole[2]
+
     def trail_weights(self, i: int, pieces: list | None = None) -> FloatArray:
         """Hat weights of the trail at phase i on the sub-lattice (``KernelAssembler.trail_weights``);
-        ``trail = "real"``: the exact deposit of the whole trail's Gauss nodes (``trail.near_trail``
-        with a reach that holds all of it: one piece, panels broken at every sub-lattice crossing)."""
+        ``trail = "real"``: the exact deposit of the whole trail's Gauss nodes (``_whole_trail``)."""
         if self.trail == "bessel":
             return super().trail_weights(i, pieces)
-        mot = self.motion
-        if isinstance(mot, Sliding):
-            whole = mot.v * max(self.material.tau) * np.log(1.0 / MEMORY_TOL) + self.h
-        else:
-            whole = 2.0 * mot.xi0 + self.h
-        W = np.zeros(self.ns)
-        for a_g, W_g, _ in near_trail(mot, self.material, self.wt[i], self.h, whole, whole):
-            W += self._deposit(a_g, W_g, i)
-        return W
+        return self._deposit(*self._whole_trail(i), i)
 
     def _patch_exact(self, ix: NDArray[np.int64], py: int, a_g: FloatArray, W_g: FloatArray) -> FloatArray:
         """sum_g W_g cell_x(ix dx + a_g) (the near trail, exact: the closed form (T63)), shape (ix.size, 1)."""
-        X = ix[:, None] * self.dx + a_g[None, :]
-        return (self.solid.cell_x(X, 0.0, self.dx, self.dx) @ W_g)[:, None]
+        return self.solid.weighted_cell_x(ix, self.dx, a_g, W_g)[:, None]
 
 
 class LineConvolver:

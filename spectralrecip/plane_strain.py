@@ -100,6 +100,16 @@ class PlaneStrain:
         )
         return -self._scale() * dx * (D + np.log(dx / self.reference))
 
+    def weighted_cell_x(self, ix: NDArray[np.int64], dx: float, a: FloatArray, W: FloatArray) -> FloatArray:
+        """sum_g W_g cell_x(ix dx + a_g) for consecutive offsets ix (cells): the near trail's exact
+        quadrature. The second antiderivative is evaluated once per point of the lattice and node
+        (neighbouring offsets share their points), and the weighted sum taken before the second
+        difference; shape (ix.size,)."""
+        k = np.arange(ix[0] - 1, ix[-1] + 2)
+        G = _ln_antiderivative(k[:, None] + a[None, :] / dx, 2) @ W
+        D = G[2:] - 2.0 * G[1:-1] + G[:-2]
+        return -self._scale() * dx * (D + np.log(dx / self.reference) * float(np.sum(W)))
+
     def hat_rows(self, m: tuple[int, int], ny: int, dx: float, subcells: int, order: int = 8) -> FloatArray:
         """``cell_x`` averaged against the hat of half-width h = dx/subcells (eq. (T31)) on the
         sub-lattice x = m h, m_lo <= m <= m_hi: shape (1, m_hi - m_lo + 1), the single row y = 0
