@@ -15,6 +15,11 @@ phase converged and checked, or a status naming why not, or a named error
 (the contact at the domain edge); the table counts them. NaN or inf in any
 result is counted as a failure of the package.
 
+``--geometry line`` runs the same family for a line contact (a cylinder, plane strain, docs/theory.md
+§13; issue 15): loads per unit length F'_0 x 1, 4, 9 with b at F'_0 equal to the sphere's a0 at
+its Fn x 1 (the Hertz half-width b grows like sqrt(F')), so again 8, 16 and 24 cells across 2 b
+on a row of 33 cells; written to stability_sweep_line.md and .csv.
+
 Phases: ``--phases`` lists the solved phases wt/pi; each is run with its mirror image wt + pi
 (not solved again), so the default solves the left dead point, the two phases just after it
 where the time-parametric operator is most often indefinite (-0.4375 pi, -0.375 pi), and
@@ -68,17 +73,30 @@ def phase_list(spec: str) -> list[float]:
     return [np.pi * v for v in solved] + [np.pi * (v + 1.0) for v in solved]
 
 
+#: the line contact's loads (x F'_0): b ~ sqrt(F'), so 8, 16 and 24 cells across 2 b as for the sphere
+LINE_LOADS = (1.0, 4.0, 9.0)
+
+
 def case_scene(
-    ratio: float, Xi: float, Gamma: float, load: float, phases: list[float], time_limit: float
+    ratio: float,
+    Xi: float,
+    Gamma: float,
+    load: float,
+    phases: list[float],
+    time_limit: float,
+    geometry: str = "sphere",
 ) -> sr.Scene:
     a0_ref = sr.hertz(FN0, R, E0 / (1 - NU**2)).a
-    a0 = a0_ref * load ** (1.0 / 3.0)
+    if geometry == "line":  # the cylinder's F'_0 gives b = a0_ref (eq. (T61)): b = a0_ref sqrt(load)
+        a0, Fn = a0_ref * load**0.5, np.pi * E0 / (1 - NU**2) * a0_ref**2 / (4.0 * R) * load
+    else:
+        a0, Fn = a0_ref * load ** (1.0 / 3.0), FN0 * load
     return sr.load_scene(
         {
             "material": {"E0": E0, "Einf": E0 * ratio, "tau": Xi, "nu": NU},
-            "indenter": {"shape": "sphere", "R": R},
+            "indenter": {"shape": "cylinder" if geometry == "line" else "sphere", "R": R},
             "motion": {"kind": "reciprocating", "xi0": a0 / Gamma, "omega": 1.0},
-            "load": {"Fn": FN0 * load},
+            "load": {"Fn": Fn},
             "phases": {"wt": phases},
             "grid": {"n": N, "dx": 2.0 * a0_ref / 8.0},
             "solver": {"tolerance": 1e-8, "error_estimate": False, "time_limit": time_limit},
@@ -109,16 +127,16 @@ def run_case(scene: sr.Scene) -> dict:
         "statuses": ", ".join(f"{k} {v}" for k, v in sorted(statuses.items())),
         "time": time.perf_counter() - t,
         "iterations": int(ds.iterations.max()),
-        "min contact cells": int(ds.contact.sum(axis=(1, 2)).min()),
-        "max contact cells": int(ds.contact.sum(axis=(1, 2)).max()),
+        "min contact cells": int(ds.contact.sum(axis=tuple(range(1, ds.contact.ndim))).min()),
+        "max contact cells": int(ds.contact.sum(axis=tuple(range(1, ds.contact.ndim))).max()),
         "note": "",
     }
 
 
 def _one(job: tuple) -> dict:
-    ratio, Xi, Gamma, load, phases, time_limit = job
+    ratio, Xi, Gamma, load, phases, time_limit, geometry = job
     row = {"Einf/E0": ratio, "Xi": Xi, "Gamma": Gamma, "load": load}
-    row.update(run_case(case_scene(ratio, Xi, Gamma, load, phases, time_limit)))
+    row.update(run_case(case_scene(ratio, Xi, Gamma, load, phases, time_limit, geometry)))
     print(row, flush=True)
     return row
 
@@ -129,13 +147,25 @@ def main() -> None:
     ap.add_argument("--time-limit", type=float, default=20.0, help="seconds per phase")
     ap.add_argument("--workers", type=int, default=2, help="cases solved side by side, one thread each")
     ap.add_argument("--out", type=Path, default=ROOT / "benchmarks", help="folder of the .md and .csv")
+    ap.add_argument(
+        "--geometry",
+        choices=("sphere", "line"),
+        default="sphere",
+        help="a sphere, or a line contact (cylinder)",
+    )
     args = ap.parse_args()
     phases = phase_list(args.phases)
     argv = ["--phases", args.phases, "--time-limit", f"{args.time_limit:g}", "--workers", str(args.workers)]
+    if args.geometry != "sphere":
+        argv += ["--geometry", args.geometry]
     if args.out.resolve() != (ROOT / "benchmarks").resolve():
         argv += ["--out", str(args.out)]
     cmd = _provenance.command("stability_sweep.py", argv)
-    jobs = [(*case, phases, args.time_limit) for case in itertools.product(RATIOS, XIS, GAMMAS, LOADS)]
+    loads = LINE_LOADS if args.geometry == "line" else LOADS
+    jobs = [
+        (*case, phases, args.time_limit, args.geometry)
+        for case in itertools.product(RATIOS, XIS, GAMMAS, loads)
+    ]
     t_wall = time.perf_counter()
     if args.workers > 1:
         with mp.get_context("spawn").Pool(args.workers) as pool:
@@ -157,7 +187,7 @@ def main() -> None:
         "note",
     ]
     args.out.mkdir(parents=True, exist_ok=True)
-    out = args.out / "stability_sweep"
+    out = args.out / ("stability_sweep_line" if args.geometry == "line" else "stability_sweep")
     with open(out.with_suffix(".csv"), "w", newline="") as f:
         f.write(_provenance.csv_comment(cmd))
         w = csv.DictWriter(f, fieldnames=keys)
@@ -179,7 +209,13 @@ def main() -> None:
         _provenance.markdown(cmd)
         + f"{len(rows)} cases, {len(phases)} phases each (solved: wt/pi = "
         + ", ".join(f"{w:g}" for w in solved)
-        + f"; the others their mirror images), grid {N} x {N}, tolerance 1e-8, time limit "
+        + "; the others their mirror images), "
+        + (
+            f"a line contact (cylinder) on a row of {N} cells"
+            if args.geometry == "line"
+            else f"grid {N} x {N}"
+        )
+        + ", tolerance 1e-8, time limit "
         f"{args.time_limit:g} s per phase; {sum(r['time'] for r in rows):.0f} s of case time in all, "
         f"{t_wall:.0f} s wall with {args.workers} worker(s).",
         "",
