@@ -1,6 +1,6 @@
 """The cost of a line contact against the sphere: the paper's loop in 1D and in 2D, side by side.
 
-Run: OMP_NUM_THREADS=1 python benchmarks/line_cost.py [--cells 32 64] [--repeats 2]
+Run: OMP_NUM_THREADS=1 python benchmarks/line_cost.py [--cells 32 64] [--repeats 3]
 
 Both loops have the paper's material and motion (Einf/E0 = 11, nu = 0.5, Xi = 5, xi0/R = 1) and
 64 phases (32 solved, 32 mirrored), the same cells across the contact (2 a0 for the sphere,
@@ -49,7 +49,7 @@ def timed(s: sr.Scene) -> tuple[float, object]:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cells", type=int, nargs="+", default=[32, 64])
-    ap.add_argument("--repeats", type=int, default=2)
+    ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--out", type=Path, default=None)
     args = ap.parse_args()
     cmd = _provenance.command("line_cost.py", _provenance.options({k: v for k, v in vars(args).items() if v}))

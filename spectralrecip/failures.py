@@ -95,7 +95,7 @@ def coarse_text(ds: xr.Dataset) -> str:
         f"the contact spans {across[k]:.1f} cells across at wt/pi = {round(wt, 4) + 0.0:g} (fewer than "
         f"{RESOLUTION_CELLS:g} at {int(narrow.sum())} of {int(ok.sum())} converged phases): its grid error, "
         "and the estimate of it, are not reliable; raise [grid] cells (a stiff solid's glassy contact "
-        "is (E0/Einf)^(1/3) of a0 across)"
+        f"is (E0/Einf)^({'1/2' if line else '1/3'}) of a0 across)"
     )
 
 
