@@ -13,10 +13,11 @@ from ._version import __version__
 from .elastic import HalfSpace
 from .engine import solve
 from .failures import ContactEdgeError, ConvergenceWarning, ResolutionWarning
-from .indenter import Ellipsoid, Punch, Sphere
+from .indenter import Cylinder, Ellipsoid, Punch, Sphere
 from .layer import Layer
 from .material import Material
 from .motion import Reciprocating, Sliding
+from .plane_strain import PlaneStrain
 from .reference import hertz
 from .results import RecipAccessor
 from .scene import Scene, load_scene, scene_from_dict
@@ -33,9 +34,11 @@ __all__ = [
     "Scene",
     "Sliding",
     "Sphere",
+    "Cylinder",
     "Ellipsoid",
     "HalfSpace",
     "Layer",
+    "PlaneStrain",
     "Punch",
     "ValidityWarning",
     "__version__",

@@ -426,7 +426,8 @@ def plot_files(paths: Sequence[str | Path], outdir: str | Path) -> list[Path]:
         written.append(path)
 
     cycles = [ds for ds in dsl if ds.recip.covers_cycle()]
-    maps = [ds for ds in dsl if "pressure" in ds and "contact" in ds]
+    # pressure maps need (x, y) fields: a line contact's (wt, x) fields get no map
+    maps = [ds for ds in dsl if "pressure" in ds and "contact" in ds and "y" in ds.dims]
     group = (os.path.commonprefix(names).rstrip("_") or "results") + "_set"  # figures of a set of files
     tracks = [ds for ds in dsl if "track_displacement" in ds]
     for ds, name in zip(dsl, names, strict=True):

@@ -135,6 +135,10 @@ def _line_meta(meta: dict[str, tuple[str, str]], units: dict[str, str]) -> None:
         meta[name] = (per_length, meta[name][1] + ", per unit length of the cylinder")
     meta["contact_area"] = (L, "contact width (contact area per unit length of the cylinder)")
     meta["pressure"] = (units["pressure"], "contact pressure p (uniform along the cylinder)")
+    meta["min_pressure"] = ("1", "min p over the grid / (2 Fn / (pi b)), b the Hertz half-width")
+    meta["min_gap"] = ("1", "min gap out of contact / (b^2 / R)")
+    meta["complementarity"] = ("1", "sum |p| |gap| dx / (Fn b^2 / R)")
+    meta["linear_residual"] = ("1", "max |gap| over the contact cells / (b^2 / R): residual of u = delta - h")
 
 
 def to_dataset(
