@@ -135,4 +135,7 @@ def add_validity(ds: xr.Dataset, scene: Scene, records: list, dx: float, stackle
     ds.attrs["validity_method"] = method
     ds.attrs["validity_doubtful"] = int(doubtful(ratio))
     if ds.attrs["validity_doubtful"]:
-        warnings.warn(warning_text(ratio, Gamma), ValidityWarning, stacklevel=stacklevel)
+        text = warning_text(ratio, Gamma)
+        if scene.line:  # neither exact method takes a line contact yet (docs/theory.md §13.5)
+            text += "; for a line contact neither is available yet"
+        warnings.warn(text, ValidityWarning, stacklevel=stacklevel)
