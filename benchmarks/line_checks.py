@@ -10,6 +10,9 @@ Run: python benchmarks/line_checks.py [--out DIR]
    ``line_reference.steady_rolling`` (801 nodes; an independent discretisation, not Hunter's closed
    form): mu and the contact's ends over v tau / b = 0.09 .. 14.
 4. The reciprocating kernel at mid-stroke of a long stroke (Gamma = 0.1) against steady rolling.
+5. The trail's hat weights by real-space quadrature along the path (the default) against the Bessel
+   series on the alias-zone q-grid (as in 2D): the paper's material at Xi = 5, 32 and 64 cells,
+   the 32 solved phases of the 64-phase loop; assembly times of both.
 
 Writes benchmarks/line_checks.md headed by the command and the commit. Outside the test suite.
 """
@@ -133,6 +136,36 @@ def mid_stroke(rows: list[str]) -> None:
     rows.append("")
 
 
+def trail_routes(rows: list[str]) -> None:
+    from spectralrecip.line import LineKernelAssembler, line_solid
+
+    rows += [
+        "## 5. The trail in real space against the Bessel series",
+        "",
+        "The paper's material (Einf/E0 = 11, Xi = 5, xi0/R = 1), the 32 solved phases of the 64-phase "
+        "loop: the largest difference of the kernels over offsets and phases, relative to the largest "
+        "abs(K_mem) of the phase (K_mem = K - K_el/Einf); assembly of all 32 kernels, wall s. Tolerance "
+        "(tests, 16 cells) 1e-4.",
+        "",
+        "| cells across 2b | max difference / max abs(K_mem) | real-space s | Bessel-series s |",
+        "|---|---|---|---|",
+    ]
+    for cells in (32, 64):
+        scene = line_scene(Einf=11.0, cells=cells, wt=list(-np.pi / 2 + 2 * np.pi * np.arange(32) / 64))
+        n, dx = scene.grid.resolve(scene.a0)
+        wt, out, worst = np.asarray(scene.wt), {}, 0.0
+        for route in ("real", "bessel"):
+            t0 = time.perf_counter()
+            A = LineKernelAssembler(scene.material, scene.motion, line_solid(scene), n, dx, wt, trail=route)
+            out[route] = ([A.kernel(i) for i in range(wt.size)], time.perf_counter() - t0)
+        elastic = A._elastic / scene.material.Einf
+        for Kr, Kb in zip(out["real"][0], out["bessel"][0], strict=True):
+            worst = max(worst, float(np.abs(Kr - Kb).max() / np.abs(Kb - elastic).max()))
+        rows.append(f"| {cells} | {worst:.1e} | {out['real'][1]:.3f} | {out['bessel'][1]:.3f} |")
+        print(rows[-1], flush=True)
+    rows.append("")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=None)
@@ -143,7 +176,7 @@ def main() -> None:
     out_dir = args.out or ROOT / "benchmarks"
     rows = ["# A line contact: the checks", ""]
     warnings.simplefilter("ignore")  # failed phases are reported in the tables' status columns
-    for part in (hertz, mirror, rolling, mid_stroke):
+    for part in (hertz, mirror, rolling, mid_stroke, trail_routes):
         part(rows)
     (out_dir / "line_checks.md").write_text(_provenance.markdown(cmd) + "\n".join(rows))
 

@@ -11,7 +11,7 @@
 
 References
 ----------
-K. L. Johnson, Contact Mechanics (1985), §4.2 (Hertz line contact) and §7.? (rolling, after Hunter).
+K. L. Johnson, Contact Mechanics (1985), §4.2 (Hertz line contact).
 S. C. Hunter, The rolling contact of a rigid cylinder with a viscoelastic half space,
 J. Appl. Mech. 28 (1961) 611, doi:10.1115/1.3641792.
 """
