@@ -235,3 +235,19 @@ def test_reference_length_shifts_the_kernel_by_the_relaxed_constant():
     shift = -2.0 * 0.75 / np.pi * dx * np.log(1.0 / 3.0) / scene.material.E0
     for i in range(wt.size):
         np.testing.assert_allclose(K2.kernel(i) - K1.kernel(i), shift, rtol=1e-9)
+
+
+def test_the_line_scene_runs_from_the_command_line(tmp_path):
+    """cases/line_cylinder.toml end to end (16 cells): a (wt, x) file and the hysteresis figure
+    (no pressure map: it needs (x, y) fields)."""
+    from pathlib import Path
+
+    from spectralrecip.cli import main
+
+    scene = Path(__file__).resolve().parents[1] / "cases" / "line_cylinder.toml"
+    out = tmp_path / "line.nc"
+    assert main(["run", str(scene), "-o", str(out), "--cells", "16", "--plot", str(tmp_path / "figs")]) == 0
+    with xr.open_dataset(out) as ds:
+        assert ds.pressure.dims == ("wt", "x") and ds.sizes["wt"] == 64
+        assert bool((ds.status == "converged").all())
+    assert sorted(p.name for p in (tmp_path / "figs").glob("*.png")) == ["line_hysteresis.png"]
