@@ -82,9 +82,10 @@ def coarse_text(ds: xr.Dataset) -> str:
     ok = ~failed_mask(ds)
     if not ok.any() or "contact_area" not in ds or "dx" not in ds.attrs:
         return ""
-    across = (
-        2.0 * np.sqrt(np.asarray(ds["contact_area"].values, dtype=float)[ok] / np.pi) / float(ds.attrs["dx"])
-    )
+    area = np.asarray(ds["contact_area"].values, dtype=float)[ok]
+    # a line contact's contact_area is its width (per unit length)
+    line = ds.attrs.get("geometry") == "line"
+    across = (area if line else 2.0 * np.sqrt(area / np.pi)) / float(ds.attrs["dx"])
     narrow = across < RESOLUTION_CELLS
     if not narrow.any():
         return ""
@@ -94,7 +95,7 @@ def coarse_text(ds: xr.Dataset) -> str:
         f"the contact spans {across[k]:.1f} cells across at wt/pi = {round(wt, 4) + 0.0:g} (fewer than "
         f"{RESOLUTION_CELLS:g} at {int(narrow.sum())} of {int(ok.sum())} converged phases): its grid error, "
         "and the estimate of it, are not reliable; raise [grid] cells (a stiff solid's glassy contact "
-        "is (E0/Einf)^(1/3) of a0 across)"
+        f"is (E0/Einf)^({'1/2' if line else '1/3'}) of a0 across)"
     )
 
 
