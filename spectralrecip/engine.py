@@ -14,58 +14,21 @@ import xarray as xr
 from threadpoolctl import threadpool_limits
 
 from . import validity
-from .contact_operator import ContactOperator
 from .convolution import compute_threads
 from .error_estimate import add_error_estimate
 from .failures import warn_if_coarse, warn_if_failed
-from .frame import IndenterFrame, TrackLine
-from .greens import kernel_set
-from .line import solve_line
+from .frame import TrackLine
 from .march import march
 from .material import Material
 from .motion import Reciprocating, Sliding
-from .nested import flat_start, nested_start
 from .periodic import solve_periodic
 from .phases import mirror_sources, mirrored_record, refined_lattice
 from .results import PhaseRecord, to_dataset
 from .scene import Scene
-from .solver import SOLVED, PhaseSolution
+from .solver import PhaseSolution
+from .surface import Surface, initial_pressure, surface_of  # noqa: F401  (initial_pressure: re-exported)
 
 log = logging.getLogger(__name__)
-
-
-def initial_pressure(
-    scene: Scene, n: int, dx: float, wt: float, backend: str = "pyfftw", threads: int | None = None
-) -> tuple[np.ndarray | None, float | None, list[tuple[int, int, bool]]]:
-    """The start of a phase solved before any phase converged, by ``[solver] initial`` (theory §6.7).
-
-    "nested": the phase solved on grids 2, 4, ... times coarser (``nested.nested_start``), the
-    coarsest started by the elastic contact with the relaxed modulus E0 there (itself from flat);
-    "flat": a uniform pressure over the grid; "hertz": (None, None), the solver's Hertz-like guess
-    from the profile. Returns (pressure, penetration, coarse levels as (cells per side, active-set
-    iterations, solved)).
-    """
-    kind = scene.solver.initial
-    if kind == "hertz":
-        return None, None, []
-    if kind == "flat":
-        return flat_start(n, scene.Fn, dx * dx), None, []
-
-    def level(material: Material):  # noqa: ANN202
-        def solve(n_c: int, dx_c: float, p: np.ndarray, delta: float | None, tol: float):  # noqa: ANN202
-            assembler = kernel_set(
-                material, scene.motion, (n_c, n_c), dx_c, np.array([wt]), subcells=scene.solver.subcells
-            )
-            op = ContactOperator(n_c, dx_c, backend, threads)
-            op.set_kernel(assembler.kernel(0), n_c - 1, assembler.symmetric)
-            sol = op.solve(scene, IndenterFrame.of(scene, n_c, dx_c).height, (p, delta), tol)
-            return sol.pressure, sol.penetration, sol.status in SOLVED, sol.iterations
-
-        return solve
-
-    mat = scene.material
-    relaxed = None if mat.elastic else level(replace(mat, Einf=mat.E0, C=(), tau=(), origin=""))
-    return nested_start(level(mat), n, dx, 2.0 * scene.a0 / dx, scene.Fn, relaxed=relaxed)
 
 
 def _layer_note(material: Material, motion: Reciprocating | Sliding, wt: float, dx: float) -> str:
@@ -140,65 +103,86 @@ def solve(
     (solved phases' wt, their PhaseSolutions) to ``_solutions``; a periodic run takes such a pair as
     ``_start`` instead of solving its own time-parametric start sweep (``periodic.solve_periodic``).
     """
-    if scene.line:  # a line contact: one-dimensional (the time-parametric method only, Scene checks)
-        ds = solve_line(scene, backend=backend, progress=progress)
-        warn_if_failed(ds, "solve (line contact)", stacklevel=3)
-        warn_if_coarse(ds, "solve (line contact)", stacklevel=3)
-        return ds
-    if scene.solver.method == "periodic":
-        return _solve_periodic(scene, backend=backend, threads=threads, progress=progress, start=_start)
-    if scene.solver.method == "march":
-        opts = scene.solver
-        t_start = time.perf_counter()
-        ds = march(
-            scene,
-            steps_per_cycle=opts.steps_per_cycle,
-            max_cycles=opts.max_cycles,
-            cycle_tolerance=opts.cycle_tolerance,
-            start=opts.start,
-            progress=progress,
-            backend=backend,
-            threads=threads,
-        )
-        if opts.error_estimate:
-            add_error_estimate(ds, scene, _march_edges(ds), _rerun(backend, threads))
-            ds.attrs["run_time"] = time.perf_counter() - t_start
-        warn_if_failed(ds, "solve (march)", stacklevel=3)
-        warn_if_coarse(ds, "solve (march)", stacklevel=3)
-        return ds
     t_start = time.perf_counter()
+    rerun = _rerun(backend, threads)
+    if scene.solver.method == "periodic":
+        ds, label = (
+            _solve_periodic(scene, rerun, backend=backend, threads=threads, progress=progress, start=_start),
+            "periodic",
+        )
+    elif scene.solver.method == "march":
+        ds, label = _solve_march(scene, rerun, backend=backend, threads=threads, progress=progress), "march"
+    else:
+        surface = surface_of(scene, backend, threads)
+        ds, edges = _solve_timeparametric(scene, surface, backend, progress, _solutions)
+        label = "line contact" if scene.line else ""
+        if scene.solver.error_estimate:
+            add_error_estimate(ds, scene, edges, rerun)
+    ds.attrs["run_time"] = time.perf_counter() - t_start
+    log.info("solved %d phases in %.2f s", ds.sizes["wt"], ds.attrs["run_time"])
+    what = f"solve ({label})" if label else "solve"
+    warn_if_failed(ds, what, stacklevel=3)
+    warn_if_coarse(ds, what, stacklevel=3)
+    return ds
+
+
+def _solve_march(scene: Scene, rerun: Callable[..., xr.Dataset], **kw: Any) -> xr.Dataset:
+    """``[solver] method = "march"``: ``march.march`` with the scene's options, then the error estimate."""
+    opts = scene.solver
+    ds = march(
+        scene,
+        steps_per_cycle=opts.steps_per_cycle,
+        max_cycles=opts.max_cycles,
+        cycle_tolerance=opts.cycle_tolerance,
+        start=opts.start,
+        **kw,
+    )
+    if opts.error_estimate:
+        add_error_estimate(ds, scene, _march_edges(ds), rerun)
+    return ds
+
+
+def _solve_timeparametric(
+    scene: Scene,
+    surface: Surface,
+    backend: str,
+    progress: Callable[[int, int, PhaseSolution], None] | None,
+    _solutions: list | None,
+) -> tuple[xr.Dataset, np.ndarray]:
+    """The time-parametric loop on any kind of surface (``surface.Surface``): kernels of the solved
+    phases, each phase's contact solve started from the last converged one, its checks and forces,
+    the mirrored phases copied (docs/theory.md §3.1, §4.5, §6). Returns the Dataset and the
+    contact-edge cells per phase (for the error estimate)."""
     mat, mot = scene.material, scene.motion
-    a0 = scene.a0
-    frame = IndenterFrame.of(scene)
+    frame = surface.frame
     n, dx, x, h = frame.n, frame.dx, frame.x, frame.height
     wt = np.asarray(scene.wt)
     source = mirror_sources(wt, scene.mirrored)
     to_solve = np.flatnonzero(source < 0)
     line = TrackLine.of(scene, n, dx) if scene.output.track else None
     reach = n - 1 if line is None else line.reach
-    assembler = kernel_set(mat, mot, (n, n), dx, wt[to_solve], reach=reach, subcells=scene.solver.subcells)
+    assembler = surface.kernels(wt[to_solve], reach)
     t_setup = assembler.setup_time
     log.info(
-        "time-parametric solve: %d phases (%d solved, %d mirrored), grid %d x %d, dx = %.4g (%.3g cells "
+        "time-parametric solve: %d phases (%d solved, %d mirrored), %d cells along x, dx = %.4g (%.3g cells "
         "across 2 a0); kernel set-up %.2f s",
         wt.size,
         to_solve.size,
         wt.size - to_solve.size,
         n,
-        n,
         dx,
-        2.0 * a0 / dx,
+        2.0 * scene.a0 / dx,
         t_setup,
     )
-    op = ContactOperator(n, dx, backend, threads)
+    op = surface.operator()
     records: list[PhaseRecord | None] = [None] * wt.size
     p_prev, d_prev = None, None
     t_start_guess, levels = 0.0, []
     for k, i in enumerate(to_solve):
         t_phase = time.perf_counter()
         start = (p_prev, d_prev)
-        if p_prev is None:  # no converged phase yet: this phase's own start by [solver] initial
-            p0, d0, levels = initial_pressure(scene, n, dx, float(wt[i]), backend, threads)
+        if p_prev is None:  # no converged phase yet: this phase's own start (the surface's, [solver] initial)
+            p0, d0, levels = surface.initial(scene, float(wt[i]))
             start, t_start_guess = (p0, d0), t_start_guess + time.perf_counter() - t_phase
             if levels:
                 log.info("nested start at wt/pi = %.4f: %d coarse grids", wt[i] / np.pi, len(levels))
@@ -237,36 +221,28 @@ def solve(
         "phases_mirrored": int(wt.size - to_solve.size),
         "kernel_setup_time": t_setup,
         "kernels_reused": int(assembler.reused),
-        "initial": scene.solver.initial,
         "initial_time": t_start_guess,
         "initial_levels": "; ".join(
             f"{n_c} x {n_c}: {it} active-set iterations{'' if ok else ' (not solved)'}"
             for n_c, it, ok in levels
         )
         or "none",
+        **surface.attrs(),
     }
     if isinstance(mot, Reciprocating):
         extra["track_margin"] = 0.0 if line is None else line.margin
-    ds = to_dataset(scene, x, x.copy(), records, X=None if line is None else line.X, extra_attrs=extra)
-    validity.add_validity(ds, scene, records, dx)
-    if scene.solver.error_estimate:
-        edges = np.array([_edge_cells(r.solution.contact[None])[0] for r in records])
-        add_error_estimate(ds, scene, edges, _rerun(backend, threads))
-    ds.attrs["run_time"] = time.perf_counter() - t_start
-    log.info("solved %d phases in %.2f s", wt.size, ds.attrs["run_time"])
-    warn_if_failed(ds, "solve", stacklevel=3)
-    warn_if_coarse(ds, "solve", stacklevel=3)
-    return ds
+    ds = to_dataset(scene, x, surface.y, records, X=None if line is None else line.X, extra_attrs=extra)
+    validity.add_validity(ds, scene, records, dx, stacklevel=5)
+    return ds, np.array([_edge_cells(r.solution.contact[None])[0] for r in records])
 
 
-def _solve_periodic(scene: Scene, **kw) -> xr.Dataset:  # noqa: ANN003
+def _solve_periodic(scene: Scene, rerun: Callable[..., xr.Dataset], **kw: Any) -> xr.Dataset:
     """``[solver] method = "periodic"``: ``periodic.solve_periodic``, then the error estimate; with the
     estimate and no ``periodic_phases`` set, the lattice doubled while the estimated phase-interpolation
     error of mu exceeds ``phase_tolerance`` of max |mu| (``phases.refined_lattice``, docs/theory.md §11.4)."""
-    t_start = time.perf_counter()
     ds = solve_periodic(scene, **kw)
     if scene.solver.error_estimate:
-        rerun = _memoised(_rerun(kw["backend"], kw["threads"]))
+        rerun = _memoised(rerun)
         add_error_estimate(ds, scene, _march_edges(ds), rerun)
         steps = [int(ds.attrs["periodic_phases"])]
         while (lattice := refined_lattice(ds, scene.solver)) is not None:
@@ -279,9 +255,6 @@ def _solve_periodic(scene: Scene, **kw) -> xr.Dataset:  # noqa: ANN003
             steps.append(lattice)
         ds.attrs["periodic_lattices"] = " -> ".join(map(str, steps))
         ds.attrs["scene"] = scene.to_toml()  # the scene as given: the lattice is the run's own choice
-        ds.attrs["run_time"] = time.perf_counter() - t_start
-    warn_if_failed(ds, "solve (periodic)", stacklevel=4)
-    warn_if_coarse(ds, "solve (periodic)", stacklevel=4)
     return ds
 
 

@@ -9,9 +9,9 @@ coefficients of ``plane_strain.PlaneStrain``, and its products are 1D padded FFT
 The pieces are the 2D method's, in one dimension: ``LineKernelAssembler`` (the kernel K(theta) on
 the offsets of one row), ``LineConvolver`` (the linear 1D convolution) and ``LineOperator`` (what
 ``solver.solve_phase`` needs: the product, the bounding-box products, the dense block). The arrays
-the solver sees have shape (n, 1), so that its checks run unchanged. ``solve_line`` is the
-time-parametric loop over the phases; the march and the periodic method refuse a line scene
-(``Scene``).
+the solver sees have shape (n, 1), so that its checks run unchanged. ``LineSurface`` gives them to
+the time-parametric loop of ``engine`` (``surface.Surface``); the march and the periodic method
+refuse a line scene (``Scene``).
 """
 
 from __future__ import annotations
@@ -22,18 +22,14 @@ import time
 
 import numpy as np
 import scipy.fft as sfft
-import xarray as xr
 from numpy.typing import NDArray
 
-from . import validity
 from .contact_operator import cell_height
 from .frame import IndenterFrame
-from .greens import SUBCELLS, KernelAssembler
+from .greens import SUBCELLS, KernelAssembler, KernelSet
 from .material import Material
 from .motion import Motion, Sliding
-from .phases import mirror_sources, mirrored_record
 from .plane_strain import PlaneStrain
-from .results import PhaseRecord, to_dataset
 from .scene import Scene
 from .solver import PhaseSolution, solve_phase
 from .trail import MEMORY_TOL, near_trail
@@ -85,6 +81,7 @@ class LineKernelAssembler(KernelAssembler):
         dx: float,
         wt: FloatArray,
         trail: str = "real",
+        subcells: int = SUBCELLS,
     ) -> None:
         if trail not in ("real", "bessel"):
             raise ValueError(f"trail must be 'real' or 'bessel', got {trail!r}")
@@ -96,7 +93,7 @@ class LineKernelAssembler(KernelAssembler):
         self.wt = np.atleast_1d(np.asarray(wt, dtype=float))
         self.reach = self.nx - 1
         self.harmonics_evaluated = 0
-        self.subcells = SUBCELLS
+        self.subcells = int(subcells)
         ix = np.arange(-self.reach, self.reach + 1) * self.dx
         self._elastic = solid.cell_x(ix, 0.0, self.dx, self.dx)[:, None]
         self._at_rest = isinstance(motion, Sliding) and motion.v == 0.0
@@ -178,8 +175,9 @@ class LineOperator:
         self.symmetric = False
         self._boxes: dict[int, LineConvolver] = {}
 
-    def set_kernel(self, K: FloatArray, symmetric: bool) -> None:
-        """Use the kernel K (offsets -(n-1) .. n-1, ``LineKernelAssembler.kernel``) for the next solves."""
+    def set_kernel(self, K: FloatArray, reach: int, symmetric: bool) -> None:
+        """Use the kernel K (offsets -(n-1) .. n-1, ``LineKernelAssembler.kernel``; ``reach`` = n - 1,
+        the row has no track profile) for the next solves."""
         self.K = np.asarray(K, dtype=float).reshape(-1)
         self.conv.set_kernel(self.K)
         self.symmetric = symmetric
@@ -201,7 +199,11 @@ class LineOperator:
         return self.K[i[:, None] - i[None, :] + (self.n - 1)]
 
     def solve(
-        self, scene: Scene, h: FloatArray, start: tuple[FloatArray | None, float | None]
+        self,
+        scene: Scene,
+        h: FloatArray,
+        start: tuple[FloatArray | None, float | None],
+        tolerance: float,
     ) -> PhaseSolution:
         """The contact problem of ``scene`` per unit length (load Fn, cell length dx, pressure scale
         p0 = 2 Fn / (pi b), eq. (T61)) on the heights h (n, 1), from ``start`` = (pressure, penetration)."""
@@ -213,7 +215,7 @@ class LineOperator:
             self.dx,
             2.0 * scene.Fn / (math.pi * b),
             scene.penetration_scale,
-            tolerance=scene.solver.tolerance,
+            tolerance=tolerance,
             max_iterations=scene.solver.max_iterations,
             p_init=start[0],
             delta_init=start[1],
@@ -221,6 +223,8 @@ class LineOperator:
             restrict=self.restrict,
             symmetric=self.symmetric,
             time_limit=scene.solver.time_limit,
+            dense_first=scene.solver.dense_first,
+            inexact_tolerance=scene.solver.inexact_tolerance,
         )
 
 
@@ -236,64 +240,44 @@ def line_frame(scene: Scene) -> IndenterFrame:
     )
 
 
-def solve_line(scene: Scene, *, backend: str = "pyfftw", progress=None) -> xr.Dataset:  # noqa: ANN001
-    """Solve a line scene by the time-parametric method at all its phases: a Dataset with (wt, x) fields.
+class LineSurface:
+    """The row of cells of a line scene for the time-parametric loop (``surface.Surface``; ``engine``):
+    its frame, the plane-strain kernels, the 1D operator, and the solver's Hertz-like first start."""
 
-    As ``engine.solve`` for the time-parametric method (mirrored phases copied, each phase started
-    from the last converged one, the first from the solver's Hertz-like start), in one dimension.
-    ``backend`` is recorded only (the 1D products use scipy.fft).
+    #: a line contact's fields have no y: (wt, x)
+    y = None
 
-    Raises
-    ------
-    ContactEdgeError
-        If a converged contact reaches the end of the row.
-    """
-    t_start = time.perf_counter()
-    mat, mot = scene.material, scene.motion
-    frame = line_frame(scene)
-    n, dx, x, h = frame.n, frame.dx, frame.x, frame.height
-    wt = np.asarray(scene.wt)
-    source = mirror_sources(wt, scene.mirrored)
-    to_solve = np.flatnonzero(source < 0)
-    solid = line_solid(scene)
-    t0 = time.perf_counter()
-    assembler = LineKernelAssembler(mat, mot, solid, n, dx, wt[to_solve])
-    t_setup = time.perf_counter() - t0
-    op = LineOperator(n, dx)
-    records: list[PhaseRecord | None] = [None] * wt.size
-    p_prev, d_prev = None, None
-    for k, i in enumerate(to_solve):
-        t_phase = time.perf_counter()
-        op.set_kernel(assembler.kernel(k), assembler.symmetric)
-        sol = op.solve(scene, h, (p_prev, d_prev))
-        sol.solve_time = time.perf_counter() - t_phase
-        frame.check_edge(sol, f"wt = {wt[i]:.4f} rad", scene.grid.half_width)
-        Ft, _ = frame.forces(sol.pressure)
-        records[i] = PhaseRecord(solution=sol, Ft=Ft)
-        if sol.converged:
-            p_prev, d_prev = sol.pressure, sol.penetration
-        if progress is not None:
-            progress(k, to_solve.size, sol)
-    for j in np.flatnonzero(source >= 0):
-        records[j] = mirrored_record(records[source[j]], float(wt[source[j]]))
-    extra = {
-        **frame.attrs(scene, "timeparametric", backend),
-        "harmonics_evaluated": assembler.harmonics_evaluated,
-        "phases_solved": int(to_solve.size),
-        "phases_mirrored": int(wt.size - to_solve.size),
-        "kernel_setup_time": t_setup,
-        "initial": "hertz (line contact)",
-        "geometry": "line",
-        "line_contact": "plane strain: Fn, Ft per unit length of the cylinder; a0 is the Hertz half-width b",
-        "elastic_solid": solid.describe(),
-        "line_trail": "real space: the trail's hat weights by quadrature along the path (docs/theory.md §13.2)",
-        "reference_length": solid.reference,
-        "penetration_reference": (
-            "the approach relative to the surface points at distance reference_length (= R) from a line "
-            "load (the plane-strain displacement -(2(1-nu^2)/(pi E)) F ln(|x|/reference_length))"
-        ),
-    }
-    ds = to_dataset(scene, x, None, records, extra_attrs=extra)
-    validity.add_validity(ds, scene, records, dx, stacklevel=5)
-    ds.attrs["run_time"] = time.perf_counter() - t_start
-    return ds
+    def __init__(self, scene: Scene, backend: str = "pyfftw") -> None:
+        self.scene, self.backend = scene, backend
+        self.frame = line_frame(scene)
+        self.solid = line_solid(scene)
+
+    def kernels(self, wt: FloatArray, reach: int) -> KernelSet:
+        """The kernels at the phases ``wt`` on the row's offsets (``reach`` = n - 1)."""
+        t0 = time.perf_counter()
+        f, scene = self.frame, self.scene
+        assembler = LineKernelAssembler(
+            scene.material, scene.motion, self.solid, f.n, f.dx, wt, subcells=scene.solver.subcells
+        )
+        return KernelSet(assembler, time.perf_counter() - t0)
+
+    def operator(self) -> LineOperator:
+        return LineOperator(self.frame.n, self.frame.dx)
+
+    def initial(self, scene: Scene, wt: float) -> tuple[None, None, list]:
+        """No nested start on a row: the solver's Hertz-like start from the profile."""
+        return None, None, []
+
+    def attrs(self) -> dict[str, float | int | str]:
+        return {
+            "initial": "hertz (line contact)",
+            "geometry": "line",
+            "line_contact": "plane strain: Fn, Ft per unit length of the cylinder; a0 is the Hertz half-width b",
+            "elastic_solid": self.solid.describe(),
+            "line_trail": "real space: the trail's hat weights by quadrature along the path (docs/theory.md §13.2)",
+            "reference_length": self.solid.reference,
+            "penetration_reference": (
+                "the approach relative to the surface points at distance reference_length (= R) from a line "
+                "load (the plane-strain displacement -(2(1-nu^2)/(pi E)) F ln(|x|/reference_length))"
+            ),
+        }
