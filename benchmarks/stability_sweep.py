@@ -20,6 +20,11 @@ result is counted as a failure of the package.
 its Fn x 1 (the Hertz half-width b grows like sqrt(F')), so again 8, 16 and 24 cells across 2 b
 on a row of 33 cells; written to stability_sweep_line.md and .csv.
 
+``--geometry layer`` runs a layer on a rigid base (``[material] thickness``, bonded; docs/theory.md
+§1.6; issue 15): Einf/E0 in {1, 11, 100, 1e3, 1e4} x Xi in {0.1, 1, 5, 50} x Gamma in {0.1, 0.22, 0.5}
+x h/a0 in {0.1, 0.3, 1, 3, 10} at the middle load (Fn x 8, 16 cells across 2 a0 of the half-space;
+the column ``load`` holds h/a0); written to stability_sweep_layer.md and .csv.
+
 Phases: ``--phases`` lists the solved phases wt/pi; each is run with its mirror image wt + pi
 (not solved again), so the default solves the left dead point, the two phases just after it
 where the time-parametric operator is most often indefinite (-0.4375 pi, -0.375 pi), and
@@ -73,6 +78,13 @@ def phase_list(spec: str) -> list[float]:
     return [np.pi * v for v in solved] + [np.pi * (v + 1.0) for v in solved]
 
 
+#: the layer family (``--geometry layer``): its axes, h/a0 in place of the load, at the load Fn x LAYER_LOAD
+LAYER_RATIOS = (1.0, 11.0, 100.0, 1e3, 1e4)
+LAYER_XIS = (0.1, 1.0, 5.0, 50.0)
+LAYER_GAMMAS = (0.1, 0.22, 0.5)
+LAYER_THICKNESS = (0.1, 0.3, 1.0, 3.0, 10.0)
+LAYER_LOAD = 8.0
+
 #: the line contact's loads (x F'_0): b ~ sqrt(F'), so 8, 16 and 24 cells across 2 b as for the sphere
 LINE_LOADS = (1.0, 4.0, 9.0)
 
@@ -87,13 +99,17 @@ def case_scene(
     geometry: str = "sphere",
 ) -> sr.Scene:
     a0_ref = sr.hertz(FN0, R, E0 / (1 - NU**2)).a
+    material = {"E0": E0, "Einf": E0 * ratio, "tau": Xi, "nu": NU}
     if geometry == "line":  # the cylinder's F'_0 gives b = a0_ref (eq. (T61)): b = a0_ref sqrt(load)
         a0, Fn = a0_ref * load**0.5, np.pi * E0 / (1 - NU**2) * a0_ref**2 / (4.0 * R) * load
+    elif geometry == "layer":  # ``load`` is h/a0 here, at the load Fn x LAYER_LOAD
+        a0, Fn = a0_ref * LAYER_LOAD ** (1.0 / 3.0), FN0 * LAYER_LOAD
+        material.update(thickness=load * a0, base="bonded")
     else:
         a0, Fn = a0_ref * load ** (1.0 / 3.0), FN0 * load
     return sr.load_scene(
         {
-            "material": {"E0": E0, "Einf": E0 * ratio, "tau": Xi, "nu": NU},
+            "material": material,
             "indenter": {"shape": "cylinder" if geometry == "line" else "sphere", "R": R},
             "motion": {"kind": "reciprocating", "xi0": a0 / Gamma, "omega": 1.0},
             "load": {"Fn": Fn},
@@ -149,9 +165,9 @@ def main() -> None:
     ap.add_argument("--out", type=Path, default=ROOT / "benchmarks", help="folder of the .md and .csv")
     ap.add_argument(
         "--geometry",
-        choices=("sphere", "line"),
+        choices=("sphere", "line", "layer"),
         default="sphere",
-        help="a sphere, or a line contact (cylinder)",
+        help="a sphere, a line contact (cylinder), or a sphere on a bonded layer (h/a0 0.1 to 10)",
     )
     args = ap.parse_args()
     phases = phase_list(args.phases)
@@ -161,11 +177,11 @@ def main() -> None:
     if args.out.resolve() != (ROOT / "benchmarks").resolve():
         argv += ["--out", str(args.out)]
     cmd = _provenance.command("stability_sweep.py", argv)
-    loads = LINE_LOADS if args.geometry == "line" else LOADS
-    jobs = [
-        (*case, phases, args.time_limit, args.geometry)
-        for case in itertools.product(RATIOS, XIS, GAMMAS, loads)
-    ]
+    if args.geometry == "layer":
+        axes = (LAYER_RATIOS, LAYER_XIS, LAYER_GAMMAS, LAYER_THICKNESS)
+    else:
+        axes = (RATIOS, XIS, GAMMAS, LINE_LOADS if args.geometry == "line" else LOADS)
+    jobs = [(*case, phases, args.time_limit, args.geometry) for case in itertools.product(*axes)]
     t_wall = time.perf_counter()
     if args.workers > 1:
         with mp.get_context("spawn").Pool(args.workers) as pool:
@@ -187,7 +203,7 @@ def main() -> None:
         "note",
     ]
     args.out.mkdir(parents=True, exist_ok=True)
-    out = args.out / ("stability_sweep_line" if args.geometry == "line" else "stability_sweep")
+    out = args.out / ("stability_sweep" if args.geometry == "sphere" else f"stability_sweep_{args.geometry}")
     with open(out.with_suffix(".csv"), "w", newline="") as f:
         f.write(_provenance.csv_comment(cmd))
         w = csv.DictWriter(f, fieldnames=keys)
@@ -196,7 +212,7 @@ def main() -> None:
             w.writerow({k: r.get(k, "") for k in keys})
     total = collections.Counter(r["outcome"] for r in rows)
     by_ratio = {
-        ratio: collections.Counter(r["outcome"] for r in rows if r["Einf/E0"] == ratio) for ratio in RATIOS
+        ratio: collections.Counter(r["outcome"] for r in rows if r["Einf/E0"] == ratio) for ratio in axes[0]
     }
     phase_status = collections.Counter()
     for r in rows:
@@ -214,6 +230,11 @@ def main() -> None:
             f"a line contact (cylinder) on a row of {N} cells"
             if args.geometry == "line"
             else f"grid {N} x {N}"
+            + (
+                f", a bonded layer (column load: h/a0) at the load Fn x {LAYER_LOAD:g}"
+                if args.geometry == "layer"
+                else ""
+            )
         )
         + ", tolerance 1e-8, time limit "
         f"{args.time_limit:g} s per phase; {sum(r['time'] for r in rows):.0f} s of case time in all, "
