@@ -345,6 +345,7 @@ def solve_phase(
     symmetric: bool = False,
     time_limit: float | None = None,
     factors: Factors | None = None,
+    check_stripes: bool = True,
 ) -> PhaseSolution:
     """Solve the load-controlled contact problem for one compliance operator.
 
@@ -384,6 +385,9 @@ def solve_phase(
     factors : Factors, optional
         LU factors of earlier solves with the same operator and ``block``: the small
         sets solved directly reuse them (the same solution, without refactorising).
+    check_stripes : bool
+        A contact broken into stripes counts as spurious (``contact_checks.striped``): true for a
+        smooth indenter; false for a rough surface, whose contact is many patches by nature.
 
     Besides ``max_iterations`` the iteration stops on a repeated active set
     ("cycling") and when ``STALL_ITERATIONS`` iterations bring no fewer violating
@@ -495,7 +499,20 @@ def solve_phase(
             scaled_block, hs, load, solved, p, delta, tolerance, status, message
         )
     scales = (pressure_scale, length_scale, dA, Fn)
-    sol = _finish(p, delta, op, hs, scales, converged, message, (it, linear_total), thresholds, t0, status)
+    sol = _finish(
+        p,
+        delta,
+        op,
+        hs,
+        scales,
+        converged,
+        message,
+        (it, linear_total),
+        thresholds,
+        t0,
+        status,
+        check_stripes,
+    )
     if sol.status == "oscillatory":
         _classify_alternation(sol, _definite(scaled_block, sol.contact) if scaled_block else (None, None))
     return sol

@@ -215,6 +215,7 @@ def _finish(
     thresholds: tuple[float, float, float, float],
     t0: float,
     status: str,
+    check_stripes: bool = True,
 ) -> PhaseSolution:
     """The solution with its checks, from the returned field alone (a fresh operator application).
 
@@ -225,6 +226,7 @@ def _finish(
     ``scales`` = (pressure_scale, length_scale, dA, Fn); ``thresholds`` are the
     largest accepted (negative gap, relative tensile pressure, load error,
     complementarity): a converged iteration that fails one is reported as not converged.
+    ``check_stripes``: a contact broken into stripes (``striped``) also fails (smooth indenters).
     """
     pressure_scale, length_scale, dA, Fn = scales
     load = Fn / (pressure_scale * dA)
@@ -255,7 +257,7 @@ def _finish(
             message = "iteration stopped but checks failed: " + ", ".join(failed)
     odd_even, gaps = odd_even_amplitude(p), contact_gaps(contact)
     holes, _, share = gaps
-    oscillatory = converged and (odd_even > ODD_EVEN_LIMIT or _striped(*gaps))
+    oscillatory = converged and (odd_even > ODD_EVEN_LIMIT or (check_stripes and _striped(*gaps)))
     if oscillatory:
         converged = False
         message = (

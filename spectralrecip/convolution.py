@@ -223,3 +223,42 @@ class Convolver:
         self._cols_inv.execute()
         self._rows_inv.execute()  # c2r: overwrites _prod, rewritten by the next product
         return self._out[:, :ny].copy()
+
+
+class PeriodicConvolver:
+    """u = K (*) p on a periodic (nx, ny) lattice: one circular convolution, no padding.
+
+    The kernel is given by its symbol on the lattice's wavenumbers q = 2 pi k / L (the rfft2 half
+    spectrum, shape (nx, ny // 2 + 1)): u = irfft2(K^ rfft2(p)), the 1/N on the inverse (numpy's and
+    FFTW's convention), so that K^ is the DFT of the kernel at the lattice offsets (docs/theory.md
+    §13.1). Periodic images are the physics here, not an error: the surface and the load repeat.
+    FFTs by ``scipy.fft`` with ``threads`` workers.
+
+    Examples
+    --------
+    >>> conv = PeriodicConvolver((4, 4))
+    >>> conv.set_symbol(np.full((4, 3), 2.0))   # 2 x identity
+    >>> round(float(conv(np.ones((4, 4)))[3, 3]), 12)
+    2.0
+    """
+
+    def __init__(self, shape: tuple[int, int], threads: int | None = None) -> None:
+        self.shape = (int(shape[0]), int(shape[1]))
+        self.workers = compute_threads(threads)
+        self.kernel_hat: NDArray[np.complex128] | None = None
+        self.calls = 0
+
+    def set_symbol(self, kernel_hat: NDArray[np.complex128]) -> None:
+        """Take the symbol K^ on the rfft2 half spectrum, shape (nx, ny // 2 + 1)."""
+        want = (self.shape[0], self.shape[1] // 2 + 1)
+        if np.shape(kernel_hat) != want:
+            raise ValueError(f"symbol must have shape {want}, got {np.shape(kernel_hat)}")
+        self.kernel_hat = np.asarray(kernel_hat, dtype=complex)
+
+    def __call__(self, p: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Circular convolution u_i = sum_j K(x_i - x_j mod L) p_j on the lattice."""
+        if self.kernel_hat is None:
+            raise RuntimeError("PeriodicConvolver: set_symbol() first")
+        self.calls += 1
+        spec = scipy.fft.rfft2(p, workers=self.workers)
+        return scipy.fft.irfft2(spec * self.kernel_hat, s=self.shape, workers=self.workers)

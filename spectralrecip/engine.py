@@ -27,6 +27,7 @@ from .material import Material
 from .motion import Reciprocating, Sliding
 from .nested import flat_start, nested_start
 from .periodic import solve_periodic
+from .periodic_domain import solve_periodic_domain
 from .phases import mirror_sources, mirrored_record
 from .results import PhaseRecord, to_dataset
 from .scene import Scene
@@ -139,6 +140,8 @@ def solve(
     (solved phases' wt, their PhaseSolutions) to ``_solutions``; a periodic run takes such a pair as
     ``_start`` instead of solving its own time-parametric start sweep (``periodic.solve_periodic``).
     """
+    if scene.grid.periodic:  # a periodic surface on its own lattice (docs/theory.md §13)
+        return solve_periodic_domain(scene, threads=threads, progress=progress)
     if scene.solver.method == "periodic":
         return _solve_periodic(scene, backend=backend, threads=threads, progress=progress, start=_start)
     if scene.solver.method == "march":

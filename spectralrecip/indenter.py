@@ -17,6 +17,8 @@ import numpy as np
 from scipy.optimize import brentq
 from scipy.special import ellipe, ellipk
 
+from .rough import ROUGH_KEYS, PeriodicMap, RoughSurface
+
 #: the height of a flat punch's wall outside its face (in units of the radius): never reached
 WALL = 1e3
 
@@ -266,11 +268,13 @@ SHAPES: dict[str, tuple[type | None, tuple[str, ...], tuple[str, ...]]] = {
     "ellipsoid": (Ellipsoid, ("Rx", "Ry"), ("angle",)),
     "punch": (Punch, ("a",), ("edge",)),
     "map": (None, ("file", "spacing"), ()),
+    "rough": (None, ROUGH_KEYS[0], ROUGH_KEYS[1]),
 }
 
 
-def indenter_from_dict(d: dict[str, Any]) -> Indenter:
-    """Build an indenter from a scene's ``[indenter]`` table (``shape``, default "sphere", and its keys)."""
+def indenter_from_dict(d: dict[str, Any], periodic: bool = False) -> Indenter:
+    """Build an indenter from a scene's ``[indenter]`` table (``shape``, default "sphere", and its keys);
+    ``periodic`` (``[grid] periodic``): a map is a periodic lattice (``rough.PeriodicMap``)."""
     d = dict(d)
     shape = d.pop("shape", "sphere")
     if shape not in SHAPES:
@@ -285,7 +289,11 @@ def indenter_from_dict(d: dict[str, Any]) -> Indenter:
             f"got {sorted(d)} (allowed: {allowed})"
         )
     if shape == "map":
+        if periodic:
+            return PeriodicMap(HeightMap.read(d["file"]), d["spacing"], file=str(d["file"]))
         return HeightMap.from_file(d["file"], d["spacing"])
+    if shape == "rough":
+        return RoughSurface(**d)
     return cls(**d)
 
 
@@ -403,6 +411,11 @@ class HeightMap:
     @classmethod
     def from_file(cls, file: str, spacing: float) -> HeightMap:
         """Read ``file``: a ``.npy`` array, or NetCDF (its variable ``height``, else its only variable)."""
+        return cls(cls.read(file), spacing, file=str(file))
+
+    @staticmethod
+    def read(file: str) -> np.ndarray:
+        """The array of ``file``: a ``.npy`` array, or NetCDF (its variable ``height``, else its only one)."""
         try:
             if str(file).endswith(".npy"):
                 h = np.load(file, allow_pickle=False)
@@ -420,4 +433,4 @@ class HeightMap:
             if str(exc).startswith("indenter:"):
                 raise
             raise ValueError(f"indenter: cannot read the height map {file!r} ({exc})") from exc
-        return cls(h, spacing, file=str(file))
+        return h

@@ -21,6 +21,7 @@ import numpy as np
 from .indenter import Ellipsoid, HeightMap, Indenter, Punch, Sphere, Turned, indenter_from_dict
 from .material import Material
 from .motion import Motion, Reciprocating, Sliding, Trajectory, motion_from_dict
+from .rough import PeriodicMap, RoughSurface
 from .validate import check_scene_dict, check_table, check_value
 
 FIELDS = ("pressure", "displacement", "contact")
@@ -41,7 +42,8 @@ def _same_phase(a: np.ndarray | float, b: np.ndarray | float) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Grid:
-    """Contact domain: ``cells`` across the Hertz diameter 2 a0 and ``half_width`` in a0, or ``n`` and ``dx``."""
+    """Contact domain: ``cells`` across the Hertz diameter 2 a0 and ``half_width`` in a0, or ``n`` and ``dx``;
+    or, with ``periodic``, the lattice of a periodic surface (one period, no padding: docs/theory.md §13)."""
 
     cells: float = 32.0
     half_width: float = 1.5
@@ -49,9 +51,16 @@ class Grid:
     dx: float | None = None
     #: fewest cells across 2 a0 accepted (MIN_CELLS; the error estimate's coarse grid goes lower)
     minimum: float = field(default=8.0, repr=False, compare=False)
+    periodic: bool = False
 
     def __post_init__(self) -> None:
         check_table("grid", {"cells": self.cells, "half_width": self.half_width, "n": self.n, "dx": self.dx})
+        check_table("grid", {"periodic": self.periodic})
+        if self.periodic and (self.n is not None or self.dx is not None):
+            raise ValueError(
+                "grid: with periodic = true the grid is the periodic surface's lattice: give no n or dx "
+                "(the rough surface's n and period, or the map's shape and spacing, set it)"
+            )
         if self.n is not None or self.dx is not None:
             if self.n is None or self.dx is None:
                 raise ValueError("grid: give both n and dx, or neither")
@@ -226,7 +235,7 @@ class Scene:
         """Each part of the right class, and numbers where numbers belong."""
         parts = {
             "material": (self.material, Material),
-            "indenter": (self.indenter, Sphere | Ellipsoid | Punch | HeightMap),
+            "indenter": (self.indenter, Sphere | Ellipsoid | Punch | HeightMap | PeriodicMap),
             "motion": (self.motion, Reciprocating | Sliding | Trajectory),
             "grid": (self.grid, Grid),
             "solver": (self.solver, Solver),
@@ -285,6 +294,7 @@ class Scene:
 
     def _check_combinations(self) -> None:
         """Options that need a given motion or method."""
+        self._check_periodic()
         if self.output.track and isinstance(self.motion, Sliding):
             raise ValueError("output: track needs a reciprocating motion or a path")
         if isinstance(self.motion, Trajectory) and self.solver.method != "march":
@@ -292,10 +302,34 @@ class Scene:
                 'motion: a path is solved by the exact march only: set [solver] method = "march"'
             )
 
+    def _check_periodic(self) -> None:
+        """A periodic domain needs a periodic surface, and the reverse; what it does not support."""
+        periodic_surface = isinstance(self.indenter, PeriodicMap)
+        if isinstance(self.indenter, RoughSurface) and not self.grid.periodic:
+            raise ValueError("indenter: a rough surface is periodic: set [grid] periodic = true")
+        if not self.grid.periodic:
+            return
+        if not periodic_surface:
+            raise ValueError(
+                f'grid: periodic = true needs a periodic surface ([indenter] shape = "rough" or "map"), '
+                f"got shape {self.indenter.shape!r}"
+            )
+        if self.solver.method != "timeparametric":
+            raise ValueError(
+                "grid: periodic = true is solved by the time-parametric method only: set [solver] method = "
+                f'"timeparametric" (got {self.solver.method!r}; the march and the periodic method do not support it yet)'
+            )
+        if self.output.track:
+            raise ValueError("output: track is not available on a periodic domain (periodic = true)")
+        if getattr(self.motion, "angle", 0.0):
+            raise ValueError(
+                "motion: angle must be 0 on a periodic domain (the stroke runs along the lattice's x)"
+            )
+
     def _check_explicit_grid(self) -> None:
         """An explicit grid (n, dx) must resolve and hold the E0-Hertz contact, as a cells grid must."""
         g = self.grid
-        if g.n is None:
+        if g.n is None or g.periodic:
             return
         a0 = self.a0
         cells, half = 2.0 * a0 / g.dx, (g.n // 2) * g.dx / a0
@@ -357,6 +391,8 @@ class Scene:
         grid: dict[str, Any] = {"cells": self.grid.cells, "half_width": self.grid.half_width}
         if self.grid.n is not None:
             grid = {"n": self.grid.n, "dx": self.grid.dx}
+        if self.grid.periodic:
+            grid = {"periodic": True}
         d: dict[str, Any] = {
             "material": material,
             "indenter": self.indenter.to_dict(),
@@ -482,7 +518,7 @@ def scene_from_dict(d: dict[str, Any], text: str | None = None) -> Scene:
     motion = motion_from_dict(d["motion"])
     return Scene(
         material=Material.from_dict(d["material"]),
-        indenter=indenter_from_dict(d["indenter"]),
+        indenter=indenter_from_dict(d["indenter"], periodic=(d.get("grid") or {}).get("periodic") is True),
         motion=motion,
         Fn=float(load["Fn"]),
         Fn_t=Fn_t,
