@@ -103,6 +103,10 @@ class LatticeSymbol:
             raise ValueError(
                 f"a periodic domain needs a reciprocating or sliding motion, got {motion.kind!r}"
             )
+        if self.shape[0] % 2 == 0:
+            # the Nyquist wavenumber stands for both +-pi/dx: the average of g(q_N) and g(-q_N) =
+            # conj g(q_N), i.e. its real part, keeps the kernel real and the mirror symmetry exact
+            g[:, self.shape[0] // 2] = g[:, self.shape[0] // 2].real
         #: 1/Einf + sum_j C_j M_j per phase and q_x, shape (nwt, nx): the memory depends on q_x only
         self.g = g
 

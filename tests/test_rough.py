@@ -1,0 +1,306 @@
+"""Periodic rough surfaces ([grid] periodic = true): analytic Westergaard solutions, ContactMechanics'
+periodic solver, the hereditary memory, the steady-sliding limit, invariances, clusters, bad input."""
+
+from __future__ import annotations
+
+import tomllib
+import warnings
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+import spectralrecip as sr
+from spectralrecip.material import Material
+from spectralrecip.motion import motion_from_dict
+from spectralrecip.reference import hereditary_compliance
+from spectralrecip.rough import PeriodicMap, RoughSurface, clusters
+from spectralrecip.scene import Grid, Scene, Solver
+
+NU = 0.5
+E0 = 1.0
+ESTAR = E0 / (1.0 - NU**2)
+
+
+def periodic_scene(surface, *, Fn, Einf=E0, tau=5.0, xi0=2.0, wt=(0.0,), sliding_v=None, tol=1e-10):
+    """A scene on the periodic lattice of ``surface`` (a PeriodicMap)."""
+    material = (
+        {"E0": E0, "Einf": Einf, "nu": NU} if Einf == E0 else {"E0": E0, "Einf": Einf, "tau": tau, "nu": NU}
+    )
+    motion = (
+        {"kind": "sliding", "v": sliding_v}
+        if sliding_v is not None
+        else {"kind": "reciprocating", "xi0": xi0, "omega": 1.0}
+    )
+    return Scene(
+        material=Material.from_dict(material),
+        indenter=surface,
+        motion=motion_from_dict(motion),
+        Fn=Fn,
+        wt=(0.0,) if sliding_v is not None else tuple(wt),
+        grid=Grid(periodic=True),
+        solver=Solver(tolerance=tol),
+    )
+
+
+def westergaard(n, ny, lam, delta):
+    """h = Delta (1 - cos(2 pi x / lam)): the peak (lowest point of the profile) at x = 0."""
+    x = (np.arange(n) - (n - 1) // 2) * lam / n
+    h = delta * (1.0 - np.cos(2.0 * np.pi * x / lam))[:, None] * np.ones(ny)
+    return x, PeriodicMap(h, lam / n)
+
+
+# ------------------------------------------------------------------ Westergaard (elastic, analytic)
+def test_westergaard_full_contact():
+    """p = pbar + p* cos(2 pi x / lam), p* = pi E* Delta / lam, for pbar > p* (Johnson §13.2)."""
+    lam, delta, n, ny = 1.0, 0.01, 64, 4
+    x, surf = westergaard(n, ny, lam, delta)
+    pstar = np.pi * ESTAR * delta / lam
+    pbar = 1.5 * pstar
+    ds = sr.solve(periodic_scene(surf, Fn=pbar * lam * lam * ny / n))
+    assert ds.status.values[0] == "converged"
+    p = ds.pressure.values[0]
+    exact = pbar + pstar * np.cos(2.0 * np.pi * x / lam)
+    np.testing.assert_allclose(p, exact[:, None] * np.ones(ny), rtol=0, atol=1e-8 * pstar)
+    assert float(ds.area_fraction[0]) == 1.0
+    assert float(ds.contact_clusters[0]) == 1.0
+    assert abs(float(ds.mu[0])) < 1e-12  # elastic: no friction
+
+
+@pytest.mark.parametrize("ratio", [0.2, 0.6])
+def test_westergaard_partial_contact(ratio):
+    """Partial contact: pbar = p* sin^2(pi a / lam), p(x) = 2 pbar cos(pi x/lam) sqrt(sin^2(pi a/lam) -
+    sin^2(pi x/lam)) / sin^2(pi a/lam) for |x| < a (Westergaard 1939; Johnson §13.2)."""
+    lam, delta, n, ny = 1.0, 0.01, 512, 2
+    x, surf = westergaard(n, ny, lam, delta)
+    pstar = np.pi * ESTAR * delta / lam
+    pbar = ratio * pstar
+    a = lam / np.pi * np.arcsin(np.sqrt(ratio))
+    ds = sr.solve(periodic_scene(surf, Fn=pbar * lam * lam * ny / n))
+    assert ds.status.values[0] == "converged"
+    p = ds.pressure.values[0][:, 0]
+    s2 = np.sin(np.pi * a / lam) ** 2
+    inside = np.abs(x) < a
+    exact = np.zeros(n)
+    exact[inside] = (
+        2.0 * pbar * np.cos(np.pi * x[inside] / lam) * np.sqrt(s2 - np.sin(np.pi * x[inside] / lam) ** 2) / s2
+    )
+    dx = lam / n
+    # the contact width to a cell at each edge, the peak pressure to 0.2%, the profile to 1% of the peak
+    assert abs(float(ds.area_fraction[0]) * lam - 2.0 * a) <= 2.0 * dx
+    assert abs(p.max() / exact.max() - 1.0) < 2e-3
+    assert np.abs(p - exact).max() < 1e-2 * exact.max()
+
+
+# ------------------------------------------------------------------ ContactMechanics' periodic solver
+@pytest.mark.parametrize("seed, Fn", [(3, 0.02), (7, 0.005)])
+def test_elastic_rough_against_contactmechanics(seed, Fn):
+    """Same surface, same load: contact area and mean gap to 1% (PeriodicFFTElasticHalfSpace + its
+    constrained conjugate gradients, Polonsky-Keer)."""
+    pytest.importorskip("ContactMechanics")
+    from ContactMechanics import PeriodicFFTElasticHalfSpace
+    from ContactMechanics.Optimization import constrained_conjugate_gradients
+    from SurfaceTopography import Topography
+
+    L, n = 1.0, 64
+    surf = RoughSurface(L, n, 0.8, rms_slope=0.1, rolloff=0.5, seed=seed)
+    ds = sr.solve(periodic_scene(surf, Fn=Fn))
+    assert ds.status.values[0] == "converged"
+    h = surf.heights
+    gap = h - float(ds.penetration[0]) + ds.displacement.values[0]
+    substrate = PeriodicFFTElasticHalfSpace((n, n), ESTAR, physical_sizes=(L, L))
+    res = constrained_conjugate_gradients(
+        substrate,
+        Topography(-h, physical_sizes=(L, L)),
+        external_force=Fn,
+        pentol=1e-10 * surf.rms_height(),
+        forcetol=1e-10,
+        maxiter=100000,
+    )
+    assert res.success
+    forces = np.asarray(res.jac)
+    cm_gap = np.asarray(res.x) + h - res.offset  # CM: displacement - (topography + offset)
+    cm_area = float(np.mean(forces > 0))
+    assert abs(float(ds.area_fraction[0]) / cm_area - 1.0) < 0.01
+    assert abs(gap.mean() / cm_gap.mean() - 1.0) < 0.01
+    assert 0.0 < cm_area < 0.5
+
+
+# ------------------------------------------------------------------ the memory: independent formulations
+def test_viscoelastic_full_contact_against_hereditary_integral():
+    """A sinusoid in full contact while reciprocating: p = pbar + Delta Re[e^{iqx} / G(q, wt)], G from the
+    hereditary integral by quadrature (reference.hereditary_compliance), not the Bessel series."""
+    lam, delta, n, ny = 1.0, 0.01, 32, 2
+    x, surf = westergaard(n, ny, lam, delta)
+    Einf, tau, xi0 = 11.0, 5.0, 0.37
+    wt = (-0.4 * np.pi, 0.0, 0.3 * np.pi)
+    pbar = 20.0 * np.pi * Einf / (1 - NU**2) * delta / lam  # far above the glassy p*: full contact
+    ds = sr.solve(periodic_scene(surf, Fn=pbar * lam * lam * ny / n, Einf=Einf, tau=tau, xi0=xi0, wt=wt))
+    assert (ds.status.values == "converged").all()
+    q = 2.0 * np.pi / lam
+    for k, w in enumerate(wt):
+        g = hereditary_compliance(np.array([q * xi0]), w, Einf, [1.0 / E0 - 1.0 / Einf], [tau])[0]
+        G = 2.0 * (1.0 - NU**2) / q * g
+        # h = Delta - Delta cos(qx): u = delta - h has the mode +Delta cos(qx) = Delta Re e^{iqx}
+        exact = pbar + delta * np.real(np.exp(1j * q * x) / G)
+        np.testing.assert_allclose(ds.pressure.values[k][:, 0], exact, rtol=0, atol=1e-7 * pbar)
+        # Ft = int p du/dx dA over one period
+        ft = np.sum(exact * (-delta * q * np.sin(q * x))) * (lam / n) * lam * ny / n
+        assert abs(float(ds.Ft[k]) - ft) < 1e-7 * abs(ft) + 1e-14
+
+
+def test_reciprocating_tends_to_steady_sliding():
+    """Short memory (Xi = 0.02) and a long stroke (Gamma -> 0) at mid-stroke: the Bessel-series kernel
+    tends to steady sliding at v = xi0 omega (docs/theory.md §4.4); mu and the area agree to 2%."""
+    L, n = 1.0, 32
+    surf = RoughSurface(L, n, 0.7, rms_slope=0.1, seed=2)
+    tau, v = 0.02, 25.0  # Pi = v tau / L = 0.5, xi0 = 25 L
+    rec = sr.solve(periodic_scene(surf, Fn=0.02, Einf=11.0, tau=tau, xi0=v, wt=(0.0,)))
+    sl = sr.solve(periodic_scene(surf, Fn=0.02, Einf=11.0, tau=tau, sliding_v=v))
+    assert rec.status.values[0] == sl.status.values[0] == "converged"
+    assert abs(float(rec.mu[0]) / float(sl.mu[0]) - 1.0) < 0.02
+    assert abs(float(rec.area_fraction[0]) / float(sl.area_fraction[0]) - 1.0) < 0.02
+    assert float(sl.mu[0]) < 0.0  # friction opposes the motion along +x
+
+
+# ------------------------------------------------------------------ invariances
+def _viscoelastic_loop(surface, wt):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return sr.solve(periodic_scene(surface, Fn=0.02, Einf=11.0, tau=5.0, xi0=2.0, wt=wt))
+
+
+def test_translation_by_whole_cells():
+    """Shifting the surface by whole cells shifts the solution by the same cells; mu, area, clusters equal."""
+    surf = RoughSurface(1.0, 32, 0.8, rms_slope=0.1, seed=5)
+    moved = PeriodicMap(np.roll(surf.heights, (5, -3), axis=(0, 1)), surf.spacing)
+    wt = tuple(-0.5 * np.pi + 2.0 * np.pi * np.arange(8) / 8)  # a loop, each phase started from the last
+    a, b = _viscoelastic_loop(surf, wt), _viscoelastic_loop(moved, wt)
+    np.testing.assert_array_equal(a.status.values, b.status.values)  # a failed phase fails in both
+    ok = a.status.values == "converged"
+    assert ok.sum() >= 6
+    scale = float(a.pressure.max())
+    np.testing.assert_allclose(
+        np.roll(a.pressure.values[ok], (5, -3), axis=(1, 2)), b.pressure.values[ok], rtol=0, atol=1e-7 * scale
+    )
+    np.testing.assert_allclose(a.mu.values[ok], b.mu.values[ok], rtol=1e-6, atol=1e-12)
+    np.testing.assert_array_equal(a.contact_clusters.values, b.contact_clusters.values)
+    assert np.abs(a.mu.values).max() > 1e-3  # a viscoelastic loop, not a trivial one
+
+
+def test_mirror_of_motion_and_surface():
+    """Mirroring the surface in x and the motion (wt -> wt + pi: x_c -> -x_c) mirrors the loop:
+    p'(wt + pi, x) = p(wt, -x) and mu'(wt + pi) = -mu(wt) (docs/theory.md §4.5)."""
+    surf = RoughSurface(1.0, 32, 0.8, rms_slope=0.1, seed=6)
+    n = surf.lattice[0]
+    ic = (n - 1) // 2
+    mirror = (2 * ic - np.arange(n)) % n  # x_i -> -x_i on the lattice
+    flipped = PeriodicMap(surf.heights[mirror], surf.spacing)
+    wt = -0.5 * np.pi + 2.0 * np.pi * np.arange(8) / 8
+    a, b = _viscoelastic_loop(surf, tuple(wt)), _viscoelastic_loop(flipped, tuple(wt + np.pi))
+    np.testing.assert_array_equal(a.status.values, b.status.values)
+    ok = a.status.values == "converged"
+    assert ok.sum() >= 6
+    scale = float(a.pressure.max())
+    np.testing.assert_allclose(
+        b.pressure.values[ok], a.pressure.values[ok][:, mirror], rtol=0, atol=1e-7 * scale
+    )
+    np.testing.assert_allclose(b.mu.values[ok], -a.mu.values[ok], rtol=1e-6, atol=1e-12)
+    np.testing.assert_allclose(b.area_fraction.values, a.area_fraction.values)  # NaN where failed, in both
+
+
+# ------------------------------------------------------------------ the surface, the clusters, the Dataset
+def test_rough_surface_statistics():
+    """The requested rms slope exactly (spectral, eq. (T62)); finite differences on the lattice agree
+    within the difference error; no power beyond the short cutoff."""
+    surf = RoughSurface(2.0, 128, 0.6, rms_slope=0.2, short_cutoff=2.0 / 16, seed=9)
+    assert abs(surf.rms_slope() - 0.2) < 1e-12
+    h, dx = surf.heights, surf.spacing
+    gx = (np.roll(h, -1, 0) - np.roll(h, 1, 0)) / (2 * dx)
+    gy = (np.roll(h, -1, 1) - np.roll(h, 1, 1)) / (2 * dx)
+    fd = np.sqrt(np.mean(gx**2 + gy**2))
+    assert 0.85 * 0.2 < fd < 0.2  # central differences underestimate short waves (16 cells: ~2.5%)
+    spec = np.abs(np.fft.fft2(h))
+    q = np.hypot(*np.meshgrid(np.fft.fftfreq(128, dx), np.fft.fftfreq(128, dx), indexing="ij")) * 2 * np.pi
+    assert spec[q > 2 * np.pi / (2.0 / 16) * 1.001].max() < 1e-10 * spec.max()
+    rh = RoughSurface(2.0, 64, 0.6, rms_height=0.01, seed=9)
+    assert abs(np.std(rh.heights) - 0.01) < 1e-15
+
+
+def test_clusters_merge_across_the_period():
+    c = np.zeros((8, 6), bool)
+    c[0, 2] = c[7, 2] = True  # one patch cut by x = 0 | L
+    c[3, 0] = c[3, 5] = True  # one cut by y = 0 | L
+    c[0, 0] = c[7, 5] = True  # corners: diagonal only, two patches with 4-connectivity
+    c[5, 3] = True
+    assert clusters(c) == 5
+    assert clusters(np.zeros((4, 4), bool)) == 0
+    assert clusters(np.ones((4, 4), bool)) == 1
+    stripe = np.zeros((8, 8), bool)
+    stripe[:, 3] = True  # a stripe across the period: one patch
+    assert clusters(stripe) == 1
+
+
+def test_dataset_variables_and_scene_file(tmp_path):
+    scene = sr.load_scene("cases/rough_periodic.toml")
+    assert scene.grid.periodic and isinstance(scene.indenter, RoughSurface)
+    small = replace(scene, wt=(0.0, 0.5 * np.pi))
+    ds = sr.solve(small)
+    for name in ("area_fraction", "contact_clusters", "mu"):
+        assert ds[name].attrs["units"] == "1" and ds[name].attrs["long_name"]
+    assert ds.attrs["periodic"] == 1 and ds.attrs["period_x"] == 1.0
+    assert np.isclose(float(ds.Fn[0]), scene.Fn)  # the load: total force over one period
+    ds.drop_vars(["status", "solver_message"]).to_netcdf(tmp_path / "r.nc")
+    back = sr.load_scene(tomllib.loads(ds.attrs["scene"]))
+    np.testing.assert_array_equal(back.indenter.heights, scene.indenter.heights)
+
+
+# ------------------------------------------------------------------ bad input
+ROUGH = {"shape": "rough", "period": 1.0, "n": 32, "hurst": 0.8, "rms_slope": 0.1}
+
+
+def _scene(indenter, grid=None, solver=None, output=None):
+    d = {
+        "material": {"E0": 1.0, "Einf": 11.0, "tau": 5.0, "nu": 0.5},
+        "indenter": indenter,
+        "motion": {"kind": "reciprocating", "xi0": 2.0, "omega": 1.0},
+        "load": {"Fn": 0.02},
+        "phases": {"n": 4},
+        "grid": {"periodic": True} if grid is None else grid,
+    }
+    if solver:
+        d["solver"] = solver
+    if output:
+        d["output"] = output
+    return d
+
+
+@pytest.mark.parametrize(
+    "d, match",
+    [
+        (_scene(ROUGH, grid={}), "rough surface is periodic"),
+        (_scene({"shape": "sphere", "R": 1.0}), "needs a periodic surface"),
+        (_scene(ROUGH, solver={"method": "march"}), "time-parametric method only"),
+        (_scene(ROUGH, solver={"method": "periodic"}), "time-parametric method only"),
+        (_scene(ROUGH, grid={"periodic": True, "n": 33, "dx": 0.03}), "give no n or dx"),
+        (_scene(ROUGH, output={"track": True}), "track"),
+        (_scene({**ROUGH, "rms_height": 0.01}), "exactly one of rms_slope and rms_height"),
+        (_scene({k: v for k, v in ROUGH.items() if k != "rms_slope"}), "exactly one of rms_slope"),
+        (_scene({**ROUGH, "hurst": 1.2}), "hurst"),
+        (_scene({**ROUGH, "short_cutoff": 0.01}), "2 dx <= short_cutoff"),
+        (_scene({**ROUGH, "rolloff": 2.0}), "long_cutoff <= period"),
+        (_scene({**ROUGH, "n": 4}), "cells per period"),
+        (_scene({**ROUGH, "hurts": 0.5}), "did you mean 'hurst'"),
+        (_scene({**ROUGH, "period": -1.0}), "period must be a positive"),
+    ],
+)
+def test_bad_periodic_input(d, match):
+    with pytest.raises(ValueError, match=match):
+        sr.load_scene(d)
+
+
+def test_bad_periodic_map():
+    with pytest.raises(ValueError, match="must not be flat"):
+        PeriodicMap(np.ones((4, 4)), 0.1)
+    with pytest.raises(ValueError, match="2D array"):
+        PeriodicMap(np.ones(5), 0.1)
