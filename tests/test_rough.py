@@ -86,9 +86,9 @@ def test_westergaard_partial_contact(ratio):
         2.0 * pbar * np.cos(np.pi * x[inside] / lam) * np.sqrt(s2 - np.sin(np.pi * x[inside] / lam) ** 2) / s2
     )
     dx = lam / n
-    # the contact width to a cell at each edge, the peak pressure to 0.2%, the profile to 1% of the peak
-    assert abs(float(ds.area_fraction[0]) * lam - 2.0 * a) <= 2.0 * dx
-    assert abs(p.max() / exact.max() - 1.0) < 2e-3
+    # the contact width to a cell, the peak pressure to 1e-4, the profile to 1% of the peak (the edges)
+    assert abs(float(ds.area_fraction[0]) * lam - 2.0 * a) <= dx
+    assert abs(p.max() / exact.max() - 1.0) < 1e-4
     assert np.abs(p - exact).max() < 1e-2 * exact.max()
 
 
@@ -151,15 +151,16 @@ def test_viscoelastic_full_contact_against_hereditary_integral():
 
 def test_reciprocating_tends_to_steady_sliding():
     """Short memory (Xi = 0.02) and a long stroke (Gamma -> 0) at mid-stroke: the Bessel-series kernel
-    tends to steady sliding at v = xi0 omega (docs/theory.md §4.4); mu and the area agree to 2%."""
+    tends to steady sliding at v = xi0 omega (docs/theory.md §4.4); mu and the area agree to 1e-4 (the
+    difference falls like Xi^2: 2e-4 at Xi = 0.2, benchmarks/rough_checks.md)."""
     L, n = 1.0, 32
     surf = RoughSurface(L, n, 0.7, rms_slope=0.1, seed=2)
     tau, v = 0.02, 25.0  # Pi = v tau / L = 0.5, xi0 = 25 L
     rec = sr.solve(periodic_scene(surf, Fn=0.02, Einf=11.0, tau=tau, xi0=v, wt=(0.0,)))
     sl = sr.solve(periodic_scene(surf, Fn=0.02, Einf=11.0, tau=tau, sliding_v=v))
     assert rec.status.values[0] == sl.status.values[0] == "converged"
-    assert abs(float(rec.mu[0]) / float(sl.mu[0]) - 1.0) < 0.02
-    assert abs(float(rec.area_fraction[0]) / float(sl.area_fraction[0]) - 1.0) < 0.02
+    assert abs(float(rec.mu[0]) / float(sl.mu[0]) - 1.0) < 1e-4
+    assert abs(float(rec.area_fraction[0]) / float(sl.area_fraction[0]) - 1.0) < 1e-4
     assert float(sl.mu[0]) < 0.0  # friction opposes the motion along +x
 
 
