@@ -19,6 +19,7 @@ def test_notebooks_found():
         "master_curve",
         "parameter_study",
         "pressure_evolution",
+        "rough_surface",
         "sliding_comparison",
         "sweep_map",
     ]
