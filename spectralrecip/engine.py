@@ -28,6 +28,7 @@ from .motion import Reciprocating, Sliding
 from .nested import flat_start, nested_start
 from .periodic import solve_periodic
 from .periodic_domain import solve_periodic_domain
+from .periodic_march import march_periodic_domain
 from .phases import mirror_sources, mirrored_record
 from .results import PhaseRecord, to_dataset
 from .scene import Scene
@@ -141,6 +142,10 @@ def solve(
     ``_start`` instead of solving its own time-parametric start sweep (``periodic.solve_periodic``).
     """
     if scene.grid.periodic:  # a periodic surface on its own lattice (docs/theory.md §13)
+        if scene.solver.method == "march":
+            ds = march_periodic_domain(scene, threads=threads, progress=progress)
+            warn_if_failed(ds, "solve (march, periodic domain)", stacklevel=3)
+            return ds
         return solve_periodic_domain(scene, threads=threads, progress=progress)
     if scene.solver.method == "periodic":
         return _solve_periodic(scene, backend=backend, threads=threads, progress=progress, start=_start)

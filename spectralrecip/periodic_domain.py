@@ -268,8 +268,8 @@ def solve_periodic_domain(
 
 
 def _add_patches(ds: xr.Dataset, records: list[PhaseRecord]) -> None:
-    """area_fraction and contact_clusters (wt): NaN at a phase that did not converge."""
-    ok = np.array([r.solution.converged for r in records])
+    """area_fraction and contact_clusters (wt): NaN at a phase that did not converge (``converged``)."""
+    ok = np.asarray(ds["converged"].values, dtype=bool)
     frac = np.array([r.solution.contact.mean() for r in records])
     count = np.array([clusters(r.solution.contact) for r in records], dtype=float)
     ds["area_fraction"] = (("wt",), np.where(ok, frac, np.nan))

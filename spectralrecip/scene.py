@@ -314,16 +314,33 @@ class Scene:
                 f'grid: periodic = true needs a periodic surface ([indenter] shape = "rough" or "map"), '
                 f"got shape {self.indenter.shape!r}"
             )
-        if self.solver.method != "timeparametric":
+        if self.solver.method == "periodic":
             raise ValueError(
-                "grid: periodic = true is solved by the time-parametric method only: set [solver] method = "
-                f'"timeparametric" (got {self.solver.method!r}; the march and the periodic method do not support it yet)'
+                "grid: periodic = true is solved by the time-parametric method or the march: set [solver] "
+                'method = "timeparametric" or "march" (the exact periodic method does not support it yet)'
             )
+        if self.solver.method == "march":
+            self._check_periodic_march()
         if self.output.track:
             raise ValueError("output: track is not available on a periodic domain (periodic = true)")
         if getattr(self.motion, "angle", 0.0):
             raise ValueError(
                 "motion: angle must be 0 on a periodic domain (the stroke runs along the lattice's x)"
+            )
+
+    def _check_periodic_march(self) -> None:
+        """The march on a periodic domain: a reciprocating stroke, uniform phases on its steps."""
+        if not isinstance(self.motion, Reciprocating):
+            raise ValueError("motion: the march on a periodic domain needs a reciprocating motion")
+        wt = np.asarray(self.wt)
+        m = wt.size
+        offsets = np.sort(np.mod(wt - wt[0], 2.0 * np.pi))
+        uniform = np.allclose(offsets, 2.0 * np.pi * np.arange(m) / m, rtol=0, atol=PHASE_TOLERANCE)
+        steps = self.solver.steps_per_cycle
+        if not uniform or (steps is not None and steps % m):
+            raise ValueError(
+                "solver: the march on a periodic domain reports phases on its steps: give uniform "
+                "[phases] n and steps_per_cycle a multiple of it"
             )
 
     def _check_explicit_grid(self) -> None:

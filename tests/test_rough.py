@@ -164,6 +164,69 @@ def test_reciprocating_tends_to_steady_sliding():
     assert float(sl.mu[0]) < 0.0  # friction opposes the motion along +x
 
 
+def _exact_full_contact(x, q, delta, pbar, Einf, tau, xi0, wt):
+    """The exact periodic state of a sinusoid in full contact while reciprocating (omega = 1), from the
+    relaxation modulus R(t) = E0 + (Einf - E0) e^{-t/tau_R}, tau_R = tau E0/Einf (a standard solid):
+    u_lab = e^{-i q x_c(t)} Delta/2 per mode, p_lab = [Einf u_lab(t) - (Einf - E0)/tau_R int e^{-s/tau_R}
+    u_lab(t - s) ds] / G1(q), the integral folded over one period by Gauss-Legendre panels."""
+    tau_r = tau * E0 / Einf
+    t, w = np.polynomial.legendre.leggauss(16)
+    edges = np.linspace(0.0, 2.0 * np.pi, 201)
+    s = (0.5 * (edges[1:] + edges[:-1])[:, None] + 0.5 * np.diff(edges)[:, None] * t).ravel()
+    ws = (0.5 * np.diff(edges)[:, None] * w).ravel()
+    G1 = 2.0 * (1.0 - NU**2) / q
+    history = np.sum(ws * np.exp(-s / tau_r) * np.exp(-1j * q * xi0 * np.sin(wt - s)))
+    history /= -np.expm1(-2.0 * np.pi / tau_r)
+    F = np.exp(1j * q * xi0 * np.sin(wt)) * (
+        Einf * np.exp(-1j * q * xi0 * np.sin(wt)) - (Einf - E0) / tau_r * history
+    )
+    return pbar + delta * np.real(F / G1 * np.exp(1j * q * x))
+
+
+def test_march_full_contact_against_relaxation_integral():
+    """The exact march on the periodic lattice (docs/theory.md §13.6) against the exact periodic state of a
+    sinusoid in full contact, computed from the relaxation modulus (not the creep form the march uses):
+    second order in the time step, 2.2e-5 pbar at 128 steps per cycle (benchmarks/rough_checks.md); the
+    time-parametric answer is off by 3.5e-2 pbar here (its constant-shape error)."""
+    lam, delta, n, ny = 1.0, 0.01, 32, 2
+    x, surf = westergaard(n, ny, lam, delta)
+    Einf, tau, xi0 = 11.0, 5.0, 0.37
+    wt = tuple(-0.5 * np.pi + 2.0 * np.pi * np.arange(8) / 8)
+    pbar = 20.0 * np.pi * Einf / (1 - NU**2) * delta / lam
+    base = periodic_scene(surf, Fn=pbar * lam * lam * ny / n, Einf=Einf, tau=tau, xi0=xi0, wt=wt)
+    errors = []
+    for steps in (64, 128):
+        ds = sr.solve(replace(base, solver=replace(base.solver, method="march", steps_per_cycle=steps)))
+        assert (ds.status.values == "converged").all() and ds.attrs["periodic_converged"] == 1
+        exact = [_exact_full_contact(x, 2 * np.pi / lam, delta, pbar, Einf, tau, xi0, w) for w in wt]
+        errors.append(
+            max(np.abs(ds.pressure.values[k][:, 0] - exact[k]).max() for k in range(len(wt))) / pbar
+        )
+    assert errors[1] < 5e-5
+    assert 3.5 < errors[0] / errors[1] < 4.5  # second order in dt
+    tp = sr.solve(base)
+    tp_error = max(
+        np.abs(
+            tp.pressure.values[k][:, 0] - _exact_full_contact(x, 2 * np.pi, delta, pbar, Einf, tau, xi0, w)
+        ).max()
+        for k, w in enumerate(wt)
+    )
+    assert tp_error / pbar > 100 * errors[1]  # the reference can tell the methods apart
+
+
+def test_march_on_rough_surface_statuses():
+    """The march on a rough surface: every phase converges (each step is symmetric positive definite),
+    the cycle closes, and the outputs are there."""
+    surf = RoughSurface(1.0, 16, 0.8, rms_slope=0.1, seed=5)
+    sc = periodic_scene(
+        surf, Fn=0.02, Einf=11.0, tau=5.0, xi0=0.5, wt=tuple(-0.5 * np.pi + np.pi * np.arange(4) / 2)
+    )
+    ds = sr.solve(replace(sc, solver=replace(sc.solver, method="march")))
+    assert (ds.status.values == "converged").all() and ds.attrs["periodic_converged"] == 1
+    assert np.isfinite(ds.area_fraction.values).all() and (ds.contact_clusters.values >= 1).all()
+    assert ds.attrs["steps_per_cycle"] % 4 == 0
+
+
 # ------------------------------------------------------------------ invariances
 def _viscoelastic_loop(surface, wt):
     with warnings.catch_warnings():
@@ -281,8 +344,7 @@ def _scene(indenter, grid=None, solver=None, output=None):
     [
         (_scene(ROUGH, grid={}), "rough surface is periodic"),
         (_scene({"shape": "sphere", "R": 1.0}), "needs a periodic surface"),
-        (_scene(ROUGH, solver={"method": "march"}), "time-parametric method only"),
-        (_scene(ROUGH, solver={"method": "periodic"}), "time-parametric method only"),
+        (_scene(ROUGH, solver={"method": "periodic"}), "exact periodic method does not support"),
         (_scene(ROUGH, grid={"periodic": True, "n": 33, "dx": 0.03}), "give no n or dx"),
         (_scene(ROUGH, output={"track": True}), "track"),
         (_scene({**ROUGH, "rms_height": 0.01}), "exactly one of rms_slope and rms_height"),
@@ -297,6 +359,17 @@ def _scene(indenter, grid=None, solver=None, output=None):
 )
 def test_bad_periodic_input(d, match):
     with pytest.raises(ValueError, match=match):
+        sr.load_scene(d)
+
+
+def test_march_needs_phases_on_its_steps():
+    d = _scene(ROUGH, solver={"method": "march", "steps_per_cycle": 30})
+    d["phases"] = {"n": 4}
+    with pytest.raises(ValueError, match="reports phases on its steps"):
+        sr.load_scene(d)
+    d["phases"] = {"wt": [0.0, 0.3]}
+    d["solver"] = {"method": "march"}
+    with pytest.raises(ValueError, match="reports phases on its steps"):
         sr.load_scene(d)
 
 
