@@ -14,6 +14,8 @@ Run: python benchmarks/rough_checks.py [--out DIR]
    sliding at v = xi0 omega.
 4. Invariances on a viscoelastic loop (32 x 32, 8 phases): a shift by whole cells, a mirror of surface
    and motion.
+5. The exact march on the lattice: the full-contact sinusoid against the exact periodic state from the
+   relaxation integral, 32 to 256 steps per cycle; cases/rough_periodic.toml by both methods.
 
 Writes benchmarks/rough_checks.md headed by the command and the commit. Outside the test suite.
 """
@@ -232,6 +234,78 @@ def invariance_rows() -> list[str]:
     ]
 
 
+def march_rows() -> list[str]:
+    from dataclasses import replace
+
+    rows = [
+        "",
+        "## 5. The exact march on the periodic lattice",
+        "",
+        "The sinusoid of section 3 (32 cells, Einf/E0 = 11, Xi = 5, xi0 = 0.37 lam, 8 phases) in full contact: "
+        "the march and the time-parametric pressure against the exact periodic state from the relaxation "
+        "integral (R(t) = E0 + (Einf - E0) e^{-t/tau_R}, tau_R = tau E0/Einf; tests/test_rough.py). Test: 5e-5 "
+        "pbar at 128 steps, order 2.",
+        "",
+        "| steps per cycle | cycles | max abs(dp) / pbar, march | time-parametric | march s |",
+        "|---|---|---|---|---|",
+    ]
+    n, Einf, tau, xi0 = 32, 11.0, 5.0, 0.37
+    x, surf = westergaard(n, 2)
+    wt = tuple(-0.5 * np.pi + 2 * np.pi * np.arange(8) / 8)
+    pbar = 20 * np.pi * Einf / (1 - NU**2) * 0.01
+    base = scene(surf, pbar * 2 / n, Einf=Einf, tau=tau, xi0=xi0, wt=wt)
+    q, tau_r = 2 * np.pi, tau * E0 / Einf
+    t, w = np.polynomial.legendre.leggauss(16)
+    e = np.linspace(0, 2 * np.pi, 201)
+    s = (0.5 * (e[1:] + e[:-1])[:, None] + 0.5 * np.diff(e)[:, None] * t).ravel()
+    ws = (0.5 * np.diff(e)[:, None] * w).ravel()
+
+    def exact(theta: float) -> np.ndarray:
+        hist = np.sum(ws * np.exp(-s / tau_r) * np.exp(-1j * q * xi0 * np.sin(theta - s))) / -np.expm1(
+            -2 * np.pi / tau_r
+        )
+        F = np.exp(1j * q * xi0 * np.sin(theta)) * (
+            Einf * np.exp(-1j * q * xi0 * np.sin(theta)) - (Einf - E0) / tau_r * hist
+        )
+        return pbar + 0.01 * np.real(F / (2 * (1 - NU**2) / q) * np.exp(1j * q * x))
+
+    tp = sr.solve(base)
+    e_tp = max(np.abs(tp.pressure.values[k][:, 0] - exact(w_)).max() for k, w_ in enumerate(wt)) / pbar
+    for steps in (32, 64, 128, 256):
+        t0 = time.perf_counter()
+        ds = sr.solve(replace(base, solver=replace(base.solver, method="march", steps_per_cycle=steps)))
+        wall = time.perf_counter() - t0
+        err = max(np.abs(ds.pressure.values[k][:, 0] - exact(w_)).max() for k, w_ in enumerate(wt)) / pbar
+        rows.append(f"| {steps} | {ds.attrs['cycles']} | {err:.2e} | {e_tp:.2e} | {wall:.2f} |")
+    sc = sr.load_scene(str(ROOT / "cases" / "rough_periodic.toml"))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        t0 = time.perf_counter()
+        tp = sr.solve(sc)
+        t_tp = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        m = sr.solve(replace(sc, solver=replace(sc.solver, method="march")))
+        t_m = time.perf_counter() - t0
+    ok = (tp.status.values == "converged") & (m.status.values == "converged")
+    dmu = np.abs(tp.mu.values[ok] - m.mu.values[ok])
+    top = np.abs(m.mu.values[ok]).max()
+    da = np.abs(tp.area_fraction.values[ok] / m.area_fraction.values[ok] - 1)
+    rows += [
+        "",
+        "cases/rough_periodic.toml (64 x 64, Xi = 5, xi0 = 2 L, 16 phases): the time-parametric loop against the "
+        "march, the constant-shape error on a rough surface.",
+        "",
+        "| march steps per cycle, cycles, periodic | phases converged (TP, march) | max abs(dmu) / max abs(mu) | "
+        "rms abs(dmu) / max abs(mu) | max relative d area | max abs(mu), march | TP s | march s |",
+        "|---|---|---|---|---|---|---|---|",
+        f"| {m.attrs['steps_per_cycle']}, {m.attrs['cycles']}, {m.attrs['periodic_converged']} | "
+        f"{int((tp.status.values == 'converged').sum())}, {int((m.status.values == 'converged').sum())} of 16 | "
+        f"{dmu.max() / top:.2f} | {np.sqrt(np.mean(dmu**2)) / top:.2f} | {da.max():.3f} | {top:.4f} | "
+        f"{t_tp:.1f} | {t_m:.1f} |",
+    ]
+    return rows
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=None, help="folder of rough_checks.md (default benchmarks/)")
@@ -240,7 +314,7 @@ def main() -> None:
         "rough_checks.py", _provenance.options({k: v for k, v in vars(args).items() if v})
     )
     rows = ["# Periodic rough surfaces: the checks", ""]
-    rows += contactmechanics() + westergaard_rows() + memory_rows() + invariance_rows()
+    rows += contactmechanics() + westergaard_rows() + memory_rows() + invariance_rows() + march_rows()
     rows += [
         "",
         "OMP_NUM_THREADS=1; the machine (2 cores) was shared with other sessions: times are indicative.",
