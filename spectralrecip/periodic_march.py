@@ -29,10 +29,17 @@ import numpy as np
 import scipy.fft
 import xarray as xr
 
+from .convolution import PeriodicConvolver
 from .fixed_point import anderson
 from .march import StepFailure, _failed_steps_message, _mark_converged_phases
 from .motion import Reciprocating
-from .periodic_domain import LatticeSymbol, _add_patches, lattice_coordinates, lattice_wavenumbers
+from .periodic_domain import (
+    LatticeSymbol,
+    _add_patches,
+    lattice_block,
+    lattice_coordinates,
+    lattice_wavenumbers,
+)
 from .results import PhaseRecord, to_dataset
 from .rough import PeriodicMap
 from .scene import PHASE_TOLERANCE, Scene
@@ -81,8 +88,6 @@ class _Stepper:
         nyh = self.shape[1] // 2 + 1
         self.w = np.zeros((C.size, self.shape[0], nyh), dtype=complex)
         self.p_prev = np.zeros((self.shape[0], nyh), dtype=complex)
-        from .convolution import PeriodicConvolver
-
         self.conv = PeriodicConvolver(self.shape, threads=threads)
         self.conv.set_symbol(self.c_eff * self.G1 + 0j)
         self._kernel = None
@@ -96,8 +101,6 @@ class _Stepper:
         return s
 
     def _block(self, active: np.ndarray) -> np.ndarray:
-        from .periodic_domain import lattice_block
-
         if self._kernel is None:
             self._kernel = scipy.fft.irfft2(self.c_eff * self.G1, s=self.shape)
         return lattice_block(self._kernel)(active)
@@ -105,6 +108,15 @@ class _Stepper:
     def state(self) -> np.ndarray:
         z = np.concatenate([self.w.ravel(), self.p_prev.ravel()])
         return np.concatenate([z.real, z.imag])
+
+    def state_mask(self) -> np.ndarray:
+        """Entries of ``state`` other than the q = 0 mode (fixed by the load, it measures no change)."""
+        w = np.ones(self.w.shape, dtype=bool)
+        w[:, 0, 0] = False
+        p = np.ones(self.p_prev.shape, dtype=bool)
+        p[0, 0] = False
+        z = np.concatenate([w.ravel(), p.ravel()])
+        return np.concatenate([z, z])
 
     def set_state(self, x: np.ndarray) -> None:
         half = x.size // 2
@@ -116,7 +128,7 @@ class _Stepper:
     def relax_at(self, xc: float, tolerance: float) -> PhaseSolution:
         """The relaxed state at the indenter position xc: the elastic contact with E0, held for ever."""
         mat = self.scene.material
-        conv = type(self.conv)(self.shape, threads=self.workers)
+        conv = PeriodicConvolver(self.shape, threads=self.workers)
         conv.set_symbol(self.G1 / mat.E0 + 0j)
         sol = self._solve(conv, self.h, (None, None), tolerance, symmetric=True)
         p_lab = np.conj(self.shift(xc)) * scipy.fft.rfft2(sol.pressure)
@@ -210,24 +222,23 @@ def march_periodic_domain(
     change, rho, prev, cycles = np.inf, 0.0, None, 0
     reported: dict[int, tuple[PhaseSolution, float]] = {}
     failures: list[StepFailure] = []
+    mask = st.state_mask()
+    keep = set(at.tolist())  # only the reported steps' fields are kept
     for cycles in range(1, opts.max_cycles + 1):
         st.set_state(x_state)
         reported, failures = {}, []
-        u_first = None
         for k, theta in enumerate(grid):
             sol, Ft = st.step(float(mot.xc(theta)), opts.tolerance)
             if not sol.converged:
                 failures.append(
                     StepFailure(k + 1, steps, f"wt/pi = {theta / np.pi:.4f}", sol.status, sol.message)
                 )
-            if k == 0:
-                u_first = sol.displacement
-            reported[k] = (sol, Ft)
+            if k in keep:
+                reported[k] = (sol, Ft)
         fx = st.state()
         g = fx - x_state
-        u_last = reported[steps - 1][0].displacement
         # the change of the state over the cycle, as a distance to the fixed point (as ``march.march``)
-        d = float(np.max(np.abs(fx - x_state))) / max(float(np.max(np.abs(fx))), 1e-300)
+        d = float(np.max(np.abs(fx - x_state)[mask])) / max(float(np.max(np.abs(fx[mask]))), 1e-300)
         if prev is not None and prev > 0:
             rho = min(max(d / prev, 0.0), 0.95)
         prev = d
@@ -240,7 +251,6 @@ def march_periodic_domain(
         hist_x.append(x_state.copy())
         hist_g.append(g.copy())
         x_state = anderson(hist_x[:-1][-5:], hist_g[:-1][-5:], x_state, g)
-    del u_first, u_last
     records = [PhaseRecord(solution=reported[int(i)][0], Ft=reported[int(i)][1]) for i in at]
     surface = scene.indenter
     x, y = lattice_coordinates(surface)
