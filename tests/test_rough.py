@@ -6,6 +6,7 @@ from __future__ import annotations
 import tomllib
 import warnings
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -306,7 +307,7 @@ def test_clusters_merge_across_the_period():
 
 
 def test_dataset_variables_and_scene_file(tmp_path):
-    scene = sr.load_scene("cases/rough_periodic.toml")
+    scene = sr.load_scene(Path(__file__).resolve().parents[1] / "cases" / "rough_periodic.toml")
     assert scene.grid.periodic and isinstance(scene.indenter, RoughSurface)
     small = replace(scene, wt=(0.0, 0.5 * np.pi))
     ds = sr.solve(small)
