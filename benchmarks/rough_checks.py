@@ -1,4 +1,4 @@
-"""The checks of the periodic domain ([grid] periodic = true, docs/theory.md §13), as tables: what
+"""The checks of the periodic domain ([grid] periodic = true, docs/theory.md §14), as tables: what
 tests/test_rough.py asserts, with the measured numbers.
 
 Run: python benchmarks/rough_checks.py [--out DIR]

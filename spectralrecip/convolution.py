@@ -231,7 +231,7 @@ class PeriodicConvolver:
     The kernel is given by its symbol on the lattice's wavenumbers q = 2 pi k / L (the rfft2 half
     spectrum, shape (nx, ny // 2 + 1)): u = irfft2(K^ rfft2(p)), the 1/N on the inverse (numpy's and
     FFTW's convention), so that K^ is the DFT of the kernel at the lattice offsets (docs/theory.md
-    §13.1). Periodic images are the physics here, not an error: the surface and the load repeat.
+    §14.1). Periodic images are the physics here, not an error: the surface and the load repeat.
     FFTs by ``scipy.fft`` with ``threads`` workers.
 
     Examples

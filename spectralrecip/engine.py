@@ -141,7 +141,7 @@ def solve(
     (solved phases' wt, their PhaseSolutions) to ``_solutions``; a periodic run takes such a pair as
     ``_start`` instead of solving its own time-parametric start sweep (``periodic.solve_periodic``).
     """
-    if scene.grid.periodic:  # a periodic surface on its own lattice (docs/theory.md §13)
+    if scene.grid.periodic:  # a periodic surface on its own lattice (docs/theory.md §14)
         if scene.solver.method == "march":
             ds = march_periodic_domain(scene, threads=threads, progress=progress)
             warn_if_failed(ds, "solve (march, periodic domain)", stacklevel=3)

@@ -3,16 +3,16 @@
 With ``[grid] periodic = true`` the surface (``rough.PeriodicMap``, ``rough.RoughSurface``) and the
 load repeat with the lattice's periods Lx, Ly, and so does the solid's response. The compliance of
 docs/theory.md §3.3 (eqs. (T14)-(T15)) is then sampled on the lattice's own wavenumbers
-q = 2 pi k / L (§13.1, eq. (T61)) and applied by one circular convolution
+q = 2 pi k / L (§14.1, eq. (T71)) and applied by one circular convolution
 (``convolution.PeriodicConvolver``): the memory trail wraps around the period, which is the
 physics of a periodic surface (xi0 may exceed the period). The q = 0 mode of a half-space is left
-out (§13.2): the mean displacement is the penetration's reference, and the load is the total
+out (§14.2): the mean displacement is the penetration's reference, and the load is the total
 normal force Fn over one period (mean pressure Fn / (Lx Ly)). There is no domain edge, so no
 ``ContactEdgeError``; the contact checks are those of every phase solve (``solver.solve_phase``),
 without the stripe test of smooth indenters.
 
 Per phase the Dataset adds the real contact area fraction ``area_fraction`` and the number of
-contact patches ``contact_clusters`` (eq. (T66)), NaN where a phase failed.
+contact patches ``contact_clusters`` (eq. (T76)), NaN where a phase failed.
 """
 
 from __future__ import annotations
@@ -42,20 +42,20 @@ FloatArray = np.ndarray
 
 def lattice_wavenumbers(shape: tuple[int, int], dx: float) -> tuple[FloatArray, FloatArray]:
     """(q_x, q_y) on the rfft2 half spectrum of an (nx, ny) lattice of cells dx: q = 2 pi k / (n dx),
-    shapes (nx, 1) and (1, ny // 2 + 1), 1/length (eq. (T61))."""
+    shapes (nx, 1) and (1, ny // 2 + 1), 1/length (eq. (T71))."""
     qx = 2.0 * np.pi * np.fft.fftfreq(shape[0], dx)
     qy = 2.0 * np.pi * np.fft.rfftfreq(shape[1], dx)
     return qx[:, None], qy[None, :]
 
 
 class LatticeSymbol:
-    """The compliance K^(q, theta_i) of each phase on the lattice's wavenumbers (docs/theory.md §13.1).
+    """The compliance K^(q, theta_i) of each phase on the lattice's wavenumbers (docs/theory.md §14.1).
 
     K^(q, theta) = G1(|q|) [1/Einf + sum_j C_j M_j(q_x xi0, theta)] (eqs. (T14)-(T15)), G1 the elastic
     solid's unit-modulus symbol (``Material.solid.symbol``: a half-space or a layer), M_j the Bessel
     series (``bessel.memory_symbol``) for a reciprocating stroke and 1 / (1 - i q_x v tau_j) for steady
     sliding (eq. (T19)); for an elastic material 1/E0. The q = 0 term is G1(0) where that is finite
-    (a layer on a rigid base), else 0 (a half-space: eq. (T63)).
+    (a layer on a rigid base), else 0 (a half-space: eq. (T73)).
 
     Parameters
     ----------
@@ -79,7 +79,7 @@ class LatticeSymbol:
         q = np.hypot(qx, qy)
         with np.errstate(divide="ignore", invalid="ignore"):
             G1 = np.asarray(material.solid.symbol(q), dtype=float)
-        G1[0, 0] = G1[0, 0] if np.isfinite(G1[0, 0]) else 0.0  # eq. (T63)
+        G1[0, 0] = G1[0, 0] if np.isfinite(G1[0, 0]) else 0.0  # eq. (T73)
         self.G1 = G1
         self.harmonics_evaluated = 0
         at_rest = isinstance(motion, Sliding) and motion.v == 0.0
@@ -115,7 +115,7 @@ class LatticeSymbol:
         return self.G1 * self.g[i][:, None]
 
     def kernel(self, i: int) -> np.ndarray:
-        """The kernel at the lattice offsets (ix mod nx, iy mod ny), length per pressure (eq. (T64))."""
+        """The kernel at the lattice offsets (ix mod nx, iy mod ny), length per pressure (eq. (T74))."""
         return scipy.fft.irfft2(self.symbol(i), s=self.shape)
 
 

@@ -1,12 +1,12 @@
 """The exact lab-frame march on a periodic domain (``[solver] method = "march"``, ``[grid] periodic = true``).
 
-The march of docs/theory.md §8 written per Fourier mode of the periodic lattice (§13.6). In the
+The march of docs/theory.md §8 written per Fourier mode of the periodic lattice (§14.6). In the
 lab frame the surface pressure is p_lab(X, t) = P(X - x_c(t), t), P the pressure in the indenter
 frame, so p^_lab(q, t) = e^{-i q_x x_c} P^(q, t): on a periodic lattice a sub-cell move of the
 indenter is an exact phase factor, and the lab and indenter grids are the same lattice. The creep
 law u = G1 [p/Einf + sum_j C_j w_j], with the internal variables
 w_j(q, t) = (1/tau_j) int_{-inf}^t e^{-(t - t')/tau_j} p^_lab(q, t') dt', is integrated exactly over a
-step dt with p^_lab linear in time (eq. (T67)):
+step dt with p^_lab linear in time (eq. (T77)):
 
     w_j^n = E_j w_j^{n-1} + a_j p^_lab^{n-1} + b_j p^_lab^n,
     E_j = e^{-r_j}, a_j = (1 - E_j)/r_j - E_j, b_j = 1 - (1 - E_j)/r_j, r_j = dt/tau_j,
@@ -68,7 +68,7 @@ class _Stepper:
         surface: PeriodicMap = scene.indenter
         self.scene, self.shape, self.dx = scene, surface.lattice, surface.spacing
         self.h = surface.heights
-        # the solid's unit-modulus symbol with the q = 0 rule of eq. (T63)
+        # the solid's unit-modulus symbol with the q = 0 rule of eq. (T73)
         self.G1 = LatticeSymbol(mat, mot, self.shape, self.dx, np.zeros(1)).G1
         qx = lattice_wavenumbers(self.shape, self.dx)[0]
         self.nyquist = self.shape[0] % 2 == 0
@@ -170,7 +170,7 @@ class _Stepper:
         slope = scipy.fft.irfft2(
             1j * self.qx_odd * (self.c_eff * self.G1 * P + self.G1 * S * H), s=self.shape
         )
-        Ft = float(np.sum(sol.pressure * slope) * self.dx * self.dx)  # eq. (T65) with the history
+        Ft = float(np.sum(sol.pressure * slope) * self.dx * self.dx)  # eq. (T75) with the history
         sol.displacement = u_total
         p_lab = np.conj(S) * P
         self.w = (
@@ -190,7 +190,7 @@ def march_periodic_domain(
     threads: int | None = None,
     progress: Callable[[int, int, float], None] | None = None,
 ) -> xr.Dataset:
-    """The periodic steady state of the exact march on a periodic domain (docs/theory.md §13.6).
+    """The periodic steady state of the exact march on a periodic domain (docs/theory.md §14.6).
 
     Steps per cycle: ``[solver] steps_per_cycle`` or ``default_steps``; cycles until the relative
     change of the displacement over a cycle, as a distance to the fixed point, is below

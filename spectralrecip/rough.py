@@ -2,12 +2,12 @@
 
 A periodic surface is its own lattice: heights h[i, j] on cells of size ``spacing`` (length), the
 period being the lattice (nx spacing by ny spacing). With ``[grid] periodic = true`` this lattice is
-the contact domain (docs/theory.md §13). The heights are the indenter's profile, as for every
+the contact domain (docs/theory.md §14). The heights are the indenter's profile, as for every
 indenter of the package: measured from the lowest sample, positive away from the solid, so the
 lowest points touch first (a measured topography z of a counter-face, peaks up, is h = max z - z).
 
 - ``PeriodicMap``: a given array (``[indenter] shape = "map"`` with ``[grid] periodic = true``);
-- ``RoughSurface``: a random self-affine surface with the isotropic spectrum of eq. (T60)
+- ``RoughSurface``: a random self-affine surface with the isotropic spectrum of eq. (T70)
   (``[indenter] shape = "rough"``);
 - ``clusters``: the number of connected contact patches on the periodic lattice.
 """
@@ -24,7 +24,7 @@ FloatArray = NDArray[np.float64]
 
 
 def _wavenumbers(shape: tuple[int, int], spacing: float) -> tuple[FloatArray, FloatArray]:
-    """(q_x, q_y) of the full 2D FFT of a lattice (1/length): q = 2 pi k / L, eq. (T61)."""
+    """(q_x, q_y) of the full 2D FFT of a lattice (1/length): q = 2 pi k / L, eq. (T71)."""
     qx = 2.0 * np.pi * np.fft.fftfreq(shape[0], spacing)
     qy = 2.0 * np.pi * np.fft.fftfreq(shape[1], spacing)
     return qx[:, None] + 0.0 * qy[None, :], 0.0 * qx[:, None] + qy[None, :]
@@ -115,7 +115,7 @@ class PeriodicMap:
         return float(np.std(self.heights))
 
     def rms_slope(self) -> float:
-        """sqrt(mean |grad h|^2) from the spectrum (dimensionless), eq. (T62)."""
+        """sqrt(mean |grad h|^2) from the spectrum (dimensionless), eq. (T72)."""
         qx, qy = _wavenumbers(self.heights.shape, self.spacing)
         power = np.abs(np.fft.fft2(self.heights)) ** 2 / self.heights.size**2
         return float(np.sqrt(np.sum((qx**2 + qy**2) * power)))
@@ -142,11 +142,11 @@ ROUGH_KEYS = (
 class RoughSurface(PeriodicMap):
     """A random self-affine periodic surface on an n x n lattice of period L (length units).
 
-    The isotropic power spectrum (eq. (T60)) is flat from the long cutoff 2 pi / long_cutoff to
+    The isotropic power spectrum (eq. (T70)) is flat from the long cutoff 2 pi / long_cutoff to
     the rolloff 2 pi / rolloff, falls as q^(-2 (1 + H)) from there to the short cutoff
     2 pi / short_cutoff, and is zero outside; the Fourier phases are uniform random (numpy's
     ``default_rng(seed)``), the amplitudes sqrt(C(q)). The surface is then scaled to the given
-    rms height or rms slope, measured on the lattice (eq. (T62)).
+    rms height or rms slope, measured on the lattice (eq. (T72)).
 
     Parameters
     ----------
@@ -224,7 +224,7 @@ class RoughSurface(PeriodicMap):
 def self_affine(
     n: int, dx: float, hurst: float, wavelengths: tuple[float, float, float], seed: int
 ) -> FloatArray:
-    """A random self-affine field on the n x n lattice of cells dx (unscaled), eq. (T60).
+    """A random self-affine field on the n x n lattice of cells dx (unscaled), eq. (T70).
 
     ``wavelengths`` = (long_cutoff, rolloff, short_cutoff), length. The spectrum is sampled at
     q = 2 pi k / (n dx); the field is real (Hermitian spectrum, by ``irfft2``).
@@ -244,7 +244,7 @@ def self_affine(
 
 
 def clusters(contact: NDArray[np.bool_]) -> int:
-    """Connected contact patches on the periodic lattice (4-neighbour connectivity), eq. (T66).
+    """Connected contact patches on the periodic lattice (4-neighbour connectivity), eq. (T76).
 
     ``scipy.ndimage.label`` on the lattice, then the labels that touch across the edges
     x = 0 | x = L and y = 0 | y = L merged (union-find): a patch cut by the period is one patch.

@@ -43,7 +43,7 @@ def _same_phase(a: np.ndarray | float, b: np.ndarray | float) -> np.ndarray:
 @dataclass(frozen=True)
 class Grid:
     """Contact domain: ``cells`` across the Hertz diameter 2 a0 and ``half_width`` in a0, or ``n`` and ``dx``;
-    or, with ``periodic``, the lattice of a periodic surface (one period, no padding: docs/theory.md §13)."""
+    or, with ``periodic``, the lattice of a periodic surface (one period, no padding: docs/theory.md §14)."""
 
     cells: float = 32.0
     half_width: float = 1.5

@@ -185,7 +185,7 @@ def _exact_full_contact(x, q, delta, pbar, Einf, tau, xi0, wt):
 
 
 def test_march_full_contact_against_relaxation_integral():
-    """The exact march on the periodic lattice (docs/theory.md §13.6) against the exact periodic state of a
+    """The exact march on the periodic lattice (docs/theory.md §14.6) against the exact periodic state of a
     sinusoid in full contact, computed from the relaxation modulus (not the creep form the march uses):
     second order in the time step, 2.2e-5 pbar at 128 steps per cycle (benchmarks/rough_checks.md); the
     time-parametric answer is off by 3.5e-2 pbar here (its constant-shape error)."""
@@ -276,7 +276,7 @@ def test_mirror_of_motion_and_surface():
 
 # ------------------------------------------------------------------ the surface, the clusters, the Dataset
 def test_rough_surface_statistics():
-    """The requested rms slope exactly (spectral, eq. (T62)); finite differences on the lattice agree
+    """The requested rms slope exactly (spectral, eq. (T72)); finite differences on the lattice agree
     within the difference error; no power beyond the short cutoff."""
     surf = RoughSurface(2.0, 128, 0.6, rms_slope=0.2, short_cutoff=2.0 / 16, seed=9)
     assert abs(surf.rms_slope() - 0.2) < 1e-12
