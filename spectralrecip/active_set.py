@@ -146,6 +146,7 @@ def solve_phase(
     factors: Factors | None = None,
     dense_first: int = DENSE_FIRST,
     inexact_tolerance: float = INEXACT_TOLERANCE,
+    check_stripes: bool = True,
 ) -> PhaseSolution:
     """Solve the load-controlled contact problem for one compliance operator.
 
@@ -192,6 +193,9 @@ def solve_phase(
         Linear-solve tolerance while the contact set still moves (inexact Newton; the stable set
         is then solved to ``tolerance``): ``[solver] inexact_tolerance``, default
         ``tuning.INEXACT_TOLERANCE``; 0: every solve to ``tolerance``.
+    check_stripes : bool
+        A contact broken into stripes counts as spurious (``contact_checks.striped``): true for a
+        smooth indenter; false for a rough surface, whose contact is many patches by nature.
 
     Besides ``max_iterations`` the iteration stops on a repeated active set
     ("cycling") and when ``STALL_ITERATIONS`` iterations bring no fewer violating
@@ -303,7 +307,20 @@ def solve_phase(
             scaled_block, hs, load, solved, p, delta, tolerance, status, message
         )
     scales = (pressure_scale, length_scale, dA, Fn)
-    sol = _finish(p, delta, op, hs, scales, converged, message, (it, linear_total), thresholds, t0, status)
+    sol = _finish(
+        p,
+        delta,
+        op,
+        hs,
+        scales,
+        converged,
+        message,
+        (it, linear_total),
+        thresholds,
+        t0,
+        status,
+        check_stripes,
+    )
     if sol.status == "oscillatory":
         _classify_alternation(sol, _definite(scaled_block, sol.contact) if scaled_block else (None, None))
     return sol

@@ -22,6 +22,8 @@ from .march import march
 from .material import Material
 from .motion import Reciprocating, Sliding
 from .periodic import solve_periodic
+from .periodic_domain import solve_periodic_domain
+from .periodic_march import march_periodic_domain
 from .phases import mirror_sources, mirrored_record, refined_lattice
 from .results import PhaseRecord, to_dataset
 from .scene import Scene
@@ -105,7 +107,15 @@ def solve(
     """
     t_start = time.perf_counter()
     rerun = _rerun(backend, threads)
-    if scene.solver.method == "periodic":
+    if scene.grid.periodic:  # a periodic surface on its own lattice (docs/theory.md §14)
+        if scene.solver.method == "march":
+            ds, label = (
+                march_periodic_domain(scene, threads=threads, progress=progress),
+                "march, periodic domain",
+            )
+        else:
+            ds, label = solve_periodic_domain(scene, threads=threads, progress=progress), "periodic domain"
+    elif scene.solver.method == "periodic":
         ds, label = (
             _solve_periodic(scene, rerun, backend=backend, threads=threads, progress=progress, start=_start),
             "periodic",
@@ -122,7 +132,8 @@ def solve(
     log.info("solved %d phases in %.2f s", ds.sizes["wt"], ds.attrs["run_time"])
     what = f"solve ({label})" if label else "solve"
     warn_if_failed(ds, what, stacklevel=3)
-    warn_if_coarse(ds, what, stacklevel=3)
+    if not scene.grid.periodic:  # a rough contact is many patches: its size is no resolution test
+        warn_if_coarse(ds, what, stacklevel=3)
     return ds
 
 
