@@ -177,6 +177,8 @@ class LatticeOperator:
             restrict=None,
             symmetric=self.symmetric,
             time_limit=scene.solver.time_limit,
+            dense_first=scene.solver.dense_first,
+            inexact_tolerance=scene.solver.inexact_tolerance,
             check_stripes=False,
         )
 

@@ -153,6 +153,8 @@ class _Stepper:
             block=self._block if conv is self.conv else None,
             symmetric=symmetric,
             time_limit=sc.solver.time_limit,
+            dense_first=sc.solver.dense_first,
+            inexact_tolerance=sc.solver.inexact_tolerance,
             check_stripes=False,
         )
 
