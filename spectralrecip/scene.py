@@ -8,216 +8,32 @@ user's own consistent set, recorded as given in ``[units]``.
 
 from __future__ import annotations
 
-import math
-import numbers
 import tomllib
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from .indenter import Cylinder, Ellipsoid, HeightMap, Indenter, Punch, Sphere, Turned, indenter_from_dict
+from .indenter import Cylinder, Indenter, Turned, indenter_from_dict
 from .material import Material
 from .motion import Motion, Reciprocating, Sliding, Trajectory, motion_from_dict
-from .rough import PeriodicMap, RoughSurface
-from .tuning import DENSE_FIRST, DENSE_LIMIT, INEXACT_TOLERANCE, STEP_CELLS, SUBCELLS
-from .validate import check_scene_dict, check_table, check_value
+from .scene_checks import check_scene
+from .scene_tables import (  # noqa: F401  (re-exported: the option tables and the shared names)
+    FIELDS,
+    METHODS,
+    PHASE_TOLERANCE,
+    TUNING,
+    Grid,
+    Output,
+    Solver,
+    Units,
+    _same_phase,
+)
+from .validate import check_scene_dict
 
-FIELDS = ("pressure", "displacement", "contact")
 DEFAULT_SCENE = "putignano2016.toml"
-#: two phases closer than this (rad) are the same phase, everywhere: ``[output] field_wt``
-#: against the scene's phases, a phase and the one half a cycle earlier (``phases.mirror_sources``),
-#: the march's reported phases against its time steps
-PHASE_TOLERANCE = 1e-9
-#: ``[solver] method``: the time-parametric loop, the exact lab march, the exact periodic state
-#: in the indenter frame (docs/theory.md §11)
-METHODS = ("timeparametric", "march", "periodic")
-#: the ``[solver]`` tuning options (their defaults and measurements: ``spectralrecip.tuning``)
-TUNING = ("step_cells", "subcells", "dense_first", "inexact_tolerance")
-
-
-def _same_phase(a: np.ndarray | float, b: np.ndarray | float) -> np.ndarray:
-    """Elementwise: are the phases a and b (rad, not reduced mod 2 pi) the same, within PHASE_TOLERANCE?"""
-    return np.abs(np.asarray(a) - np.asarray(b)) <= PHASE_TOLERANCE
-
-
-@dataclass(frozen=True)
-class Grid:
-    """Contact domain: ``cells`` across the Hertz diameter 2 a0 and ``half_width`` in a0, or ``n`` and ``dx``;
-    or, with ``periodic``, the lattice of a periodic surface (one period, no padding: docs/theory.md §14)."""
-
-    cells: float = 32.0
-    half_width: float = 1.5
-    n: int | None = None
-    dx: float | None = None
-    #: fewest cells across 2 a0 accepted (MIN_CELLS; the error estimate's coarse grid goes lower)
-    minimum: float = field(default=8.0, repr=False, compare=False)
-    periodic: bool = False
-
-    def __post_init__(self) -> None:
-        check_table("grid", {"cells": self.cells, "half_width": self.half_width, "n": self.n, "dx": self.dx})
-        check_table("grid", {"periodic": self.periodic})
-        if self.periodic and (self.n is not None or self.dx is not None):
-            raise ValueError(
-                "grid: with periodic = true the grid is the periodic surface's lattice: give no n or dx "
-                "(the rough surface's n and period, or the map's shape and spacing, set it)"
-            )
-        if self.n is not None or self.dx is not None:
-            if self.n is None or self.dx is None:
-                raise ValueError("grid: give both n and dx, or neither")
-            if int(self.n) != self.n or self.n < 3 or self.n % 2 == 0:
-                raise ValueError(f"grid: n must be an odd integer >= 3 (centred grid), got {self.n!r}")
-            if not np.isfinite(self.dx) or self.dx <= 0:
-                raise ValueError(f"grid: dx must be a positive length, got {self.dx!r}")
-        if not np.isfinite(self.cells) or self.cells < self.minimum:
-            raise ValueError(
-                f"grid: cells = {self.cells!r}: at least {self.minimum:g} cells across the contact "
-                "diameter 2 a0 are needed (16 for ~1% in mu, 32 for ~0.2%: README, error against run time)"
-            )
-        if not np.isfinite(self.half_width) or self.half_width <= 0.5:
-            raise ValueError(f"grid: half_width (in a0) must be > 0.5, got {self.half_width!r}")
-
-    def coarsened(self) -> Grid:
-        """The same domain with cells twice as large (for the error estimate)."""
-        if self.n is not None and self.dx is not None:
-            return replace(self, n=2 * math.ceil((self.n // 2) / 2) + 1, dx=2.0 * self.dx, minimum=2.0)
-        return replace(self, cells=self.cells / 2.0, minimum=2.0)
-
-    def resolve(self, a0: float) -> tuple[int, float]:
-        """Odd cell count n (per side) and cell size dx for Hertz radius a0."""
-        if self.n is not None and self.dx is not None:
-            return int(self.n), float(self.dx)
-        dx = 2.0 * a0 / self.cells
-        return 2 * math.ceil(self.half_width * a0 / dx) + 1, dx
-
-
-@dataclass(frozen=True)
-class Solver:
-    """Contact solver options: linear-solve tolerance, active-set iteration and time caps (s per phase).
-
-    The numerical tuning options (``spectralrecip.tuning``, each default with its measurement):
-    ``step_cells`` (the march's largest move per step, cells), ``subcells`` (the time-parametric
-    trail's sub-lattice, h = dx / subcells), ``dense_first`` (contact sets of up to this many cells
-    solved by LU) and ``inexact_tolerance`` (linear-solve tolerance while the contact set moves).
-    """
-
-    tolerance: float = 1e-10
-    max_iterations: int = 100
-    mirror: bool = True
-    method: str = "timeparametric"
-    steps_per_cycle: int | None = None
-    max_cycles: int = 30
-    cycle_tolerance: float = 1e-4
-    start: str = "periodic"
-    error_estimate: bool = True
-    time_limit: float = 300.0
-    initial: str = "nested"
-    periodic_phases: int | None = None
-    phase_tolerance: float = 0.015
-    step_cells: float = STEP_CELLS
-    subcells: int = SUBCELLS
-    dense_first: int = DENSE_FIRST
-    inexact_tolerance: float = INEXACT_TOLERANCE
-
-    def __post_init__(self) -> None:
-        check_table("solver", {key: getattr(self, key) for key in self.__dataclass_fields__})
-        self._check_tuning()
-        if isinstance(self.time_limit, bool | np.bool_) or not (
-            isinstance(self.time_limit, numbers.Real) and 0 < self.time_limit < math.inf
-        ):
-            raise ValueError(
-                f"solver: time_limit must be a positive number of seconds, got {self.time_limit!r}"
-            )
-        if not isinstance(self.error_estimate, bool):
-            raise ValueError(f"solver: error_estimate must be true or false, got {self.error_estimate!r}")
-        if self.method not in METHODS:
-            raise ValueError(
-                f"solver: method must be 'timeparametric', 'march' or 'periodic', got {self.method!r}"
-            )
-        if self.initial not in ("nested", "hertz", "flat"):
-            raise ValueError(f"solver: initial must be 'nested', 'hertz' or 'flat', got {self.initial!r}")
-        if self.start not in ("periodic", "rest"):
-            raise ValueError(f"solver: start must be 'periodic' or 'rest', got {self.start!r}")
-        if self.steps_per_cycle is not None and (
-            int(self.steps_per_cycle) != self.steps_per_cycle or self.steps_per_cycle < 4
-        ):
-            raise ValueError(f"solver: steps_per_cycle must be an integer >= 4, got {self.steps_per_cycle!r}")
-        if self.periodic_phases is not None and (
-            int(self.periodic_phases) != self.periodic_phases or self.periodic_phases < 4
-        ):
-            raise ValueError(f"solver: periodic_phases must be an integer >= 4, got {self.periodic_phases!r}")
-        if not (0 < self.phase_tolerance < 1):
-            raise ValueError(f"solver: phase_tolerance must lie in (0, 1), got {self.phase_tolerance!r}")
-        if int(self.max_cycles) != self.max_cycles or self.max_cycles < 1:
-            raise ValueError(f"solver: max_cycles must be a positive integer, got {self.max_cycles!r}")
-        if not (0 < self.cycle_tolerance < 1):
-            raise ValueError(f"solver: cycle_tolerance must lie in (0, 1), got {self.cycle_tolerance!r}")
-        if not isinstance(self.mirror, bool):
-            raise ValueError(f"solver: mirror must be true or false, got {self.mirror!r}")
-        if not (0 < self.tolerance < 1e-2):
-            raise ValueError(f"solver: tolerance must lie in (0, 1e-2), got {self.tolerance!r}")
-        if int(self.max_iterations) != self.max_iterations or self.max_iterations < 1:
-            raise ValueError(
-                f"solver: max_iterations must be a positive integer, got {self.max_iterations!r}"
-            )
-
-    def _check_tuning(self) -> None:
-        if not (0 < self.step_cells <= 8):
-            raise ValueError(f"solver: step_cells must lie in (0, 8] cells, got {self.step_cells!r}")
-        if int(self.subcells) != self.subcells or not (1 <= self.subcells <= 64):
-            raise ValueError(f"solver: subcells must be an integer in [1, 64], got {self.subcells!r}")
-        if int(self.dense_first) != self.dense_first or not (0 <= self.dense_first <= DENSE_LIMIT):
-            raise ValueError(
-                f"solver: dense_first must be an integer in [0, {DENSE_LIMIT}] cells, got {self.dense_first!r}"
-            )
-        if not (0 <= self.inexact_tolerance < 1):
-            raise ValueError(f"solver: inexact_tolerance must lie in [0, 1), got {self.inexact_tolerance!r}")
-
-
-@dataclass(frozen=True)
-class Output:
-    """Which (wt, x, y) fields to keep and at which phases, and whether to compute the track profile.
-
-    ``field_wt`` (rad) lists the phases whose fields are kept (default: all);
-    at the other phases the fields are NaN (contact False) and ``field_kept`` is False.
-    """
-
-    fields: tuple[str, ...] = FIELDS
-    track: bool = False
-    field_wt: tuple[float, ...] | None = None
-
-    def __post_init__(self) -> None:
-        check_table("output", {"fields": self.fields, "track": self.track, "field_wt": self.field_wt})
-        object.__setattr__(self, "fields", tuple(self.fields))
-        if self.field_wt is not None:
-            fw = tuple(float(w) for w in np.atleast_1d(self.field_wt))
-            if not all(np.isfinite(fw)):
-                raise ValueError(f"output: field_wt must be finite phases, got {self.field_wt!r}")
-            object.__setattr__(self, "field_wt", fw)
-        bad = [f for f in self.fields if f not in FIELDS]
-        if bad:
-            raise ValueError(f"output: unknown fields {bad}; choose from {list(FIELDS)}")
-        if not isinstance(self.track, bool):
-            raise ValueError(f"output: track must be true or false, got {self.track!r}")  # noqa: TRY004
-
-
-@dataclass(frozen=True)
-class Units:
-    """Names of the user's units (recorded, never converted)."""
-
-    length: str = "m"
-    force: str = "N"
-    time: str = "s"
-
-    def __post_init__(self) -> None:
-        check_table("units", {"length": self.length, "force": self.force, "time": self.time})
-
-    @property
-    def pressure(self) -> str:
-        """Pressure unit, force / length^2."""
-        return f"{self.force}/{self.length}^2"
 
 
 @dataclass(frozen=True)
@@ -252,169 +68,9 @@ class Scene:
     text: str = ""
 
     def __post_init__(self) -> None:
-        self._check_types()
-        self._check_load()
-        self._check_phases()
-        self._check_combinations()
-        self._check_explicit_grid()
+        check_scene(self)
         if not self.text:
             object.__setattr__(self, "text", self.to_toml())
-
-    def _check_types(self) -> None:
-        """Each part of the right class, and numbers where numbers belong."""
-        parts = {
-            "material": (self.material, Material),
-            "indenter": (self.indenter, Sphere | Ellipsoid | Punch | HeightMap | Cylinder | PeriodicMap),
-            "motion": (self.motion, Reciprocating | Sliding | Trajectory),
-            "grid": (self.grid, Grid),
-            "solver": (self.solver, Solver),
-            "output": (self.output, Output),
-            "units": (self.units, Units),
-            "text": (self.text, str),
-        }
-        for name, (value, cls) in parts.items():
-            if not isinstance(value, cls):
-                allowed = getattr(cls, "__name__", None) or " or ".join(c.__name__ for c in cls.__args__)
-                raise ValueError(f"scene: {name} must be a {allowed}, got {type(value).__name__} {value!r}")
-        check_value("load.Fn", self.Fn, "number")
-        check_value("phases.wt", self.wt, "number|numbers")
-        if self.Fn_values or self.Fn_t:
-            check_value("load.Fn", self.Fn_values, "numbers")
-            check_value("load.t", self.Fn_t, "numbers")
-
-    def _check_load(self) -> None:
-        """A positive load; a varying one by the march, within the period, with Fn its mean."""
-        if not np.isfinite(self.Fn) or self.Fn <= 0:
-            raise ValueError(f"load: Fn must be a positive force, got {self.Fn!r}")
-        if not (self.Fn_values or self.Fn_t):
-            return
-        object.__setattr__(self, "Fn_t", tuple(float(v) for v in self.Fn_t))
-        object.__setattr__(self, "Fn_values", tuple(float(v) for v in self.Fn_values))
-        tv, fv = np.asarray(self.Fn_t), np.asarray(self.Fn_values)
-        if tv.size != fv.size or tv.size < 2 or np.any(np.diff(tv) <= 0) or tv[0] < 0:
-            raise ValueError("load: a varying load needs increasing times t >= 0 and as many Fn values")
-        if np.any(~np.isfinite(fv)) or np.any(fv <= 0):
-            raise ValueError("load: every Fn value must be a positive force")
-        if self.solver.method != "march":
-            raise ValueError(
-                'load: a load varying in time is solved by the exact march: [solver] method = "march"'
-            )
-        period = self._period()
-        if period is not None and tv[-1] >= period * (1.0 - 1e-12):
-            raise ValueError(f"load: the load times t must lie in [0, period = {period:.6g}) of the motion")
-        mean = float(np.mean(fv))
-        if not math.isclose(self.Fn, mean, rel_tol=1e-12):
-            raise ValueError(
-                f"load: with a load varying in time Fn is the mean of the Fn values, {mean!r}, got {self.Fn!r}"
-            )
-
-    def _check_phases(self) -> None:
-        """Finite phases (a single state for steady sliding); field_wt among them."""
-        wt = tuple(float(w) for w in np.atleast_1d(self.wt))
-        if not wt or not all(np.isfinite(wt)):
-            raise ValueError(f"phases: wt must be a non-empty list of finite phases, got {self.wt!r}")
-        object.__setattr__(self, "wt", wt)
-        if isinstance(self.motion, Sliding) and len(wt) != 1:
-            raise ValueError("phases: steady sliding has a single state; give no [phases]")
-        if self.output.field_wt is not None:
-            missing = [w for w in self.output.field_wt if not _same_phase(np.asarray(wt), w).any()]
-            if missing:
-                raise ValueError(f"output: field_wt {missing} are not among the scene's phases")
-
-    def _check_combinations(self) -> None:
-        """Options that need a given motion or method."""
-        self._check_periodic()
-        if self.output.track and isinstance(self.motion, Sliding):
-            raise ValueError("output: track needs a reciprocating motion or a path")
-        if isinstance(self.motion, Trajectory) and self.solver.method != "march":
-            raise ValueError(
-                'motion: a path is solved by the exact march only: set [solver] method = "march"'
-            )
-        if self.line:
-            self._check_line()
-
-    def _check_line(self) -> None:
-        """What a line contact (a cylinder, docs/theory.md §13) supports so far: the time-parametric
-        method, a stroke along x on a half-plane, no track profile and no error estimate."""
-        if self.solver.method != "timeparametric":
-            raise ValueError(
-                f"solver: method = {self.solver.method!r} does not support a line contact (shape = "
-                '"cylinder") yet; use method = "timeparametric"'
-            )
-        if self.material.thickness is not None:
-            raise ValueError(
-                'material: a line contact (shape = "cylinder") on a layer (thickness) is not supported yet'
-            )
-        if isinstance(self.motion, Trajectory) or getattr(self.motion, "angle", 0.0):
-            raise ValueError(
-                "motion: a line contact moves along x, across the cylinder's axis: no angle or path"
-            )
-        if self.output.track:
-            raise ValueError('output: track is not available for a line contact (shape = "cylinder") yet')
-        if self.solver.error_estimate:
-            raise ValueError(
-                'solver: the error estimate is not available for a line contact (shape = "cylinder") yet; '
-                "set [solver] error_estimate = false"
-            )
-
-    def _check_periodic(self) -> None:
-        """A periodic domain needs a periodic surface, and the reverse; what it does not support."""
-        periodic_surface = isinstance(self.indenter, PeriodicMap)
-        if isinstance(self.indenter, RoughSurface) and not self.grid.periodic:
-            raise ValueError("indenter: a rough surface is periodic: set [grid] periodic = true")
-        if not self.grid.periodic:
-            return
-        if not periodic_surface:
-            raise ValueError(
-                f'grid: periodic = true needs a periodic surface ([indenter] shape = "rough" or "map"), '
-                f"got shape {self.indenter.shape!r}"
-            )
-        if self.solver.method == "periodic":
-            raise ValueError(
-                "grid: periodic = true is solved by the time-parametric method or the march: set [solver] "
-                'method = "timeparametric" or "march" (the exact periodic method does not support it yet)'
-            )
-        if self.solver.method == "march":
-            self._check_periodic_march()
-        if self.output.track:
-            raise ValueError("output: track is not available on a periodic domain (periodic = true)")
-        if getattr(self.motion, "angle", 0.0):
-            raise ValueError(
-                "motion: angle must be 0 on a periodic domain (the stroke runs along the lattice's x)"
-            )
-
-    def _check_periodic_march(self) -> None:
-        """The march on a periodic domain: a reciprocating stroke, uniform phases on its steps."""
-        if not isinstance(self.motion, Reciprocating):
-            raise ValueError("motion: the march on a periodic domain needs a reciprocating motion")
-        wt = np.asarray(self.wt)
-        m = wt.size
-        offsets = np.sort(np.mod(wt - wt[0], 2.0 * np.pi))
-        uniform = np.allclose(offsets, 2.0 * np.pi * np.arange(m) / m, rtol=0, atol=PHASE_TOLERANCE)
-        steps = self.solver.steps_per_cycle
-        if not uniform or (steps is not None and steps % m):
-            raise ValueError(
-                "solver: the march on a periodic domain reports phases on its steps: give uniform "
-                "[phases] n and steps_per_cycle a multiple of it"
-            )
-
-    def _check_explicit_grid(self) -> None:
-        """An explicit grid (n, dx) must resolve and hold the E0-Hertz contact, as a cells grid must."""
-        g = self.grid
-        if g.n is None or g.periodic:
-            return
-        a0 = self.a0
-        cells, half = 2.0 * a0 / g.dx, (g.n // 2) * g.dx / a0
-        if cells < g.minimum:
-            raise ValueError(
-                f"grid: dx = {g.dx!r} gives {cells:.3g} cells across the contact diameter 2 a0 = {2 * a0:.4g}; "
-                f"at least {g.minimum:g} are needed"
-            )
-        if half <= 0.5:
-            raise ValueError(
-                f"grid: n = {g.n!r}, dx = {g.dx!r} give a domain half-width of {half:.3g} a0; more than 0.5 a0 "
-                "is needed (the contact reaches ~a0 at the dead points)"
-            )
 
     def to_toml(self) -> str:
         """The scene written from its own values as TOML text (what ``scene_from_dict`` reads back)."""

@@ -22,6 +22,7 @@ from numpy.typing import NDArray
 from .contact_operator import ContactOperator
 from .frame import IndenterFrame
 from .greens import kernel_set
+from .line import LineSurface
 from .material import Material
 from .nested import flat_start, nested_start
 from .scene import Scene
@@ -111,8 +112,6 @@ class HalfSpaceSurface:
 def surface_of(scene: Scene, backend: str = "pyfftw", threads: int | None = None) -> Surface:
     """The kind of surface of ``scene``: a line contact's row, else the isolated n x n grid."""
     if scene.line:
-        from .line import LineSurface  # the line's module imports this one's kin: no cycle at import
-
         return LineSurface(scene, backend)
     return HalfSpaceSurface(scene, backend, threads)
 
