@@ -16,7 +16,7 @@ from threadpoolctl import threadpool_limits
 from . import validity
 from .convolution import compute_threads
 from .error_estimate import add_error_estimate
-from .failures import warn_if_coarse, warn_if_failed
+from .failures import failed_mask, warn_if_coarse, warn_if_failed
 from .frame import TrackLine
 from .march import march
 from .material import Material
@@ -24,7 +24,7 @@ from .motion import Reciprocating, Sliding
 from .periodic import solve_periodic
 from .periodic_domain import solve_periodic_domain
 from .periodic_march import march_periodic_domain
-from .phases import mirror_sources, mirrored_record, refined_lattice
+from .phases import LATTICE_MAX, mirror_sources, mirrored_record, phase_error, refined_lattice
 from .results import PhaseRecord, to_dataset
 from .scene import Scene
 from .solver import PhaseSolution
@@ -70,10 +70,14 @@ def solve(
 
     ``[solver] method = "march"`` selects the exact time march (``march.march``),
     ``"periodic"`` the exact periodic state in the indenter frame (``periodic.solve_periodic``,
-    docs/theory.md §11) instead of the time-parametric method. Only what the scene asks for is computed: its phases (with ``[solver] mirror``,
-    a phase half a cycle after a solved one is its mirror image, not solved
-    again), no harmonics for an elastic material, the track profile only with
-    ``[output] track``.
+    docs/theory.md §11; with the error estimate on, its lattice is doubled while the estimated
+    phase-interpolation error exceeds ``[solver] phase_tolerance``, §11.4; ``progress`` then starts
+    again for each lattice) instead of the time-parametric method, whose one loop runs on the
+    scene's kind of surface (``surface.surface_of``: the isolated grid or a line contact's row). A
+    periodic domain (``[grid] periodic``) is solved on its lattice (``periodic_domain``, the march
+    ``periodic_march``; docs/theory.md §14). Only what the scene asks for is computed: its phases
+    (with ``[solver] mirror``, a phase half a cycle after a solved one is its mirror image, not
+    solved again), no harmonics for an elastic material, the track profile only with ``[output] track``.
 
     Parameters
     ----------
@@ -252,21 +256,46 @@ def _solve_periodic(scene: Scene, rerun: Callable[..., xr.Dataset], **kw: Any) -
     estimate and no ``periodic_phases`` set, the lattice doubled while the estimated phase-interpolation
     error of mu exceeds ``phase_tolerance`` of max |mu| (``phases.refined_lattice``, docs/theory.md §11.4)."""
     ds = solve_periodic(scene, **kw)
-    if scene.solver.error_estimate:
-        rerun = _memoised(rerun)
-        add_error_estimate(ds, scene, _march_edges(ds), rerun)
-        steps = [int(ds.attrs["periodic_phases"])]
-        while (lattice := refined_lattice(ds, scene.solver)) is not None:
-            finer = replace(scene, solver=replace(scene.solver, periodic_phases=lattice))
-            log.info(
-                "periodic: phase error above phase_tolerance, lattice %d -> %d phases", steps[-1], lattice
+    steps = [int(ds.attrs["periodic_phases"])]
+    if not scene.solver.error_estimate:
+        ds.attrs["periodic_lattices"] = str(steps[0])
+        ds.attrs["phase_tolerance_met"] = "not estimated (error_estimate = false)"
+        return ds
+    rerun = _memoised(rerun)
+    add_error_estimate(ds, scene, _march_edges(ds), rerun)
+    while (lattice := refined_lattice(ds, scene.solver)) is not None:
+        finer = replace(scene, solver=replace(scene.solver, periodic_phases=lattice))
+        log.info("periodic: phase error above phase_tolerance, lattice %d -> %d phases", steps[-1], lattice)
+        refined = solve_periodic(finer, **kw)
+        add_error_estimate(refined, finer, _march_edges(refined), rerun)
+        steps.append(lattice)
+        if failed_mask(refined).sum() > failed_mask(ds).sum():  # keep the lattice whose phases solved
+            ds.attrs["periodic_refinement"] = (
+                f"{lattice} phases tried: {int(failed_mask(refined).sum())} phases failed there; "
+                f"the {steps[-2]}-phase result is kept"
             )
-            ds = solve_periodic(finer, **kw)
-            add_error_estimate(ds, finer, _march_edges(ds), rerun)
-            steps.append(lattice)
-        ds.attrs["periodic_lattices"] = " -> ".join(map(str, steps))
-        ds.attrs["scene"] = scene.to_toml()  # the scene as given: the lattice is the run's own choice
+            break
+        ds = refined
+    ds.attrs["periodic_lattices"] = " -> ".join(map(str, steps))
+    ds.attrs["phase_tolerance_met"] = _tolerance_note(ds, scene.solver)
+    ds.attrs["scene"] = scene.to_toml()  # the scene as given: the lattice is the run's own choice
+    text = scene.source_text()
+    if text is not None:  # the file's text still describes the scene as given
+        ds.attrs["scene_file_text"] = text
     return ds
+
+
+def _tolerance_note(ds: xr.Dataset, solver: Any) -> str:
+    """Whether the kept lattice meets ``phase_tolerance``: "yes", or why not (its estimate)."""
+    err = phase_error(ds)
+    if solver.periodic_phases is not None:
+        return f"not sought: periodic_phases set (estimate {err:.3g} of max |mu|)"
+    if not np.isfinite(err):
+        return "unknown: no phase has an estimate"
+    if err <= solver.phase_tolerance:
+        return "yes"
+    why = "a failed phase" if failed_mask(ds).any() else f"the largest lattice, {LATTICE_MAX} phases"
+    return f"no: estimate {err:.3g} of max |mu| at {int(ds.attrs['periodic_phases'])} phases ({why})"
 
 
 def _rerun(backend: str, threads: int | None) -> Callable[..., xr.Dataset]:

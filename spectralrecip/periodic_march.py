@@ -47,15 +47,13 @@ from .solver import PhaseSolution, solve_phase
 
 log = logging.getLogger(__name__)
 
-#: default largest indenter move per step, in cells (as ``march.STEP_CELLS``)
-STEP_CELLS = 1.0
-
 
 def default_steps(scene: Scene) -> int:
-    """Steps per cycle: the indenter moves at most ``STEP_CELLS`` per step (ceil(2 pi xi0 / dx), at
-    least 16), rounded up to a multiple of the scene's phases (which lie on the step lattice)."""
+    """Steps per cycle: the indenter moves at most ``[solver] step_cells`` cells per step
+    (ceil(2 pi xi0 / (step_cells dx)), at least 16), rounded up to a multiple of the scene's phases
+    (which lie on the step lattice)."""
     surface = scene.indenter
-    steps = max(16, math.ceil(2.0 * math.pi * scene.motion.xi0 / (STEP_CELLS * surface.spacing)))
+    steps = max(16, math.ceil(2.0 * math.pi * scene.motion.xi0 / (scene.solver.step_cells * surface.spacing)))
     m = len(scene.wt)
     return m * math.ceil(steps / m)
 

@@ -60,7 +60,7 @@ def refined_lattice(ds, solver: Solver) -> int | None:  # noqa: ANN001
     """The periodic method's next lattice, twice the one of ``ds``, or None (docs/theory.md §11.4).
 
     Refine when the lattice is automatic (``solver.periodic_phases`` unset), every phase of ``ds``
-    converged, and the largest estimate of the phase-interpolation error (``mu_error_method``:
+    converged (or is ``under_resolved``), and the largest estimate of the phase-interpolation error (``mu_error_method``:
     Richardson's twice the difference against twice as many phases on the coarse grid; phases
     failed in a run of the estimate have none, NaN, and are left out) exceeds
     ``solver.phase_tolerance`` times max |mu|, and twice the lattice is at most ``LATTICE_MAX``.
@@ -69,10 +69,23 @@ def refined_lattice(ds, solver: Solver) -> int | None:  # noqa: ANN001
     if solver.periodic_phases is not None or 2 * N > LATTICE_MAX or "mu_error_method" not in ds:
         return None
     err = np.asarray(ds["mu_error_method"].values)
-    if failed_mask(ds).any() or not np.isfinite(err).any():
+    if _failed(ds).any() or not np.isfinite(err).any():
         return None
-    scale = float(np.max(np.abs(ds["mu"].values)))
-    return 2 * N if float(np.nanmax(err)) > solver.phase_tolerance * scale else None
+    return 2 * N if phase_error(ds) > solver.phase_tolerance else None
+
+
+def phase_error(ds) -> float:  # noqa: ANN001
+    """The largest estimated phase-interpolation error of mu over max |mu| (NaN phases left out)."""
+    err = np.asarray(ds["mu_error_method"].values)
+    if not np.isfinite(err).any():
+        return float("nan")
+    return float(np.nanmax(err)) / float(np.max(np.abs(ds["mu"].values)))
+
+
+def _failed(ds) -> np.ndarray:  # noqa: ANN001
+    """Phases that failed, an ``under_resolved`` one not counted: its field is the unique solution of
+    its discrete problem (docs/theory.md §7.6), and the phase spacing is not what it lacks."""
+    return failed_mask(ds) & (np.asarray(ds["status"].values).astype(str) != "under_resolved")
 
 
 def mirror_sources(wt: np.ndarray, enabled: bool) -> np.ndarray:

@@ -142,7 +142,6 @@ class Scene:
                 "error_estimate": self.solver.error_estimate,
                 "time_limit": self.solver.time_limit,
                 "initial": self.solver.initial,
-                "phase_tolerance": self.solver.phase_tolerance,
             },
             output={"fields": list(self.output.fields), "track": self.output.track},
             units={"length": self.units.length, "force": self.units.force, "time": self.units.time},
@@ -153,7 +152,7 @@ class Scene:
             d["solver"]["steps_per_cycle"] = self.solver.steps_per_cycle
         if self.solver.periodic_phases is not None:
             d["solver"]["periodic_phases"] = self.solver.periodic_phases
-        for key in TUNING:  # only where not the default (a default scene's text stays as it was)
+        for key in (*TUNING, "phase_tolerance"):  # only where not the default (a default scene's text stays)
             if getattr(self.solver, key) != Solver.__dataclass_fields__[key].default:
                 d["solver"][key] = getattr(self.solver, key)
         return d

@@ -96,3 +96,27 @@ def test_a_loose_phase_tolerance_keeps_the_scene_lattice():
         ds = sr.solve(scene)
     assert ds.attrs["periodic_lattices"] == "64"
     assert ds.attrs["periodic_phases"] == 64
+
+
+def test_an_under_resolved_phase_does_not_stop_the_refinement():
+    solver = Solver(method="periodic", phase_tolerance=0.015)
+    status = ["converged", "under_resolved", "converged"]
+    assert refined_lattice(_ds([0.1, -0.2, 0.05], [0.0, np.nan, 0.01], status=status), solver) == 128
+
+
+@pytest.mark.slow
+def test_a_refined_run_keeps_the_scene_file_text(tmp_path):
+    """A scene read from a file keeps its text in the result (attrs ``scene_file_text``) whether or not
+    the periodic lattice was refined, and the result says whether the tolerance was met."""
+    scene = make_scene(Gamma=0.1, n_phases=64, cells=16, fields=())
+    d = tomllib.loads(scene.text)
+    d["solver"].update(method="periodic")
+    text = sr.scene.to_toml(d) + "# a comment the file carries\n"
+    path = tmp_path / "refined.toml"
+    path.write_text(text)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", sr.ValidityWarning)
+        ds = sr.solve(sr.load_scene(path))
+    assert ds.attrs["periodic_lattices"] == "64 -> 128"
+    assert ds.attrs["scene_file_text"] == text
+    assert ds.attrs["phase_tolerance_met"] == "yes"
