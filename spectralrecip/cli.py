@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import os
 import sys
 import warnings
 from pathlib import Path
@@ -295,6 +296,16 @@ def _log_to_stderr(verbosity: int) -> logging.Handler | None:
     return handler
 
 
+def _silence_stdout() -> None:
+    """Point stdout at the null device, so that the interpreter's last flush of a closed pipe does
+    not raise a second time at exit."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):  # no real file descriptor (a test's captured stdout)
+        pass
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``spectralrecip`` command."""
     args = _parser().parse_args(argv)
@@ -307,6 +318,9 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("spectralrecip: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # the reader went away (e.g. "| head"): stop quietly, as a shell tool does
+        _silence_stdout()
+        return 141
     finally:
         if handler is not None:
             pkg = logging.getLogger("spectralrecip")

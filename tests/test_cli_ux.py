@@ -257,3 +257,27 @@ def test_track_of_datasets_with_lab_grids_of_different_lengths():
         abs(hi - lo)
         >= 0.99 * float(np.nanmax(shorter.track_displacement) - np.nanmin(ds.track_displacement)) / R
     )
+
+
+def test_a_closed_pipe_ends_quietly(tmp_path):
+    """`spectralrecip show OUT.nc | head -0`: the reader has gone before the summary is written; the
+    command stops with 141 (128 + SIGPIPE, as shell tools) and no traceback."""
+    import subprocess
+    import sys
+
+    path = tmp_path / "h.toml"
+    d = tomllib.loads(_quick(Einf=1.0, wt=[0.0], cells=8, fields=()).text)
+    path.write_text(sr.scene.to_toml(d))
+    assert main(["run", str(path), "-o", str(tmp_path / "h.nc")]) == 0
+    cmd = [
+        sys.executable,
+        "-c",
+        "import sys; from spectralrecip.cli import main; sys.exit(main(sys.argv[1:]))",
+    ]
+    proc = subprocess.Popen(
+        [*cmd, "show", str(tmp_path / "h.nc")], stdout=subprocess.PIPE, stderr=subprocess.PIPE
+    )
+    proc.stdout.close()  # the reader goes away before anything is written
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=120) == 141, err
+    assert "Traceback" not in err
