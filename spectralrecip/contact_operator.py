@@ -93,6 +93,41 @@ def cell_height(indenter, X: np.ndarray, Y: np.ndarray, dx: float) -> np.ndarray
     return sum(0.5 * wi * indenter.height(X + 0.5 * dx * ti, Y) for ti, wi in zip(t, w, strict=True))
 
 
+def solve_scene_phase(
+    scene: Scene,
+    apply,  # noqa: ANN001
+    h: np.ndarray,
+    dA: float,
+    start: tuple[np.ndarray | None, float | None],
+    tolerance: float,
+    *,
+    pressure_scale: float | None = None,
+    **operator,  # noqa: ANN003
+) -> PhaseSolution:
+    """``solver.solve_phase`` with the scene's load, scales and ``[solver]`` options: the one place that
+    reads them for a contact solve. ``apply`` and ``operator`` (``block``, ``restrict``, ``symmetric``,
+    ``factors``, ``check_stripes``) describe the compliance; ``dA`` is the cell area (length^2, or a
+    length for a line contact's row); ``pressure_scale`` defaults to the mean Hertz pressure
+    Fn/(pi a0^2); ``start`` = (pressure, penetration), (None, None) for the solver's own start."""
+    opts = scene.solver
+    return solve_phase(
+        apply,
+        h,
+        scene.Fn,
+        dA,
+        scene.Fn / (math.pi * scene.a0**2) if pressure_scale is None else pressure_scale,
+        scene.penetration_scale,
+        tolerance=tolerance,
+        max_iterations=opts.max_iterations,
+        p_init=start[0],
+        delta_init=start[1],
+        time_limit=opts.time_limit,
+        dense_first=opts.dense_first,
+        inexact_tolerance=opts.inexact_tolerance,
+        **operator,
+    )
+
+
 class ContactOperator:
     """The compliance of one phase on the n x n grid of cells dx, applied by padded FFTs.
 
@@ -123,21 +158,14 @@ class ContactOperator:
     ) -> PhaseSolution:
         """The contact problem of ``scene`` (its load, scales and solver options) on the height h,
         from ``start`` = (pressure, penetration), or the solver's Hertz-like start for (None, None)."""
-        return solve_phase(
+        return solve_scene_phase(
+            scene,
             self.conv,
             h,
-            scene.Fn,
             self.dx * self.dx,
-            scene.Fn / (math.pi * scene.a0**2),
-            scene.penetration_scale,
-            tolerance=tolerance,
-            max_iterations=scene.solver.max_iterations,
-            p_init=start[0],
-            delta_init=start[1],
+            start,
+            tolerance,
             block=dense_block(self.K_full, self.n),
             restrict=self.boxes,
             symmetric=self.symmetric,
-            time_limit=scene.solver.time_limit,
-            dense_first=scene.solver.dense_first,
-            inexact_tolerance=scene.solver.inexact_tolerance,
         )

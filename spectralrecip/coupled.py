@@ -15,7 +15,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
-from .contact_operator import BoxConvolvers, dense_block, full_kernel
+from .contact_operator import BoxConvolvers, dense_block, full_kernel, solve_scene_phase
 from .convolution import Convolver
 from .frame import IndenterFrame, TrackLine
 from .greens import kernel_set
@@ -28,7 +28,6 @@ from .solver import (
     _bounding_box,
     _dense_bordered,
     _finish,
-    solve_phase,
 )
 
 FloatArray = NDArray[np.float64]
@@ -177,25 +176,17 @@ class Phases:
             prev = start
         if prev is None and k > 0 and self.last[k - 1] is not None and self.last[k - 1].converged:
             prev = self.last[k - 1]  # the first sweep: warm start from the phase before, as engine.solve
-        opts = self.scene.solver
-        sol = solve_phase(
+        sol = solve_scene_phase(
+            self.scene,
             self.conv,
             self.h + history,
-            self.scene.Fn,
             self.dx * self.dx,
-            self.pressure_scale,
-            self.length_scale,
-            tolerance=opts.tolerance,
-            max_iterations=opts.max_iterations,
-            p_init=None if prev is None else prev.pressure,
-            delta_init=None if prev is None else prev.penetration,
+            (None, None) if prev is None else (prev.pressure, prev.penetration),
+            self.scene.solver.tolerance,
             block=dense_block(K_full, self.n),
             restrict=self.boxes,
             symmetric=self.assembler.symmetric,
-            time_limit=opts.time_limit,
             factors=self.factors[k],
-            dense_first=opts.dense_first,
-            inexact_tolerance=opts.inexact_tolerance,
         )
         sol.displacement = sol.displacement + history
         self.solve_time[k] += time.perf_counter() - t0

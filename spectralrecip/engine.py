@@ -128,9 +128,10 @@ def solve(
         ds, label = _solve_march(scene, rerun, backend=backend, threads=threads, progress=progress), "march"
     else:
         surface = surface_of(scene, backend, threads)
-        ds, edges = _solve_timeparametric(scene, surface, backend, progress, _solutions)
+        ds, records = _solve_timeparametric(scene, surface, backend, progress, _solutions)
         label = "line contact" if scene.line else ""
         if scene.solver.error_estimate:
+            edges = np.array([_edge_cells(r.solution.contact[None])[0] for r in records])
             add_error_estimate(ds, scene, edges, rerun)
     ds.attrs["run_time"] = time.perf_counter() - t_start
     log.info("solved %d phases in %.2f s", ds.sizes["wt"], ds.attrs["run_time"])
@@ -163,11 +164,11 @@ def _solve_timeparametric(
     backend: str,
     progress: Callable[[int, int, PhaseSolution], None] | None,
     _solutions: list | None,
-) -> tuple[xr.Dataset, np.ndarray]:
+) -> tuple[xr.Dataset, list[PhaseRecord]]:
     """The time-parametric loop on any kind of surface (``surface.Surface``): kernels of the solved
     phases, each phase's contact solve started from the last converged one, its checks and forces,
-    the mirrored phases copied (docs/theory.md §3.1, §4.5, §6). Returns the Dataset and the
-    contact-edge cells per phase (for the error estimate)."""
+    the mirrored phases copied (docs/theory.md §3.1, §4.5, §6). Returns the Dataset and the phases'
+    records (their full contact sets, for the error estimate's edge cells)."""
     mat, mot = scene.material, scene.motion
     frame = surface.frame
     n, dx, x, h = frame.n, frame.dx, frame.x, frame.height
@@ -248,7 +249,7 @@ def _solve_timeparametric(
         extra["track_margin"] = 0.0 if line is None else line.margin
     ds = to_dataset(scene, x, surface.y, records, X=None if line is None else line.X, extra_attrs=extra)
     validity.add_validity(ds, scene, records, dx, stacklevel=5)
-    return ds, np.array([_edge_cells(r.solution.contact[None])[0] for r in records])
+    return ds, records
 
 
 def _solve_periodic(scene: Scene, rerun: Callable[..., xr.Dataset], **kw: Any) -> xr.Dataset:

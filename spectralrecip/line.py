@@ -24,14 +24,14 @@ import numpy as np
 import scipy.fft as sfft
 from numpy.typing import NDArray
 
-from .contact_operator import cell_height
+from .contact_operator import cell_height, solve_scene_phase
 from .frame import IndenterFrame
 from .greens import SUBCELLS, KernelAssembler, KernelSet
 from .material import Material
 from .motion import Motion, Sliding
 from .plane_strain import PlaneStrain
 from .scene import Scene
-from .solver import PhaseSolution, solve_phase
+from .solver import PhaseSolution
 from .trail import MEMORY_TOL, near_trail
 
 log = logging.getLogger(__name__)
@@ -208,23 +208,17 @@ class LineOperator:
         """The contact problem of ``scene`` per unit length (load Fn, cell length dx, pressure scale
         p0 = 2 Fn / (pi b), eq. (T61)) on the heights h (n, 1), from ``start`` = (pressure, penetration)."""
         b = scene.a0
-        return solve_phase(
+        return solve_scene_phase(
+            scene,
             self.conv,
             h,
-            scene.Fn,
             self.dx,
-            2.0 * scene.Fn / (math.pi * b),
-            scene.penetration_scale,
-            tolerance=tolerance,
-            max_iterations=scene.solver.max_iterations,
-            p_init=start[0],
-            delta_init=start[1],
+            start,
+            tolerance,
+            pressure_scale=2.0 * scene.Fn / (math.pi * b),
             block=self.block,
             restrict=self.restrict,
             symmetric=self.symmetric,
-            time_limit=scene.solver.time_limit,
-            dense_first=scene.solver.dense_first,
-            inexact_tolerance=scene.solver.inexact_tolerance,
         )
 
 

@@ -18,7 +18,6 @@ contact patches ``contact_clusters`` (eq. (T76)), NaN where a phase failed.
 from __future__ import annotations
 
 import logging
-import math
 import time
 from collections.abc import Callable
 
@@ -27,13 +26,14 @@ import scipy.fft
 import xarray as xr
 
 from .bessel import harmonic_count, memory_symbol, sliding_symbol
+from .contact_operator import solve_scene_phase
 from .convolution import PeriodicConvolver
 from .material import Material
 from .motion import Motion, Reciprocating, Sliding
 from .results import PhaseRecord, to_dataset
 from .rough import PeriodicMap, clusters
 from .scene import Scene
-from .solver import PhaseSolution, solve_phase
+from .solver import PhaseSolution
 
 log = logging.getLogger(__name__)
 FloatArray = np.ndarray
@@ -162,23 +162,16 @@ class LatticeOperator:
         self, scene: Scene, h: np.ndarray, start: tuple[np.ndarray | None, float | None], tolerance: float
     ) -> PhaseSolution:
         """The contact problem of ``scene`` on the height h (length) from ``start`` = (p, delta)."""
-        return solve_phase(
+        return solve_scene_phase(
+            scene,
             self.conv,
             h,
-            scene.Fn,
             self.dx * self.dx,
-            scene.Fn / (math.pi * scene.a0**2),
-            scene.penetration_scale,
-            tolerance=tolerance,
-            max_iterations=scene.solver.max_iterations,
-            p_init=start[0],
-            delta_init=start[1],
+            start,
+            tolerance,
             block=self._block,
             restrict=None,
             symmetric=self.symmetric,
-            time_limit=scene.solver.time_limit,
-            dense_first=scene.solver.dense_first,
-            inexact_tolerance=scene.solver.inexact_tolerance,
             check_stripes=False,
         )
 

@@ -29,6 +29,7 @@ import numpy as np
 import scipy.fft
 import xarray as xr
 
+from .contact_operator import solve_scene_phase
 from .convolution import PeriodicConvolver
 from .fixed_point import anderson
 from .march import StepFailure, _failed_steps_message, _mark_converged_phases
@@ -43,7 +44,7 @@ from .periodic_domain import (
 from .results import PhaseRecord, to_dataset
 from .rough import PeriodicMap
 from .scene import PHASE_TOLERANCE, Scene
-from .solver import PhaseSolution, solve_phase
+from .solver import PhaseSolution
 
 log = logging.getLogger(__name__)
 
@@ -136,23 +137,15 @@ class _Stepper:
         return sol
 
     def _solve(self, conv, h, start, tolerance, symmetric=True) -> PhaseSolution:  # noqa: ANN001
-        sc = self.scene
-        return solve_phase(
+        return solve_scene_phase(
+            self.scene,
             conv,
             h,
-            sc.Fn,
             self.dx * self.dx,
-            sc.Fn / (math.pi * sc.a0**2),
-            sc.penetration_scale,
-            tolerance=tolerance,
-            max_iterations=sc.solver.max_iterations,
-            p_init=start[0],
-            delta_init=start[1],
+            start,
+            tolerance,
             block=self._block if conv is self.conv else None,
             symmetric=symmetric,
-            time_limit=sc.solver.time_limit,
-            dense_first=sc.solver.dense_first,
-            inexact_tolerance=sc.solver.inexact_tolerance,
             check_stripes=False,
         )
 

@@ -68,10 +68,9 @@ def refined_lattice(ds, solver: Solver) -> int | None:  # noqa: ANN001
     N = int(ds.attrs["periodic_phases"])
     if solver.periodic_phases is not None or 2 * N > LATTICE_MAX or "mu_error_method" not in ds:
         return None
-    err = np.asarray(ds["mu_error_method"].values)
-    if _failed(ds).any() or not np.isfinite(err).any():
+    if _failed(ds).any():
         return None
-    return 2 * N if phase_error(ds) > solver.phase_tolerance else None
+    return 2 * N if phase_error(ds) > solver.phase_tolerance else None  # NaN (no estimate): False
 
 
 def phase_error(ds) -> float:  # noqa: ANN001
