@@ -97,8 +97,8 @@ def test_westergaard_partial_contact(ratio):
 @pytest.mark.parametrize("seed, Fn", [(3, 0.02), (7, 0.005)])
 def test_elastic_rough_against_contactmechanics(seed, Fn):
     """Same surface, same load: contact area and mean gap to 1% (PeriodicFFTElasticHalfSpace + its
-    constrained conjugate gradients, Polonsky-Keer)."""
-    pytest.importorskip("ContactMechanics")
+    constrained conjugate gradients, Polonsky-Keer; a test dependency: a missing package fails here,
+    it is not skipped)."""
     from ContactMechanics import PeriodicFFTElasticHalfSpace
     from ContactMechanics.Optimization import constrained_conjugate_gradients
     from SurfaceTopography import Topography
