@@ -71,6 +71,7 @@ from .motion import Motion, Sliding
 from .relaxation_form import LATTICE_SPAN, MEMORY_FORMS, RELAXATION_ZONES, RelaxationForm
 from .trail import (  # noqa: F401  (re-exported: the trail in real space, §6.4)
     MEMORY_TOL,
+    PhasePieces,
     _gauss,
     _memory_breaks,
     _panel_nodes,
@@ -135,6 +136,8 @@ class KernelAssembler(TrailLattice, RelaxationForm):
 
     #: the memory kernel's form (``MEMORY_FORMS``; subclasses with their own set-up have the creep form)
     form: str = "creep"
+    #: the near trail's pieces of the phases (``_pieces``), made on first use
+    _near: PhasePieces | None = None
 
     def __init__(
         self,
@@ -177,9 +180,12 @@ class KernelAssembler(TrailLattice, RelaxationForm):
             self._setup_trail() if form == "creep" else self._setup_relaxation()
 
     def _pieces(self, i: int) -> list:
-        return near_trail(
-            self.motion, self.material, self.wt[i], self.h, NEAR_CELLS * self.dx, self.reach * self.dx
-        )
+        """The near trail's pieces at phase i (``trail.near_trail``), taken a block of phases at a time."""
+        if self._near is None:
+            self._near = PhasePieces(
+                self.motion, self.material, self.wt, self.h, NEAR_CELLS * self.dx, self.reach * self.dx
+            )
+        return self._near(i)
 
     def kernel(self, i: int) -> FloatArray:
         """Kernel K(theta_i) at offsets (ix, jy), ix in [-reach, reach], jy in [0, ny-1]."""

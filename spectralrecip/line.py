@@ -34,7 +34,7 @@ from .plane_strain import PlaneStrain
 from .plane_strain_layer import PlaneStrainLayer
 from .scene import Scene
 from .solver import Factors, PhaseSolution
-from .trail import MEMORY_TOL, near_trail
+from .trail import MEMORY_TOL, PhasePieces
 
 log = logging.getLogger(__name__)
 
@@ -94,7 +94,7 @@ class LineKernelAssembler(KernelAssembler):
         if trail not in ("real", "bessel"):
             raise ValueError(f"trail must be 'real' or 'bessel', got {trail!r}")
         self.trail = trail
-        self._whole: tuple | None = None
+        self._whole: PhasePieces | None = None
         self.material, self.motion, self.solid = material, motion, solid
         self.nx, self.ny = int(n), 1
         self.dx = float(dx)
@@ -117,17 +117,17 @@ class LineKernelAssembler(KernelAssembler):
     def _whole_trail(self, i: int) -> tuple[FloatArray, FloatArray]:
         """Gauss nodes a_g and weights W_g (C_j included) of the whole trail at phase i, kept for the
         phase: ``trail.near_trail`` with a reach that holds all of it (one piece, panels broken at
-        every sub-lattice crossing, so that each hat is smooth on every panel)."""
-        if self._whole is None or self._whole[0] != i:
+        every sub-lattice crossing, so that each hat is smooth on every panel), a block of phases at a
+        time (``trail.PhasePieces``)."""
+        if self._whole is None:
             mot = self.motion
             if isinstance(mot, Sliding):
                 whole = mot.v * max(self.material.tau) * np.log(1.0 / MEMORY_TOL) + self.h
             else:
                 whole = 2.0 * mot.xi0 + self.h
-            pieces = near_trail(mot, self.material, self.wt[i], self.h, whole, whole)
-            a = np.concatenate([p[0] for p in pieces])
-            self._whole = (i, a, np.concatenate([p[1] for p in pieces]))
-        return self._whole[1], self._whole[2]
+            self._whole = PhasePieces(mot, self.material, self.wt, self.h, whole, whole)
+        pieces = self._whole(i)
+        return np.concatenate([p[0] for p in pieces]), np.concatenate([p[1] for p in pieces])
 
     def trail_weights(self, i: int, pieces: list | None = None) -> FloatArray:
         """Hat weights of the trail at phase i on the sub-lattice (``KernelAssembler.trail_weights``);

@@ -59,14 +59,6 @@ def _gauss(edges: FloatArray, order: int = 8) -> tuple[FloatArray, FloatArray]:
     return (mid[:, None] + half[:, None] * t).ravel(), (half[:, None] * w).ravel()
 
 
-def _level_crossings(wt: float, xi0: float, levels: FloatArray) -> FloatArray:
-    """psi in [0, 2 pi) where a(psi) = xi0 (sin wt - sin(wt - psi)) equals a level, and the turning points."""
-    s = np.sin(wt) - levels / xi0
-    s = s[np.abs(s) <= 1.0]
-    phi = np.concatenate([np.arcsin(s), np.pi - np.arcsin(s), [np.pi / 2, -np.pi / 2]])
-    return np.unique(np.mod(wt - phi, 2.0 * np.pi))
-
-
 def _memory_breaks(scale: float, upto: float) -> FloatArray:
     """Geometric breakpoints scale * 2^-k near 0, to resolve exp(-s/scale) from its start."""
     b = scale * 2.0 ** -np.arange(1, 13)
@@ -114,65 +106,215 @@ def near_trail(
     |a_t| <= extent + reach). Panels break wherever a(psi) crosses a sub-lattice
     point m h, so both the hat functions and K_el(d + a) (kinked at the cell
     edges, odd multiples of h) are smooth on every panel. Weights include C_j.
+    A reciprocating motion's pieces are those of ``near_trails`` at the single phase.
     """
+    if not isinstance(motion, Sliding):
+        return near_trails(motion, material, np.array([wt], dtype=float), h, reach, extent)[0]
     C = np.asarray(material.C)
     tau = np.asarray(material.tau)
     horizon = np.log(1.0 / MEMORY_TOL)  # memory older than tau * horizon is dropped
+    t_end = min(reach / motion.v, tau.max() * horizon)
+    cross = np.concatenate(
+        [
+            np.arange(0.0, reach + h / 2, h) / motion.v,
+            _memory_breaks(tau.min(), t_end),
+            term_breaks(tau, tau.max(), t_end),
+        ]
+    )
+    t, w = _panel_nodes(cross, 0.0, t_end, tau.max())
+    weight = w * ((np.exp(-t[:, None] / tau[None, :]) / tau[None, :]) @ C)
+    return [(motion.v * t, weight, 0.0)]
+
+
+def near_trails(
+    motion: Motion, material: Material, wt: FloatArray, h: float, reach: float, extent: float
+) -> list[list[tuple[FloatArray, FloatArray, float]]]:
+    """``near_trail`` at every phase of ``wt`` (rad), per phase its list of pieces.
+
+    For a reciprocating motion the phases are taken together (``trail_batch``: one array operation
+    for all of them where ``near_trail`` took one per phase; docs/theory.md §6.4): the same
+    operations on the same numbers, element by element, so that each phase's nodes and weights are
+    those of ``near_trail`` bit for bit (``tests/test_greens.py``); steady sliding, phase by phase.
+    """
+    wt = np.atleast_1d(np.asarray(wt, dtype=float))
     if isinstance(motion, Sliding):
-        t_end = min(reach / motion.v, tau.max() * horizon)
-        cross = np.concatenate(
-            [
-                np.arange(0.0, reach + h / 2, h) / motion.v,
-                _memory_breaks(tau.min(), t_end),
-                term_breaks(tau, tau.max(), t_end),
-            ]
-        )
-        t, w = _panel_nodes(cross, 0.0, t_end, tau.max())
-        weight = w * ((np.exp(-t[:, None] / tau[None, :]) / tau[None, :]) @ C)
-        return [(motion.v * t, weight, 0.0)]
+        return [near_trail(motion, material, w, h, reach, extent) for w in wt]
+    return _reciprocating_pieces(motion, material, wt, h, reach, extent)
+
+
+def _segment_unique(values: FloatArray, seg: NDArray[np.int64]) -> tuple[FloatArray, NDArray[np.int64]]:
+    """``numpy.unique`` of each segment (the values with the same ``seg``), flat: the sorted distinct
+    values of segment 0, then of segment 1, ..., and their segments."""
+    order = np.lexsort((values, seg))
+    v, g = values[order], seg[order]
+    keep = np.ones(v.size, dtype=bool)
+    keep[1:] = (g[1:] != g[:-1]) | (v[1:] != v[:-1])
+    return v[keep], g[keep]
+
+
+def _levels(centre: float, reach: float, h: float) -> FloatArray:
+    """The sub-lattice points m h within ``reach`` of ``centre``."""
+    m = np.arange(np.ceil((centre - reach) / h), np.floor((centre + reach) / h) + 1)
+    return m * h
+
+
+def _crossings(
+    wt: FloatArray, xi0: float, levels: list[FloatArray]
+) -> tuple[FloatArray, NDArray[np.int64]]:
+    """Per item k, psi in [0, 2 pi) where a(psi) = xi0 (sin wt_k - sin(wt_k - psi)) equals one of
+    ``levels[k]``, and the turning points: flat, sorted and distinct per item, with the items."""
+    sizes = np.array([lv.size for lv in levels], dtype=np.int64)
+    item = np.repeat(np.arange(wt.size), sizes)
+    s = np.sin(wt)[item] - np.concatenate(levels) / xi0
+    inside = np.abs(s) <= 1.0
+    s, item = s[inside], item[inside]
+    asin = np.arcsin(s)
+    ends = np.arange(wt.size)
+    phi = np.concatenate([asin, np.pi - asin, np.full(wt.size, np.pi / 2), np.full(wt.size, -np.pi / 2)])
+    item = np.concatenate([item, item, ends, ends])
+    return _segment_unique(np.mod(wt[item] - phi, 2.0 * np.pi), item)
+
+
+def _panels_many(
+    cross: FloatArray, owner: NDArray[np.int64], lo: FloatArray, hi: FloatArray, longest: float
+) -> tuple[FloatArray, FloatArray, NDArray[np.int64]]:
+    """``_panel_nodes`` of many windows at once: window k is [lo_k, hi_k] with the break points
+    ``cross[owner == k]``; returns the Gauss nodes, weights and their windows (window by window)."""
+    nwin = lo.size
+    inside = (cross > lo[owner]) & (cross < hi[owner])
+    wins = np.arange(nwin)
+    edges, eg = _segment_unique(
+        np.concatenate([lo, hi, cross[inside]]), np.concatenate([wins, wins, owner[inside]])
+    )
+    pair = eg[1:] == eg[:-1]
+    a, b, pg = edges[:-1][pair], edges[1:][pair], eg[:-1][pair]
+    pieces = np.ceil((b - a) / longest).astype(np.int64)  # equal sub-panels of each panel
+    step = (b - a) / pieces
+    k = np.arange(pieces.sum()) - np.repeat(np.cumsum(pieces) - pieces, pieces)
+    last = np.flatnonzero(np.append(eg[1:] != eg[:-1], True))  # each window's last edge
+    # each panel's points a + k step, k < pieces (as numpy.linspace), then the last edge
+    fine, fg = _segment_unique(
+        np.concatenate([k * np.repeat(step, pieces) + np.repeat(a, pieces), edges[last]]),
+        np.concatenate([np.repeat(pg, pieces), eg[last]]),
+    )
+    pair = fg[1:] == fg[:-1]
+    p_lo, p_hi, owner_p = fine[:-1][pair], fine[1:][pair], fg[:-1][pair]
+    keep = p_hi > p_lo
+    p_lo, p_hi, owner_p = p_lo[keep], p_hi[keep], owner_p[keep]
+    t, w = _legendre(8)
+    mid, half = 0.5 * (p_hi + p_lo), 0.5 * (p_hi - p_lo)
+    nodes = (mid[:, None] + half[:, None] * t).ravel()
+    return nodes, (half[:, None] * w).ravel(), np.repeat(owner_p, t.size)
+
+
+def _reciprocating_pieces(
+    motion: Motion, material: Material, wt: FloatArray, h: float, reach: float, extent: float
+) -> list[list[tuple[FloatArray, FloatArray, float]]]:
+    """``near_trails`` of a reciprocating motion: the windows of each phase (the current position,
+    the turning points), then the level crossings, panels, nodes and weights of all windows at once."""
+    C = np.asarray(material.C)
+    tau = np.asarray(material.tau)
+    horizon = np.log(1.0 / MEMORY_TOL)  # memory older than tau * horizon is dropped
     xi0, two_pi = motion.xi0, 2.0 * np.pi
     Xi = motion.omega * tau
     psi_mem = min(two_pi, Xi.max() * horizon)
     longest = min(np.pi / 32, Xi.max())  # shorter terms: their own breakpoints (``term_breaks``)
+    sin_wt = np.sin(wt)
 
-    def a_of(p: FloatArray) -> FloatArray:
-        return xi0 * (np.sin(wt) - np.sin(wt - p))
-
-    def levels(centre: float) -> FloatArray:
-        m = np.arange(np.ceil((centre - reach) / h), np.floor((centre + reach) / h) + 1)
-        return m * h
+    def a_of(p: FloatArray, w: FloatArray, s: FloatArray) -> FloatArray:
+        return xi0 * (s - np.sin(w - p))
 
     # the current position: recent past [0, psi1] and end of the previous cycle [psi2, 2 pi]
-    cross0 = _level_crossings(wt, xi0, levels(0.0))
-    out_far = cross0[np.abs(a_of(cross0)) >= reach * (1.0 - 1e-12)]
-    if out_far.size and out_far.min() < out_far.max():
-        windows = [((0.0, out_far.min()), cross0, 0.0), ((out_far.max(), two_pi), cross0, 0.0)]
-        taken = [(0.0, out_far.min()), (out_far.max(), two_pi)]
-    else:
-        windows, taken = [((0.0, two_pi), cross0, 0.0)], [(0.0, two_pi)]
-    # turning points away from the current position, within the offsets in use
+    cross0, g0 = _crossings(wt, xi0, [_levels(0.0, reach, h)] * wt.size)
+    far0 = np.abs(a_of(cross0, wt[g0], sin_wt[g0])) >= reach * (1.0 - 1e-12)
+    bounds = np.searchsorted(g0, np.arange(wt.size + 1))
     dpsi = np.arccos(max(-1.0, 1.0 - reach / xi0))
-    for turn, sgn in ((np.pi / 2, 1.0), (-np.pi / 2, -1.0)):
-        psi_t = float(np.mod(wt - turn, two_pi))
-        a_t = xi0 * (np.sin(wt) - sgn)
-        if abs(a_t) > extent + reach or any(lo <= psi_t <= hi for lo, hi in taken):
-            continue
-        lo, hi = max(0.0, psi_t - dpsi), min(two_pi, psi_t + dpsi)
-        for t_lo, t_hi in taken:  # keep the pieces disjoint
-            if t_lo <= lo <= t_hi:
-                lo = t_hi
-            if t_lo <= hi <= t_hi:
-                hi = t_lo
-        if hi > lo:
-            windows.append(((lo, hi), _level_crossings(wt, xi0, levels(a_t)), a_t))
-            taken.append((lo, hi))
-    pieces = []
-    for (lo, hi), cross, centre in windows:
-        hi = min(hi, psi_mem)  # no older than the memory
-        if hi <= lo:
-            continue
-        breaks = [cross, _memory_breaks(Xi.min(), hi), term_breaks(Xi, longest, hi)]
-        psi, w = _panel_nodes(np.concatenate(breaks), lo, hi, longest)
-        memory = np.exp(-psi[:, None] / Xi[None, :]) / (Xi * -np.expm1(-two_pi / Xi))[None, :]
-        pieces.append((a_of(psi), w * (memory @ C), centre))
-    return pieces
+    windows: list[tuple[int, float, float, int, float]] = []  # (phase, lo, hi, crossings, centre)
+    turns: list[tuple[int, float]] = []  # the turning points' level crossings: (phase, a_t)
+    for i in range(wt.size):
+        out_far = cross0[bounds[i] : bounds[i + 1]][far0[bounds[i] : bounds[i + 1]]]
+        if out_far.size and out_far.min() < out_far.max():
+            taken = [(0.0, out_far.min()), (out_far.max(), two_pi)]
+        else:
+            taken = [(0.0, two_pi)]
+        windows += [(i, lo, hi, -1, 0.0) for lo, hi in taken]
+        # turning points away from the current position, within the offsets in use
+        for turn, sgn in ((np.pi / 2, 1.0), (-np.pi / 2, -1.0)):
+            psi_t = float(np.mod(wt[i] - turn, two_pi))
+            a_t = xi0 * (sin_wt[i] - sgn)
+            if abs(a_t) > extent + reach or any(lo <= psi_t <= hi for lo, hi in taken):
+                continue
+            lo, hi = max(0.0, psi_t - dpsi), min(two_pi, psi_t + dpsi)
+            for t_lo, t_hi in taken:  # keep the pieces disjoint
+                if t_lo <= lo <= t_hi:
+                    lo = t_hi
+                if t_lo <= hi <= t_hi:
+                    hi = t_lo
+            if hi > lo:
+                windows.append((i, lo, hi, len(turns), a_t))
+                turns.append((i, a_t))
+                taken.append((lo, hi))
+    if turns:
+        phase_t = np.array([i for i, _ in turns])
+        cross_t, g_t = _crossings(wt[phase_t], xi0, [_levels(a_t, reach, h) for _, a_t in turns])
+        bounds_t = np.searchsorted(g_t, np.arange(len(turns) + 1))
+    windows = [(i, lo, min(hi, psi_mem), k, c) for i, lo, hi, k, c in windows]  # no older than the memory
+    windows = [win for win in windows if win[2] > win[1]]
+    out: list[list[tuple[FloatArray, FloatArray, float]]] = [[] for _ in range(wt.size)]
+    if not windows:
+        return out
+    # each window's break points: its level crossings, the memory's and the terms' breakpoints
+    extra = np.concatenate([_memory_breaks(Xi.min(), np.inf), term_breaks(Xi, longest, np.inf)])
+    cross, owner = [], []
+    for k, (i, _, _, t, _) in enumerate(windows):
+        c = cross0[bounds[i] : bounds[i + 1]] if t < 0 else cross_t[bounds_t[t] : bounds_t[t + 1]]
+        cross += [c, extra]
+        owner.append(np.full(c.size + extra.size, k))
+    lo = np.array([win[1] for win in windows], dtype=float)
+    hi = np.array([win[2] for win in windows], dtype=float)
+    psi, w, node_win = _panels_many(
+        np.concatenate(cross),
+        np.concatenate(owner),
+        lo,
+        hi,
+        longest,
+    )
+    phase = np.array([win[0] for win in windows], dtype=np.int64)[node_win]
+    a_all = a_of(psi, wt[phase], sin_wt[phase])
+    memory = np.exp(-psi[:, None] / Xi[None, :]) / (Xi * -np.expm1(-two_pi / Xi))[None, :]
+    cuts = np.searchsorted(node_win, np.arange(len(windows) + 1))
+    for k, (i, _, _, _, centre) in enumerate(windows):
+        s, e = cuts[k], cuts[k + 1]
+        out[i].append((a_all[s:e].copy(), w[s:e] * (memory[s:e].copy() @ C), centre))
+    return out
+
+
+#: phases whose near-trail pieces are computed together (``PhasePieces``)
+PHASE_CHUNK = 16
+
+
+class PhasePieces:
+    """``near_trails`` of a run's phases ``wt`` (rad), taken on demand ``PHASE_CHUNK`` phases at a
+    time (the block of the phase asked for); the last block is kept. ``pieces(i)``: phase i's."""
+
+    def __init__(
+        self, motion: Motion, material: Material, wt: FloatArray, h: float, reach: float, extent: float
+    ) -> None:
+        self.motion, self.material = motion, material
+        self.wt = np.atleast_1d(np.asarray(wt, dtype=float))
+        self.h, self.reach, self.extent = h, reach, extent
+        self._first = -1
+        self._block: list[list[tuple[FloatArray, FloatArray, float]]] = []
+
+    def __call__(self, i: int) -> list[tuple[FloatArray, FloatArray, float]]:
+        if not self._first <= i < self._first + len(self._block):
+            self._first = (i // PHASE_CHUNK) * PHASE_CHUNK
+            self._block = near_trails(
+                self.motion,
+                self.material,
+                self.wt[self._first : self._first + PHASE_CHUNK],
+                self.h,
+                self.reach,
+                self.extent,
+            )
+        return self._block[i - self._first]
