@@ -38,6 +38,9 @@ from .trail import MEMORY_TOL, PhasePieces
 
 log = logging.getLogger(__name__)
 
+#: phases whose whole trails are computed together (``trail.PhasePieces``; its note on the block size)
+WHOLE_CHUNK = 4
+
 FloatArray = NDArray[np.float64]
 #: the solids of a line contact: the half-plane, or a layer on a rigid base
 LineSolid = PlaneStrain | PlaneStrainLayer
@@ -125,7 +128,7 @@ class LineKernelAssembler(KernelAssembler):
                 whole = mot.v * max(self.material.tau) * np.log(1.0 / MEMORY_TOL) + self.h
             else:
                 whole = 2.0 * mot.xi0 + self.h
-            self._whole = PhasePieces(mot, self.material, self.wt, self.h, whole, whole)
+            self._whole = PhasePieces(mot, self.material, self.wt, self.h, whole, whole, chunk=WHOLE_CHUNK)
         pieces = self._whole(i)
         return np.concatenate([p[0] for p in pieces]), np.concatenate([p[1] for p in pieces])
 

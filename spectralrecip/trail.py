@@ -19,6 +19,9 @@ FloatArray = NDArray[np.float64]
 
 #: relative weight below which the tail of the creep memory is dropped
 MEMORY_TOL = 1e-14
+#: mean length of the segments above which ``_segment_unique`` sorts them one by one (else in one
+#: padded array): the whole trail of a line's phase (thousands of crossings) against the near pieces
+LONG_SEGMENTS = 1024
 
 
 def trail_support(motion: Motion, material: Material, wt: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -144,12 +147,23 @@ def near_trails(
 
 def _segment_unique(values: FloatArray, seg: NDArray[np.int64]) -> tuple[FloatArray, NDArray[np.int64]]:
     """``numpy.unique`` of each segment (the values with the same ``seg``), flat: the sorted distinct
-    values of segment 0, then of segment 1, ..., and their segments."""
-    order = np.lexsort((values, seg))
-    v, g = values[order], seg[order]
-    keep = np.ones(v.size, dtype=bool)
-    keep[1:] = (g[1:] != g[:-1]) | (v[1:] != v[:-1])
-    return v[keep], g[keep]
+    values of segment 0, then of segment 1, ..., and their segments. The segments are the rows of
+    one padded array sorted along its rows (one sort call for all of them)."""
+    if values.size == 0:
+        return values, seg
+    counts = np.bincount(seg)
+    if values.size > LONG_SEGMENTS * counts.size:  # long segments: one sort each
+        parts = [np.unique(values[seg == k]) for k in range(counts.size)]
+        return np.concatenate(parts), np.repeat(np.arange(counts.size), [q.size for q in parts])
+    order = np.argsort(seg, kind="stable")
+    starts = np.cumsum(counts) - counts
+    rows = seg[order]
+    padded = np.full((counts.size, int(counts.max())), np.inf)
+    padded[rows, np.arange(values.size) - starts[rows]] = values[order]
+    padded.sort(axis=1)
+    keep = np.arange(padded.shape[1])[None, :] < counts[:, None]
+    keep[:, 1:] &= padded[:, 1:] != padded[:, :-1]
+    return padded[keep], np.broadcast_to(np.arange(counts.size)[:, None], padded.shape)[keep]
 
 
 def _levels(centre: float, reach: float, h: float) -> FloatArray:
@@ -158,9 +172,7 @@ def _levels(centre: float, reach: float, h: float) -> FloatArray:
     return m * h
 
 
-def _crossings(
-    wt: FloatArray, xi0: float, levels: list[FloatArray]
-) -> tuple[FloatArray, NDArray[np.int64]]:
+def _crossings(wt: FloatArray, xi0: float, levels: list[FloatArray]) -> tuple[FloatArray, NDArray[np.int64]]:
     """Per item k, psi in [0, 2 pi) where a(psi) = xi0 (sin wt_k - sin(wt_k - psi)) equals one of
     ``levels[k]``, and the turning points: flat, sorted and distinct per item, with the items."""
     sizes = np.array([lv.size for lv in levels], dtype=np.int64)
@@ -189,14 +201,17 @@ def _panels_many(
     pair = eg[1:] == eg[:-1]
     a, b, pg = edges[:-1][pair], edges[1:][pair], eg[:-1][pair]
     pieces = np.ceil((b - a) / longest).astype(np.int64)  # equal sub-panels of each panel
-    step = (b - a) / pieces
-    k = np.arange(pieces.sum()) - np.repeat(np.cumsum(pieces) - pieces, pieces)
-    last = np.flatnonzero(np.append(eg[1:] != eg[:-1], True))  # each window's last edge
-    # each panel's points a + k step, k < pieces (as numpy.linspace), then the last edge
-    fine, fg = _segment_unique(
-        np.concatenate([k * np.repeat(step, pieces) + np.repeat(a, pieces), edges[last]]),
-        np.concatenate([np.repeat(pg, pieces), eg[last]]),
-    )
+    if np.all(pieces == 1):  # the points a + 0 step are the edges themselves
+        fine, fg = edges, eg
+    else:
+        step = (b - a) / pieces
+        k = np.arange(pieces.sum()) - np.repeat(np.cumsum(pieces) - pieces, pieces)
+        last = np.flatnonzero(np.append(eg[1:] != eg[:-1], True))  # each window's last edge
+        # each panel's points a + k step, k < pieces (as numpy.linspace), then the last edge
+        fine, fg = _segment_unique(
+            np.concatenate([k * np.repeat(step, pieces) + np.repeat(a, pieces), edges[last]]),
+            np.concatenate([np.repeat(pg, pieces), eg[last]]),
+        )
     pair = fg[1:] == fg[:-1]
     p_lo, p_hi, owner_p = fine[:-1][pair], fine[1:][pair], fg[:-1][pair]
     keep = p_hi > p_lo
@@ -289,30 +304,40 @@ def _reciprocating_pieces(
     return out
 
 
-#: phases whose near-trail pieces are computed together (``PhasePieces``)
+#: phases whose near-trail pieces are computed together (``PhasePieces``): the near pieces of the
+#: paper's loop at 32 cells take 2.0 ms in blocks of 16 against 7.0 ms phase by phase; a line's whole
+#: trail (thousands of nodes a phase) gains nothing past blocks of 4 (11.3 ms against 11.0 ms)
 PHASE_CHUNK = 16
 
 
 class PhasePieces:
-    """``near_trails`` of a run's phases ``wt`` (rad), taken on demand ``PHASE_CHUNK`` phases at a
-    time (the block of the phase asked for); the last block is kept. ``pieces(i)``: phase i's."""
+    """``near_trails`` of a run's phases ``wt`` (rad), taken on demand ``chunk`` phases at a time
+    (the block of the phase asked for); the last block is kept. ``pieces(i)``: phase i's."""
 
     def __init__(
-        self, motion: Motion, material: Material, wt: FloatArray, h: float, reach: float, extent: float
+        self,
+        motion: Motion,
+        material: Material,
+        wt: FloatArray,
+        h: float,
+        reach: float,
+        extent: float,
+        chunk: int = PHASE_CHUNK,
     ) -> None:
         self.motion, self.material = motion, material
         self.wt = np.atleast_1d(np.asarray(wt, dtype=float))
         self.h, self.reach, self.extent = h, reach, extent
+        self.chunk = int(chunk)
         self._first = -1
         self._block: list[list[tuple[FloatArray, FloatArray, float]]] = []
 
     def __call__(self, i: int) -> list[tuple[FloatArray, FloatArray, float]]:
         if not self._first <= i < self._first + len(self._block):
-            self._first = (i // PHASE_CHUNK) * PHASE_CHUNK
+            self._first = (i // self.chunk) * self.chunk
             self._block = near_trails(
                 self.motion,
                 self.material,
-                self.wt[self._first : self._first + PHASE_CHUNK],
+                self.wt[self._first : self._first + self.chunk],
                 self.h,
                 self.reach,
                 self.extent,
