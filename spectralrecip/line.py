@@ -164,9 +164,10 @@ class LineConvolver:
         k = np.asarray(kernel, dtype=float).reshape(-1)
         if k.size != 2 * self.n - 1:
             raise ValueError(f"kernel must have {2 * self.n - 1} offsets, got {k.size}")
-        wrapped = np.zeros(self.padded)
-        wrapped[: k.size] = k
-        self.kernel_hat = sfft.rfft(np.roll(wrapped, -(self.n - 1)))
+        wrapped = np.zeros(self.padded)  # offsets 0 .. n-1 first, -(n-1) .. -1 at the end
+        wrapped[: self.n] = k[self.n - 1 :]
+        wrapped[self.padded - (self.n - 1) :] = k[: self.n - 1]
+        self.kernel_hat = sfft.rfft(wrapped)
 
     def __call__(self, p: FloatArray) -> FloatArray:
         """u_i = sum_j K(x_i - x_j) p_j on the row, shape (m, 1)."""

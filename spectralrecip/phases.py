@@ -97,15 +97,14 @@ def mirror_sources(wt: np.ndarray, enabled: bool) -> np.ndarray:
     src = np.full(wt.size, -1, dtype=np.int64)
     if not enabled:
         return src
-    solved: list[int] = []
+    solved = np.zeros(wt.size, dtype=bool)
     for j, w in enumerate(wt):
-        for i in solved:
-            d = np.angle(np.exp(1j * (w - np.pi - wt[i])))
-            if abs(d) <= PHASE_TOLERANCE:
-                src[j] = i
-                break
+        earlier = np.flatnonzero(solved[:j])
+        near = np.abs(np.angle(np.exp(1j * (w - np.pi - wt[earlier])))) <= PHASE_TOLERANCE
+        if near.any():
+            src[j] = earlier[np.argmax(near)]  # the first solved phase that matches
         else:
-            solved.append(j)
+            solved[j] = True
     return src
 
 

@@ -30,11 +30,27 @@ FloatArray = NDArray[np.float64]
 def _ln_antiderivative(X: FloatArray, order: int) -> FloatArray:
     """The ``order``-th antiderivative of ln|X| that vanishes with its derivatives at X = 0 (order 1, 2):
     X ln|X| - X and X^2 ln|X| / 2 - 3 X^2 / 4."""
+    if np.ndim(X) == 0 or X.dtype != np.float64 or not np.all(X != 0.0):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            lnX = np.where(X != 0.0, np.log(np.abs(np.where(X != 0.0, X, 1.0))), 0.0)
+        if order == 1:
+            return X * lnX - X
+        return 0.5 * X * X * lnX - 0.75 * X * X
+    # no zero (the near trail's nodes between lattice points): the same operations, in place
+    lnX = np.abs(X)
     with np.errstate(divide="ignore", invalid="ignore"):
-        lnX = np.where(X != 0.0, np.log(np.abs(np.where(X != 0.0, X, 1.0))), 0.0)
+        np.log(lnX, out=lnX)
     if order == 1:
-        return X * lnX - X
-    return 0.5 * X * X * lnX - 0.75 * X * X
+        lnX *= X
+        lnX -= X
+        return lnX
+    out = 0.5 * X
+    out *= X
+    out *= lnX
+    lnX = np.multiply(0.75, X, out=lnX)
+    lnX *= X
+    out -= lnX
+    return out
 
 
 @dataclass(frozen=True)
