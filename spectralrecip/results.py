@@ -219,20 +219,32 @@ def to_dataset(
     if X is not None:
         coords["X"] = X
         data["track_displacement"] = (("wt", "X"), np.stack([r.track for r in records]))
+    data = {
+        name: (*value, dict(zip(("units", "long_name"), meta[name], strict=True)))
+        for name, value in data.items()
+    }
+    coords = {
+        name: (name, value, dict(zip(("units", "long_name"), meta[name], strict=True)))
+        for name, value in coords.items()
+    }
     ds = xr.Dataset(data, coords=coords, attrs=_attrs(scene, extra_attrs or {}))
-    for name in list(ds.variables):
-        unit, long_name = meta[name]
-        ds[name].attrs.update(units=unit, long_name=long_name)
+    status = {
+        "units": "1",
+        "long_name": "outcome of the phase solve: converged, or why not",
+        "values": "; ".join(f"{k}: {v}" for k, v in STATUSES.items()),
+    }
+    ds.update(  # after the coordinates, as before; one merge for the two
+        {
+            "status": (("wt",), np.array([s.status for s in sols], dtype=object), status),
+            "solver_message": (
+                ("wt",),
+                np.array([s.message for s in sols], dtype=object),
+                {"long_name": "contact solver's closing message"},
+            ),
+        }
+    )
     for name in scene.output.fields:
         ds[name].encoding.update(zlib=True, complevel=4)
-    ds["status"] = (("wt",), np.array([s.status for s in sols], dtype=object))
-    ds["status"].attrs.update(
-        units="1",
-        long_name="outcome of the phase solve: converged, or why not",
-        values="; ".join(f"{k}: {v}" for k, v in STATUSES.items()),
-    )
-    ds["solver_message"] = (("wt",), np.array([s.message for s in sols], dtype=object))
-    ds["solver_message"].attrs.update(long_name="contact solver's closing message")
     return ds
 
 
