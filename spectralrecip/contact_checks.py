@@ -157,11 +157,19 @@ def odd_even_amplitude(p: FloatArray) -> float:
     top = float(np.max(p)) if p.size else 0.0
     if top <= 0.0:
         return 0.0
-    # a single row (a line contact): eroded along x only
-    structure = None if p.ndim < 2 or p.shape[1] > 1 else np.ones((3, 1), dtype=bool)
-    interior = ndimage.binary_erosion(p > 0, structure=structure, iterations=EDGE_CELLS)
+    if p.ndim == 2 and p.shape[1] == 1:  # a single row (a line contact): eroded along x only
+        interior = _eroded_row(p[:, 0] > 0, EDGE_CELLS)[:, None]
+    else:
+        interior = ndimage.binary_erosion(p > 0, iterations=EDGE_CELLS)
     amp = np.maximum(_alternation(p), _alternation(p.T).T)
     return float(amp[interior].max()) / top if interior.any() else 0.0
+
+
+def _eroded_row(c: NDArray[np.bool_], cells: int) -> NDArray[np.bool_]:
+    """The cells of a row with every cell within ``cells`` of them in the set (outside the row: not):
+    ``ndimage.binary_erosion`` of the row ``cells`` times, by a running count."""
+    count = np.concatenate([[0], np.cumsum(np.concatenate([np.zeros(cells, int), c, np.zeros(cells, int)]))])
+    return count[2 * cells + 1 :] - count[: -2 * cells - 1] == 2 * cells + 1
 
 
 def contact_gaps(contact: NDArray[np.bool_]) -> tuple[int, int, float]:
