@@ -222,16 +222,26 @@ def _memoised(rerun: Callable[..., xr.Dataset]) -> Callable[..., xr.Dataset]:
 
 def _march_edges(ds: xr.Dataset) -> np.ndarray:
     """Contact-edge cells per reported phase of a march: counted where the contact field is
-    kept, else those of a disc of the same area (2 sqrt(pi N) for N cells)."""
-    disc = 2.0 * np.sqrt(np.pi * ds["contact_area"].values / float(ds.attrs["dx"]) ** 2)
+    kept, else those of a disc of the same area (2 sqrt(pi N) for N cells; a line contact: the
+    two ends of a strip)."""
+    if ds.attrs.get("geometry") == "line":
+        disc = np.where(ds["contact_area"].values > 0, 2.0, 0.0)
+    else:
+        disc = 2.0 * np.sqrt(np.pi * ds["contact_area"].values / float(ds.attrs["dx"]) ** 2)
     if "contact" not in ds:
         return disc
     return np.where(ds["field_kept"].values, _edge_cells(ds["contact"].values), disc)
 
 
 def _edge_cells(contact: np.ndarray) -> np.ndarray:
-    """Per phase, contact cells with a neighbour out of contact."""
+    """Per phase, contact cells with a neighbour out of contact (a line contact's row, shape
+    (n_wt, n, 1) or its (wt, x) field: neighbours along x)."""
     c = contact.astype(bool)
+    if c.ndim == 2:
+        c = c[:, :, None]
     inner = c.copy()
-    inner[:, 1:-1, 1:-1] &= c[:, :-2, 1:-1] & c[:, 2:, 1:-1] & c[:, 1:-1, :-2] & c[:, 1:-1, 2:]
+    if c.shape[2] == 1:
+        inner[:, 1:-1] &= c[:, :-2] & c[:, 2:]
+    else:
+        inner[:, 1:-1, 1:-1] &= c[:, :-2, 1:-1] & c[:, 2:, 1:-1] & c[:, 1:-1, :-2] & c[:, 1:-1, 2:]
     return (c & ~inner).sum(axis=(1, 2)).astype(float)

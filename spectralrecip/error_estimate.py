@@ -6,7 +6,8 @@ mu, the penetration and the contact area (docs/theory.md §12):
 - ``<name>_error_grid``, the discretisation error: the difference against the same
   scene by the same method on cells twice as large (time steps twice as long for the
   march), half its rms over the phases where the two grids happen to cross, the
-  solver's residual and round-off, and half a cell per contact-edge cell for the area;
+  solver's residual and round-off, and half a cell per contact-edge cell for the area
+  (a line contact: half a cell's width per end of the contact strip, §13.9);
 - ``<name>_error_method``, the method's modelling error:
 
   * time-parametric (constant shape at each phase): the difference between the
@@ -88,6 +89,9 @@ def add_error_estimate(ds: xr.Dataset, scene: Scene, edges: np.ndarray, rerun: R
     start = kept[0] if kept else None
     model, model_note = _method_part(ds, scene, (coarse_scene, coarse), method, rerun, start)
     units = {"mu": "1", "penetration": scene.units.length, "contact_area": combine((scene.units.length, 2))}
+    units = {
+        name: ds[name].attrs.get("units", unit) for name, unit in units.items()
+    }  # a line's width: length
     what = f"{METHOD_PART[method]} error" if method in METHOD_PART else "time-step error (in the grid part)"
     for name in NAMES:
         total = grid[name] + model[name]
@@ -189,8 +193,15 @@ def _grid_part(ds: xr.Dataset, coarse: xr.Dataset | None, edges: np.ndarray) -> 
         value = np.abs(ds[name].values)
         est = _difference(ds, coarse, name) + (resid if name == "penetration" else rel * value)
         out[name] = est + 1e-14 * (scale / float(ds.attrs["a0"]) if name == "mu" else value)
-    out["contact_area"] = out["contact_area"] + 0.5 * float(ds.attrs["dx"]) ** 2 * edges
+    out["contact_area"] = out["contact_area"] + 0.5 * cell_measure(ds) * edges
     return out
+
+
+def cell_measure(ds: xr.Dataset) -> float:
+    """The measure of a cell in the units of ``contact_area``: dx^2, or dx for a line contact, whose
+    contact area is a width (per unit length of the cylinder, docs/theory.md §13.1)."""
+    dx = float(ds.attrs["dx"])
+    return dx if ds.attrs.get("geometry") == "line" else dx**2
 
 
 def _method_part(

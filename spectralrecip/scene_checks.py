@@ -120,7 +120,7 @@ def _check_combinations(scene: Scene) -> None:
 def _check_line(scene: Scene) -> None:
     """What a line contact (a cylinder, docs/theory.md §13) supports so far: the time-parametric
     method (on a half-plane or a layer, §13.6), the exact march and the exact periodic method (on a
-    half-plane), a stroke along x, no track profile and no error estimate."""
+    half-plane), a stroke along x, the error estimate (§13.9), no track profile."""
     if scene.material.thickness is not None and scene.solver.method != "timeparametric":
         raise ValueError(
             f"solver: method = {scene.solver.method!r} does not support a line contact on a layer "
@@ -130,11 +130,6 @@ def _check_line(scene: Scene) -> None:
         raise ValueError("motion: a line contact moves along x, across the cylinder's axis: no angle or path")
     if scene.output.track:
         raise ValueError('output: track is not available for a line contact (shape = "cylinder") yet')
-    if scene.solver.error_estimate:
-        raise ValueError(
-            'solver: the error estimate is not available for a line contact (shape = "cylinder") yet; '
-            "set [solver] error_estimate = false"
-        )
 
 
 def _check_periodic(scene: Scene) -> None:

@@ -171,7 +171,6 @@ def test_steady_rolling_against_an_independent_solution(v):
     [
         ({"material": {"thickness": 0.5}, "solver": {"method": "march"}}, "march.*line contact on a layer"),
         ({"output": {"track": True}}, "track"),
-        ({"solver": {"error_estimate": True}}, "error estimate"),
         ({"motion": {"angle": 30.0}}, "angle"),
     ],
 )
