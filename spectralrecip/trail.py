@@ -304,9 +304,10 @@ def _reciprocating_pieces(
     return out
 
 
-#: phases whose near-trail pieces are computed together (``PhasePieces``): the near pieces of the
-#: paper's loop at 32 cells take 2.0 ms in blocks of 16 against 7.0 ms phase by phase; a line's whole
-#: trail (thousands of nodes a phase) gains nothing past blocks of 4 (11.3 ms against 11.0 ms)
+#: phases whose near-trail pieces are computed together (``PhasePieces``). Measured once on the shared
+#: machine, the 32 solved phases of the paper's loop at 32 cells: the near pieces 2.0 ms in blocks of
+#: 16 against 7.0 ms phase by phase; a line's whole trail (thousands of nodes a phase) gains nothing
+#: from blocks (11.3 ms in blocks of 4, 12.5 ms in blocks of 16, against 11.0 ms phase by phase)
 PHASE_CHUNK = 16
 
 
