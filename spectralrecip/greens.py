@@ -259,8 +259,8 @@ class KernelAssembler(TrailLattice, RelaxationForm):
         start = ix * self.subcells + first - self._m_lo
         if start.min() < 0 or start.max() + dep.size > self._K_sub_near.shape[1]:
             raise RuntimeError("internal: near-trail patch outside the sub-lattice kernel")
-        windows = self._K_sub_near[: py + 1, start[:, None] + np.arange(dep.size)]  # (rows, offsets, dep)
-        return (windows @ dep).T
+        rows = np.lib.stride_tricks.sliding_window_view(self._K_sub_near[: py + 1], dep.size, axis=1)
+        return (rows[:, start] @ dep).T
 
 
 #: kernel sets kept per process (the error estimate's runs, a sweep worker's cases), and the most
