@@ -22,6 +22,8 @@ MEMORY_TOL = 1e-14
 #: mean length of the segments above which ``_segment_unique`` sorts them one by one (else in one
 #: padded array): the whole trail of a line's phase (thousands of crossings) against the near pieces
 LONG_SEGMENTS = 1024
+#: Gauss-Legendre nodes per panel of the near trail
+GAUSS_ORDER = 8
 
 
 def trail_support(motion: Motion, material: Material, wt: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -54,12 +56,20 @@ def trail_support(motion: Motion, material: Material, wt: FloatArray) -> tuple[F
 
 def _gauss(edges: FloatArray, order: int = 8) -> tuple[FloatArray, FloatArray]:
     """Composite Gauss-Legendre nodes and weights on the panels given by sorted edges."""
+    nodes, weights, _ = _gauss_panels(edges[:-1], edges[1:], order)
+    return nodes, weights
+
+
+def _gauss_panels(
+    lo: FloatArray, hi: FloatArray, order: int = 8
+) -> tuple[FloatArray, FloatArray, NDArray[np.bool_]]:
+    """Gauss-Legendre nodes and weights on the panels [lo_k, hi_k] (panel by panel, ``order`` each),
+    the empty panels (hi <= lo) left out: returns the nodes, the weights and the panels kept."""
     t, w = _legendre(order)
-    lo, hi = edges[:-1], edges[1:]
     keep = hi > lo
     lo, hi = lo[keep], hi[keep]
     mid, half = 0.5 * (hi + lo), 0.5 * (hi - lo)
-    return (mid[:, None] + half[:, None] * t).ravel(), (half[:, None] * w).ravel()
+    return (mid[:, None] + half[:, None] * t).ravel(), (half[:, None] * w).ravel(), keep
 
 
 def _memory_breaks(scale: float, upto: float) -> FloatArray:
@@ -84,15 +94,13 @@ def term_breaks(scales: FloatArray, longest: float, upto: float, fraction: float
 
 
 def _panel_nodes(cross: FloatArray, lo: float, hi: float, longest: float) -> tuple[FloatArray, FloatArray]:
-    """Gauss nodes on [lo, hi], panels broken at the given points and at most ``longest`` long."""
-    edges = np.unique(np.concatenate([[lo, hi], cross[(cross > lo) & (cross < hi)]]))
-    a = edges[:-1]
-    pieces = np.ceil((edges[1:] - a) / longest).astype(np.int64)  # equal sub-panels of each panel
-    step = (edges[1:] - a) / pieces
-    k = np.arange(pieces.sum()) - np.repeat(np.cumsum(pieces) - pieces, pieces)
-    # each panel's points a + k step, k < pieces (as numpy.linspace), then the last edge
-    fine = np.append(k * np.repeat(step, pieces) + np.repeat(a, pieces), edges[-1])
-    return _gauss(np.unique(fine))
+    """Gauss nodes on [lo, hi], panels broken at the given points and at most ``longest`` long
+    (``_panels_many`` of the one window)."""
+    owner = np.zeros(cross.size, dtype=np.int64)
+    nodes, weights, _ = _panels_many(
+        cross, owner, np.array([lo], dtype=float), np.array([hi], dtype=float), longest
+    )
+    return nodes, weights
 
 
 def near_trail(
@@ -134,10 +142,10 @@ def near_trails(
 ) -> list[list[tuple[FloatArray, FloatArray, float]]]:
     """``near_trail`` at every phase of ``wt`` (rad), per phase its list of pieces.
 
-    For a reciprocating motion the phases are taken together (``trail_batch``: one array operation
-    for all of them where ``near_trail`` took one per phase; docs/theory.md §6.4): the same
-    operations on the same numbers, element by element, so that each phase's nodes and weights are
-    those of ``near_trail`` bit for bit (``tests/test_greens.py``); steady sliding, phase by phase.
+    For a reciprocating motion the phases are taken together (one array operation for all of them
+    where a phase alone takes one; docs/theory.md §6.4): the same operations on the same numbers,
+    element by element, so that each phase's nodes and weights are those of the phase alone, bit
+    for bit (``tests/test_near_trail.py``); steady sliding, phase by phase.
     """
     wt = np.atleast_1d(np.asarray(wt, dtype=float))
     if isinstance(motion, Sliding):
@@ -147,8 +155,9 @@ def near_trails(
 
 def _segment_unique(values: FloatArray, seg: NDArray[np.int64]) -> tuple[FloatArray, NDArray[np.int64]]:
     """``numpy.unique`` of each segment (the values with the same ``seg``), flat: the sorted distinct
-    values of segment 0, then of segment 1, ..., and their segments. The segments are the rows of
-    one padded array sorted along its rows (one sort call for all of them)."""
+    values of segment 0, then of segment 1, ..., and their segments. Short segments are the rows of
+    one padded array sorted along its rows (one sort call for all of them); long ones are sorted one
+    by one (``LONG_SEGMENTS``)."""
     if values.size == 0:
         return values, seg
     counts = np.bincount(seg)
@@ -213,13 +222,8 @@ def _panels_many(
             np.concatenate([np.repeat(pg, pieces), eg[last]]),
         )
     pair = fg[1:] == fg[:-1]
-    p_lo, p_hi, owner_p = fine[:-1][pair], fine[1:][pair], fg[:-1][pair]
-    keep = p_hi > p_lo
-    p_lo, p_hi, owner_p = p_lo[keep], p_hi[keep], owner_p[keep]
-    t, w = _legendre(8)
-    mid, half = 0.5 * (p_hi + p_lo), 0.5 * (p_hi - p_lo)
-    nodes = (mid[:, None] + half[:, None] * t).ravel()
-    return nodes, (half[:, None] * w).ravel(), np.repeat(owner_p, t.size)
+    nodes, weights, keep = _gauss_panels(fine[:-1][pair], fine[1:][pair], GAUSS_ORDER)
+    return nodes, weights, np.repeat(fg[:-1][pair][keep], GAUSS_ORDER)
 
 
 def _reciprocating_pieces(
