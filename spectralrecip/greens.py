@@ -259,7 +259,14 @@ class KernelAssembler(TrailLattice, RelaxationForm):
         start = ix * self.subcells + first - self._m_lo
         if start.min() < 0 or start.max() + dep.size > self._K_sub_near.shape[1]:
             raise RuntimeError("internal: near-trail patch outside the sub-lattice kernel")
-        rows = np.lib.stride_tricks.sliding_window_view(self._K_sub_near[: py + 1], dep.size, axis=1)
+        near = self._K_sub_near[: py + 1]
+        # the windows of length dep.size along x: ``sliding_window_view``'s view, without its checks
+        rows = np.lib.stride_tricks.as_strided(
+            near,
+            shape=(near.shape[0], near.shape[1] - dep.size + 1, dep.size),
+            strides=(near.strides[0], near.strides[1], near.strides[1]),
+            writeable=False,
+        )
         return (rows[:, start] @ dep).T
 
 
