@@ -54,6 +54,13 @@ class Reciprocating:
         """Centre velocity v = xi0 omega cos(wt), length per time unit."""
         return self.xi0 * self.omega * np.cos(wt)
 
+    def turning_distance(self, wt: np.ndarray | float) -> np.ndarray:
+        """Distance a_t from the centre back to the last dead point, xi0 (1 + sin wt) on the stroke
+        along +x and xi0 (1 - sin wt) on the way back, length units (docs/theory.md §7.5, §7.8);
+        0 at a dead point itself."""
+        s, c = np.sin(wt), np.cos(wt)
+        return np.where(np.abs(c) < 1e-12, 0.0, self.xi0 * (1.0 + np.where(c > 0, s, -s)))
+
 
 @dataclass(frozen=True)
 class Sliding:

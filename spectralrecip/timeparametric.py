@@ -31,13 +31,31 @@ log = logging.getLogger("spectralrecip.engine")
 Progress = Callable[[int, int, PhaseSolution], None] | None
 
 
-def layer_note(material: Material, motion: Reciprocating | Sliding, wt: float, dx: float) -> str:
-    """The leading-edge relaxation length |v| tau_R (fastest relaxation time) in cells, for a message."""
+#: a_t (cells) below which an alternation after a reversal is put down to the echo of §7.8: its
+#: ripple, about 1.5 a_t long (benchmarks/reversal_echo.md), then spans three cells or fewer
+ECHO_CELLS = 2.0
+
+
+def alternation_note(material: Material, motion: Reciprocating | Sliding, wt: float, dx: float) -> str:
+    """What an ``under_resolved`` phase's alternation is, for its message: the leading-edge
+    relaxation length |v| tau_R (fastest relaxation time) in cells (docs/theory.md §7.6), and, just
+    after a reversal, the distance a_t back to the dead point, whose echo the time-parametric field
+    carries (§7.8)."""
     tau_R = material.relaxation_times()
-    if not tau_R:
-        return ""
-    ell = abs(float(motion.velocity(wt))) * min(tau_R)
-    return f" (here |v| tau_R = {ell / dx:.2g} cells, tau_R = {min(tau_R):.3g} the fastest relaxation time)"
+    note = ""
+    if tau_R:
+        ell = abs(float(motion.velocity(wt))) * min(tau_R)
+        note = f" (here |v| tau_R = {ell / dx:.2g} cells, tau_R = {min(tau_R):.3g} the fastest relaxation time"
+    if isinstance(motion, Reciprocating):
+        a_t = float(motion.turning_distance(wt)) / dx
+        note += f"{'; ' if note else ' ('}the last dead point is a_t = {a_t:.2g} cells behind"
+        if a_t <= ECHO_CELLS:
+            note += (
+                ": just after a reversal the time-parametric field echoes its own frozen shape over about "
+                "1.5 a_t (docs/theory.md §7.8), a ripple this grid renders as alternation; the exact "
+                'method = "periodic" has no such echo'
+            )
+    return note + ")" if note else ""
 
 
 def solve_in_form(
@@ -179,7 +197,7 @@ def solve_timeparametric(
         sol = op.solve(scene, h, start, scene.solver.tolerance)
         sol.solve_time = time.perf_counter() - t_phase
         if sol.status == "under_resolved":
-            sol.message += layer_note(mat, mot, float(wt[i]), dx)
+            sol.message += alternation_note(mat, mot, float(wt[i]), dx)
         frame.check_edge(sol, f"wt = {wt[i]:.4f} rad", scene.grid.half_width)
         Ft, Ft_perp = frame.forces(sol.pressure)  # Ft = int p du/dx dA, u = delta - h in contact
         track = None if line is None else line.lab(line.row(K_half, sol.pressure), mot.xc(wt[i]))
