@@ -49,8 +49,22 @@ def options(values: dict) -> list[str]:
     out: list[str] = []
     for key, value in values.items():
         flag = f"-{key}" if len(key) == 1 else "--" + key.replace("_", "-")  # argparse's dest -> its flag
-        out += [flag, *map(str, value if isinstance(value, list) else [value])]
+        out += [flag, *map(_word, value if isinstance(value, list) else [value])]
     return out
+
+
+def _word(value: object) -> str:
+    """A value as a command-line word; a path inside the checkout relative to its root, so that the
+    printed command runs from any clone (an output default is ``HERE / name``)."""
+    text = str(value)
+    path = Path(text)
+    if path.is_absolute():
+        for root in (ROOT, Path.cwd()):
+            try:
+                return str(path.resolve().relative_to(root.resolve()))
+            except ValueError:
+                continue
+    return text
 
 
 def lines(cmd: str) -> list[str]:
