@@ -61,7 +61,7 @@ def scene(surface, Fn, Einf=E0, tau=5.0, xi0=2.0, wt=(0.0,), v=None) -> Scene:
         Fn=Fn,
         wt=(0.0,) if v is not None else tuple(wt),
         grid=Grid(periodic=True),
-        solver=Solver(tolerance=1e-10),
+        solver=Solver(tolerance=1e-10, error_estimate=False),
     )
 
 
@@ -282,6 +282,7 @@ def march_rows() -> list[str]:
         err = max(np.abs(ds.pressure.values[k][:, 0] - exact(w_)).max() for k, w_ in enumerate(wt)) / pbar
         rows.append(f"| {steps} | {ds.attrs['cycles']} | {err:.2e} | {e_tp:.2e} | {wall:.2f} |")
     sc = sr.load_scene(str(ROOT / "cases" / "rough_periodic.toml"))
+    sc = replace(sc, solver=replace(sc.solver, error_estimate=False))  # the two methods' own times
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         t0 = time.perf_counter()
@@ -349,7 +350,7 @@ def layer_rows() -> list[str]:
                     Fn=Fn,
                     wt=(0.0,),
                     grid=Grid(periodic=True),
-                    solver=Solver(tolerance=1e-10),
+                    solver=Solver(tolerance=1e-10, error_estimate=False),
                 )
             )
             hh = surf.heights

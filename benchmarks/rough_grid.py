@@ -37,6 +37,7 @@ scene = sr.load_scene(sys.argv[3])
 params = dict(scene.indenter.params)
 params.update(n=n, short_cutoff=4.0 * params["period"] / n)
 scene = replace(scene, indenter=RoughSurface(**params), output=replace(scene.output, fields=()),
+                solver=replace(scene.solver, error_estimate=False),  # the solve's own cost
                 wt=tuple(-0.5 * np.pi + 2.0 * np.pi * np.arange(phases) / phases))
 with warnings.catch_warnings():
     warnings.simplefilter("ignore")

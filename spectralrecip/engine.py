@@ -102,13 +102,13 @@ def solve(
     t_start = time.perf_counter()
     rerun = _rerun(backend, threads)
     if scene.grid.periodic:  # a periodic surface on its own lattice (docs/theory.md §14)
-        if scene.solver.method == "march":
-            ds, label = (
-                march_periodic_domain(scene, threads=threads, progress=progress),
-                "march, periodic domain",
-            )
-        else:
-            ds, label = solve_periodic_domain(scene, threads=threads, progress=progress), "periodic domain"
+        march_it = scene.solver.method == "march"
+        domain = march_periodic_domain if march_it else solve_periodic_domain
+        ds, records = domain(scene, threads=threads, progress=progress)
+        label = "march, periodic domain" if march_it else "periodic domain"
+        if scene.solver.error_estimate:  # the coarse lattice: the surface's band below its Nyquist
+            edges = _edge_cells(np.stack([r.solution.contact for r in records]), periodic=True)
+            add_error_estimate(ds, scene, edges, rerun)
     elif scene.solver.method == "periodic":
         ds, label = (
             _solve_periodic(scene, rerun, backend=backend, threads=threads, progress=progress, start=_start),
@@ -229,9 +229,15 @@ def _march_edges(ds: xr.Dataset) -> np.ndarray:
     return np.where(ds["field_kept"].values, _edge_cells(ds["contact"].values), disc)
 
 
-def _edge_cells(contact: np.ndarray) -> np.ndarray:
-    """Per phase, contact cells with a neighbour out of contact."""
+def _edge_cells(contact: np.ndarray, periodic: bool = False) -> np.ndarray:
+    """Per phase, contact cells with a neighbour out of contact (on a periodic lattice the
+    neighbours wrap; otherwise a cell on the grid's border counts as an edge)."""
     c = contact.astype(bool)
+    if periodic:
+        inner = c.copy()
+        for axis in (1, 2):
+            inner &= np.roll(c, 1, axis=axis) & np.roll(c, -1, axis=axis)
+        return (c & ~inner).sum(axis=(1, 2)).astype(float)
     inner = c.copy()
     inner[:, 1:-1, 1:-1] &= c[:, :-2, 1:-1] & c[:, 2:, 1:-1] & c[:, 1:-1, :-2] & c[:, 1:-1, 2:]
     return (c & ~inner).sum(axis=(1, 2)).astype(float)

@@ -6,14 +6,17 @@ mu, the penetration and the contact area (docs/theory.md §12):
 - ``<name>_error_grid``, the discretisation error: the difference against the same
   scene by the same method on cells twice as large (time steps twice as long for the
   march), half its rms over the phases where the two grids happen to cross, the
-  solver's residual and round-off, and half a cell per contact-edge cell for the area;
+  solver's residual and round-off, and half a cell per contact-edge cell for the area (on
+  a periodic domain the coarse lattice carries the surface's waves longer than two of its
+  cells: shorter ones are lost there, and their loss is counted in this part);
 - ``<name>_error_method``, the method's modelling error:
 
   * time-parametric (constant shape at each phase): the difference between the
     time-parametric and the exact periodic solution (``method = "periodic"``) on the
     coarse grid, where both solved (the difference is set by the memory, not the
     grid: its largest value changes by 0.5% from 16 to 32 cells in the paper's case);
-    zero where the method is exact (an elastic solid, steady sliding);
+    zero where the method is exact (an elastic solid, steady sliding); on a periodic domain
+    (a rough surface, §14) the exact reference is the march on the coarse lattice;
   * periodic: the phase-interpolation error, twice the difference against twice as many
     phases on the coarse grid (Richardson's estimate of the coarser run's error for a
     first-order interpolation, an upper bound for the measured orders 1 to 2);
@@ -84,7 +87,9 @@ def add_error_estimate(ds: xr.Dataset, scene: Scene, edges: np.ndarray, rerun: R
         if method == "timeparametric" and getattr(rerun, "shares_sweep", False)
         else _run(coarse_scene, rerun)
     )
-    grid = _grid_part(ds, coarse, edges)
+    if coarse is not None and scene.grid.periodic:
+        grid_note += "; the coarse lattice keeps the surface's waves longer than two of its cells"
+    grid = _grid_part(ds, _in_this_frame(coarse, coarse_scene, scene), edges)
     start = kept[0] if kept else None
     model, model_note = _method_part(ds, scene, (coarse_scene, coarse), method, rerun, start)
     units = {"mu": "1", "penetration": scene.units.length, "contact_area": combine((scene.units.length, 2))}
@@ -120,17 +125,28 @@ def add_error_estimate(ds: xr.Dataset, scene: Scene, edges: np.ndarray, rerun: R
 
 
 def _coarse(scene: Scene) -> Scene | str:
-    """The same scene on cells twice as large, with no fields or estimate (or why there is none)."""
+    """The same scene on cells twice as large, with no fields or estimate (or why there is none).
+    On a periodic domain the surface is the lattice: its coarse lattice keeps the surface's Fourier
+    modes below its Nyquist wavenumber (``PeriodicMap.coarsened``)."""
     try:
+        cells = {"indenter": scene.indenter.coarsened()} if scene.grid.periodic else {"grid": scene.grid.coarsened()}
         return replace(
             scene,
-            grid=scene.grid.coarsened(),
+            **cells,
             solver=replace(scene.solver, error_estimate=False),
             output=replace(scene.output, fields=(), track=False, field_wt=None),
             text="",
         )
     except ValueError as exc:  # e.g. too few cells to halve
         return f"not available: {exc}"
+
+
+def _in_this_frame(coarse: xr.Dataset | None, coarse_scene: Scene | str, scene: Scene) -> xr.Dataset | None:
+    """The coarse run with its penetration measured from this surface's lowest point: a periodic
+    domain's coarse surface is measured from its own (``PeriodicMap.coarsened``)."""
+    if coarse is None or not scene.grid.periodic or isinstance(coarse_scene, str):
+        return coarse
+    return coarse.assign(penetration=coarse["penetration"] + coarse_scene.indenter.datum)
 
 
 def _run(scene: Scene | str, rerun: Rerun, **kw) -> tuple[xr.Dataset | None, str]:  # noqa: ANN003
@@ -218,21 +234,10 @@ def _method_part(
     coarse_scene, coarse_ds = coarse
     if coarse_ds is None or isinstance(coarse_scene, str):
         return nan, "not available: no coarse-grid run"
-    if method == "periodic":
-        lattice = 2 * int(coarse_ds.attrs["periodic_phases"])
-        other = replace(coarse_scene, solver=replace(coarse_scene.solver, periodic_phases=lattice))
-        words = f"twice the difference against {lattice} phases (spacing halved) on the coarse grid"
-    else:
-        # an estimate needs two digits: the periodic fixed point to 10x the default cycle tolerance
-        # (the exact method in its own kernel form: the relaxation form is the time-parametric one's)
-        opts = replace(
-            coarse_scene.solver,
-            method="periodic",
-            cycle_tolerance=ESTIMATE_CYCLE_TOLERANCE,
-            memory_form="auto",
-        )
-        other = replace(coarse_scene, solver=opts)
-        words = "difference from the exact periodic solution (method = 'periodic') on the coarse grid"
+    try:
+        other, words = _reference(scene, coarse_scene, coarse_ds, method)
+    except ValueError as exc:  # the scene checks refuse the reference for this scene
+        return nan, f"not available: {exc}"
     run, note = _run(other, rerun, _start=start) if start is not None else _run(other, rerun)
     if run is None:
         return nan, note
@@ -241,3 +246,24 @@ def _method_part(
     factor = 2.0 if method == "periodic" else 1.0
     guarded = {name: factor * _difference(coarse_ds, run, name, guard="neighbours") for name in NAMES}
     return guarded, words + ", the largest of each phase and its two neighbours"
+
+
+
+def _reference(scene: Scene, coarse_scene: Scene, coarse_ds: xr.Dataset, method: str) -> tuple[Scene, str]:
+    """The method part's reference run on the coarse grid, and what it is (ValueError where the
+    scene checks refuse it)."""
+    if method == "periodic":
+        lattice = 2 * int(coarse_ds.attrs["periodic_phases"])
+        other = replace(coarse_scene, solver=replace(coarse_scene.solver, periodic_phases=lattice))
+        return other, f"twice the difference against {lattice} phases (spacing halved) on the coarse grid"
+    if scene.grid.periodic:  # the exact method on a periodic domain is the march (§14.6)
+        other = replace(coarse_scene, solver=replace(coarse_scene.solver, method="march"))
+        return other, "difference from the exact march (method = 'march') on the coarse lattice"
+    # an estimate needs two digits: the periodic fixed point to 10x the default cycle tolerance
+    # (the exact method in its own kernel form: the relaxation form is the time-parametric one's)
+    opts = replace(
+        coarse_scene.solver, method="periodic", cycle_tolerance=ESTIMATE_CYCLE_TOLERANCE, memory_form="auto"
+    )
+    return replace(coarse_scene, solver=opts), (
+        "difference from the exact periodic solution (method = 'periodic') on the coarse grid"
+    )

@@ -187,13 +187,13 @@ def solve_periodic_domain(
     *,
     threads: int | None = None,
     progress: Callable[[int, int, PhaseSolution], None] | None = None,
-) -> xr.Dataset:
+) -> tuple[xr.Dataset, list[PhaseRecord]]:
     """Solve a scene with ``[grid] periodic = true`` at all its phases (time-parametric method).
 
     Every phase is solved (no mirror copies), each started from the last converged phase (the
     first from the solver's start on the profile). Returns the Dataset of ``engine.solve`` with
-    ``area_fraction`` and ``contact_clusters`` per phase; no error estimate and no validity ratio
-    (not available on a periodic domain: attrs ``error_estimate``, ``validity_method``).
+    ``area_fraction`` and ``contact_clusters`` per phase, and the phases' records (their contact sets,
+    for the error estimate's edge cells); no validity ratio (attrs ``validity_method``).
     """
     t_start = time.perf_counter()
     surface = scene.indenter
@@ -250,14 +250,13 @@ def solve_periodic_domain(
         "kernel_setup_time": t_setup,
         "phases_solved": int(wt.size),
         "phases_mirrored": 0,
-        "error_estimate": "not available on a periodic domain",
         "validity_method": "not computed on a periodic domain",
         "initial": "the last converged phase (the first phase: the solver's start on the profile)",
     }
     ds = to_dataset(scene, x, y, records, extra_attrs=extra)
     _add_patches(ds, records)
     ds.attrs["run_time"] = time.perf_counter() - t_start
-    return ds
+    return ds, records
 
 
 def _add_patches(ds: xr.Dataset, records: list[PhaseRecord]) -> None:

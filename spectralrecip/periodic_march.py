@@ -182,14 +182,14 @@ def march_periodic_domain(
     *,
     threads: int | None = None,
     progress: Callable[[int, int, float], None] | None = None,
-) -> xr.Dataset:
+) -> tuple[xr.Dataset, list[PhaseRecord]]:
     """The periodic steady state of the exact march on a periodic domain (docs/theory.md §14.6).
 
     Steps per cycle: ``[solver] steps_per_cycle`` or ``default_steps``; cycles until the relative
     change of the displacement over a cycle, as a distance to the fixed point, is below
     ``[solver] cycle_tolerance`` (at most ``max_cycles``). Returns the Dataset of
     ``solve_periodic_domain`` at the scene's phases of the last cycle, with the march's statuses
-    (``step_failed``, ``periodic_not_reached``).
+    (``step_failed``, ``periodic_not_reached``), and those phases' records.
     """
     t0 = time.perf_counter()
     opts, mot = scene.solver, scene.motion
@@ -267,7 +267,6 @@ def march_periodic_domain(
         "cycle_change": float(change),
         "cycle_tolerance": opts.cycle_tolerance,
         "periodic_converged": int(change < opts.cycle_tolerance),
-        "error_estimate": "not available on a periodic domain",
     }
     ds = to_dataset(scene, x, y, records, extra_attrs=extra)
     ds.attrs["method"] = (
@@ -281,4 +280,4 @@ def march_periodic_domain(
         )
     _add_patches(ds, records)
     ds.attrs["run_time"] = time.perf_counter() - t0
-    return ds
+    return ds, records

@@ -57,7 +57,10 @@ class PeriodicMap:
             raise ValueError(f"indenter: spacing must be a positive finite length, got {spacing!r}")
         if np.ptp(h) == 0:
             raise ValueError("indenter: a periodic height map must not be flat (its contact is undetermined)")
-        self.heights = h - h.min()
+        #: the lowest sample of the heights as given: they are stored relative to it, and the
+        #: penetration is measured from it (length)
+        self.datum = float(h.min())
+        self.heights = h - self.datum
         self.spacing = float(spacing)
         self.file = file
 
@@ -109,6 +112,28 @@ class PeriodicMap:
         if n % 2 == 0:  # the Nyquist mode has no odd derivative on the lattice
             q = np.where(np.isclose(np.abs(q), np.pi / self.spacing), 0.0, q)
         return np.fft.ifft2(1j * q * np.fft.fft2(self.heights)).real
+
+    def coarsened(self) -> PeriodicMap:
+        """The same surface on the lattice of cells twice as large (the error estimate's coarse run,
+        docs/theory.md §12): the Fourier modes of h below the coarse lattice's Nyquist wavenumber,
+        sampled at every other lattice point (the points keep their positions). Where h has shorter
+        waves, the coarse surface lacks them. Its ``datum`` is its lowest sample in the frame of this
+        surface's heights: a coarse penetration plus that datum is a penetration in this frame."""
+        nx, ny = self.heights.shape
+        if nx % 2 or ny % 2 or min(nx, ny) < 4:
+            raise ValueError(
+                f"grid: a periodic lattice of {nx} x {ny} cells cannot be halved (even sizes of at least 4 needed)"
+            )
+        H = np.fft.fft2(self.heights)
+        kx = np.fft.fftfreq(nx, 1.0 / nx)[:, None]
+        ky = np.fft.fftfreq(ny, 1.0 / ny)[None, :]
+        H[(np.abs(kx) >= nx / 4) | (np.abs(ky) >= ny / 4)] = 0.0  # at or above the coarse Nyquist
+        ic, jc = (nx - 1) // 2, (ny - 1) // 2  # the point x = 0, and the coarse points around it
+        fine = np.fft.ifft2(H).real
+        coarse = np.roll(fine, (-(ic % 2), -(jc % 2)), axis=(0, 1))[::2, ::2]
+        # the coarse lattice's own centre, (nx/2 - 1) // 2, must be the fine point ic: shift to it
+        coarse = np.roll(coarse, ((nx // 2 - 1) // 2 - ic // 2, (ny // 2 - 1) // 2 - jc // 2), axis=(0, 1))
+        return PeriodicMap(coarse, 2.0 * self.spacing, self.file)
 
     def rms_height(self) -> float:
         """Root mean square of h - mean(h), length units."""

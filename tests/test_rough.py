@@ -43,7 +43,7 @@ def periodic_scene(
         Fn=Fn,
         wt=(0.0,) if sliding_v is not None else tuple(wt),
         grid=Grid(periodic=True),
-        solver=Solver(tolerance=tol),
+        solver=Solver(tolerance=tol, error_estimate=False),  # the estimate: test_periodic_domain_estimate
     )
 
 
@@ -393,8 +393,12 @@ def test_dataset_variables_and_scene_file(tmp_path):
     assert scene.grid.periodic and isinstance(scene.indenter, RoughSurface)
     small = replace(scene, wt=(0.0, 0.5 * np.pi))
     ds = sr.solve(small)
-    for name in ("area_fraction", "contact_clusters", "mu"):
+    for name in ("area_fraction", "contact_clusters", "mu", "mu_error", "mu_error_grid"):
         assert ds[name].attrs["units"] == "1" and ds[name].attrs["long_name"]
+    # the estimate's grid part halves the lattice; the march (its method part) needs phases on its
+    # steps, which 0 and pi/2 alone are not: that part, and the total, say why they are missing
+    assert np.isfinite(ds.mu_error_grid.values).all() and np.isnan(ds.mu_error.values).all()
+    assert "not available" in ds.attrs["error_estimate_method"]
     assert ds.attrs["periodic"] == 1 and ds.attrs["period_x"] == 1.0
     assert np.isclose(float(ds.Fn[0]), scene.Fn)  # the load: total force over one period
     ds.drop_vars(["status", "solver_message"]).to_netcdf(tmp_path / "r.nc")
