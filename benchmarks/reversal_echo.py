@@ -18,6 +18,7 @@ x through the centre of the contact:
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import time
 import warnings
 from pathlib import Path
@@ -26,7 +27,8 @@ import _provenance
 import numpy as np
 
 import spectralrecip as sr
-from spectralrecip.contact_checks import odd_even_amplitude
+from spectralrecip.contact_checks import EDGE_CELLS, _alternation, odd_even_amplitude
+from spectralrecip.motion import Reciprocating
 from spectralrecip.reference import hertz
 
 HERE = Path(__file__).resolve().parent
@@ -87,7 +89,7 @@ def run(name: str, cells: int, after: int) -> list[str]:
     first = int(np.argmin(np.abs(wt + np.pi / 2)))
     rows = []
     for i in range(first + 1, first + 1 + after):
-        a_t = xi0 * (1.0 + np.sin(wt[i])) / dx
+        a_t = float(Reciprocating(xi0=xi0, omega=1.0).turning_distance(wt[i])) / dx
         cols = [name, str(cells), f"{wt[i] / np.pi:+.4f}", f"{a_t:.2f}"]
         for method in ("timeparametric", "periodic"):
             d = out[method][0]
@@ -108,11 +110,50 @@ def run(name: str, cells: int, after: int) -> list[str]:
     return rows
 
 
+def where_it_alternates(p: np.ndarray) -> tuple[int, int] | None:
+    """The cell of the largest alternation the solver measures (``odd_even_amplitude``): its distance
+    in cells to the leading (+x) edge of the contact along its row in x, and its offset in y from the
+    centre row (None where nothing alternates)."""
+    from scipy import ndimage
+
+    interior = ndimage.binary_erosion(p > 0, iterations=EDGE_CELLS)
+    amp = np.where(interior, np.maximum(_alternation(p), _alternation(p.T).T), 0.0)
+    if not amp.max() > 0.0:
+        return None
+    i, j = np.unravel_index(int(np.argmax(amp)), amp.shape)
+    along = np.flatnonzero(p[:, j] > 0)
+    return int(along[-1] - i), int(j - p.shape[1] // 2)
+
+
+def scan(name: str, cells: int, targets: list[float]) -> list[str]:
+    """Single phases after the reversal at -pi/2 placed at fixed a_t in cells (time-parametric)."""
+    Xi, Gamma = CASES[name]
+    sc = scene(Xi, Gamma, cells, "timeparametric")
+    mot = sc.motion
+    n, dx = sc.grid.resolve(sc.a0)
+    rows = []
+    for target in targets:
+        wt = float(np.arcsin(target * dx / mot.xi0 - 1.0))  # xi0 (1 + sin wt) = target dx
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            ds = sr.solve(dataclasses.replace(sc, wt=(wt,)))
+        p = ds["pressure"].values[0]
+        at = where_it_alternates(p)
+        where = "- | -" if at is None else f"{at[0]} | {at[1]:+d}"
+        rows.append(
+            f"| {name} | {cells} | {target:.1f} | {wt / np.pi:+.4f} | {ds['status'].values[0]} "
+            f"| {odd_even_amplitude(p):.3f} | {where} |"
+        )
+    return rows
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cells", type=int, nargs="+", default=[32, 48, 64])
     ap.add_argument("--cases", nargs="+", default=list(CASES), choices=list(CASES))
     ap.add_argument("--after", type=int, default=6, help="phases after the reversal to tabulate")
+    ap.add_argument("--scan-cells", type=int, nargs="+", default=[32, 40, 48, 64])
+    ap.add_argument("--scan-at", type=float, nargs="+", default=[1.0, 1.2, 1.4, 1.6, 1.8, 2.0], help="a_t in cells")
     ap.add_argument("-o", default=str(HERE / "reversal_echo.md"), help="output file")
     args = ap.parse_args(argv)
     cmd = _provenance.command("reversal_echo.py", _provenance.options(vars(args)))
@@ -122,6 +163,7 @@ def main(argv: list[str] | None = None) -> None:
         for cells in args.cells:
             rows += run(name, cells, args.after)
             print(rows[-1], flush=True)
+    scanned = [r for name in args.cases for cells in args.scan_cells for r in scan(name, cells, args.scan_at)]
     md = [
         "# The time-parametric field just after a reversal: the frozen shape's echo",
         "",
@@ -139,6 +181,17 @@ def main(argv: list[str] | None = None) -> None:
         "| periodic status | periodic odd-even | periodic TV excess | periodic spacing / a_t |",
         "|---|---|---|---|---|---|---|---|---|---|---|---|",
         *rows,
+        "",
+        "## 2. Single phases at a fixed a_t in cells",
+        "",
+        "The phase after the reversal at -pi/2 where a_t is the given number of cells, on each grid (time-parametric"
+        " loop, one phase). Where the solver's alternation measure is largest: its distance in cells to the"
+        " leading (+x) edge of the contact along x on its row, and that row's offset in y from the centre row"
+        f" (cells within {EDGE_CELLS} of the edge are left out of the measure).",
+        "",
+        "| case | cells | a_t (cells) | wt/pi | status | odd-even | cells to the leading edge | rows from the centre |",
+        "|---|---|---|---|---|---|---|---|",
+        *scanned,
         "",
     ]
     Path(args.o).write_text("\n".join(md))

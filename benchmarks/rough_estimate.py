@@ -129,8 +129,9 @@ def part3(repeat: int) -> list[str]:
         "",
         f"Wall times, median of {repeat} alternating runs: without the estimate {np.median(times['off']):.2f} s,"
         f" with it {np.median(times['on']):.2f} s ({np.median(times['on']) / np.median(times['off']):.1f}x)."
-        " The estimate runs the time-parametric loop and the march on the 32 x 32 coarse lattice. No fine"
-        " reference here: the march on 128 x 128 ended `step_failed` at every phase when tried.",
+        " The estimate runs the time-parametric loop and the march on the 32 x 32 coarse lattice. The"
+        " surface's short cutoff is 4 cells, so its shortest waves (at the coarse Nyquist wavenumber) are"
+        " missing from the coarse surface: the grid part includes their loss. No finer reference here.",
         "",
         "| quantity | max abs value | median total estimate | median grid part | median method part | phases with an estimate |",
         "|---|---|---|---|---|---|",

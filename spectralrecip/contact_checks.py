@@ -79,9 +79,9 @@ STATUSES = {
     "grid-scale mode, not a solution of the physics; refine the grid or use the march",
     "under_resolved": "the solution alternates cell to cell as for 'oscillatory', but the operator on the "
     "contact set is positive definite: the discrete problem is well posed and the alternation is the "
-    "grid's rendering of a feature thinner than a cell: a leading-edge pressure layer (docs/theory.md "
-    "§7.6) or, just after a reversal, the time-parametric loop's echo of its frozen shape (§7.8); "
-    "not a resolved solution: refine the grid (after a reversal, or use method = \"periodic\")",
+    "grid's rendering of a leading-edge pressure layer thinner than a cell (docs/theory.md §7.6) or, "
+    "just after a reversal, of a feature of the front whose cause is not identified (§7.8); not a "
+    "resolved solution: refine the grid (just after a reversal, or use method = \"periodic\")",
     "not_positive_definite": "CG met a direction of non-positive curvature",
     "indefinite": "no solution found, and the operator on the last contact set is not positive "
     "definite, so a solution need not exist or be unique: use the exact march",
@@ -338,7 +338,8 @@ def _classify_alternation(sol: PhaseSolution, definite: tuple[bool | None, float
         sol.status = "under_resolved"
         sol.message += (
             "; that operator is positive definite, so this is the unique solution of the discrete problem: "
-            "a feature thinner than a cell rendered as alternation. Refine the grid"
+            "a leading-edge pressure layer thinner than a cell, rendered as alternation (docs/theory.md "
+            "§7.6). Refine the grid"
         )
     elif answer is None:
         sol.message += f"; the contact set ({int(sol.contact.sum())} cells) is too large to test the operator"

@@ -231,7 +231,8 @@ def _march_edges(ds: xr.Dataset) -> np.ndarray:
 
 def _edge_cells(contact: np.ndarray, periodic: bool = False) -> np.ndarray:
     """Per phase, contact cells with a neighbour out of contact (on a periodic lattice the
-    neighbours wrap; otherwise a cell on the grid's border counts as an edge)."""
+    neighbours wrap; otherwise the cells on the grid's border are not counted: a contact never
+    reaches them, ``frame.check_edge``)."""
     c = contact.astype(bool)
     if periodic:
         inner = c.copy()

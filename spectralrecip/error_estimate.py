@@ -221,12 +221,7 @@ def _method_part(
     time-parametric run's (wt, solutions), the periodic run's start sweep."""
     nan = {name: np.full(ds.sizes["wt"], np.nan) for name in NAMES}
     if method == "march":
-        fixed = scene.solver.steps_per_cycle is not None
-        return {name: np.zeros(ds.sizes["wt"]) for name in NAMES}, (
-            "the time-step error is not covered (steps_per_cycle fixed)"
-            if fixed
-            else "none beyond the grid part (its coarse run also doubles the time step)"
-        )
+        return {name: np.zeros(ds.sizes["wt"]) for name in NAMES}, _march_steps_note(ds, coarse[1])
     if method == "timeparametric" and (scene.material.elastic or isinstance(scene.motion, Sliding)):
         return {name: np.zeros(ds.sizes["wt"]) for name in NAMES}, (
             "none: the time-parametric method is exact for an elastic solid and for steady sliding"
@@ -249,9 +244,22 @@ def _method_part(
 
 
 
+def _march_steps_note(ds: xr.Dataset, coarse_ds: xr.Dataset | None) -> str:
+    """The march's method part is in its grid part only where the coarse run took longer steps."""
+    steps = ds.attrs.get("steps_per_cycle")
+    coarse_steps = None if coarse_ds is None else coarse_ds.attrs.get("steps_per_cycle")
+    if steps is not None and coarse_steps is not None and int(coarse_steps) >= int(steps):
+        return (
+            f"the time-step error is not covered (the coarse run took {int(coarse_steps)} steps per cycle, "
+            f"this one {int(steps)}: steps_per_cycle fixed, or the step count's floor)"
+        )
+    return "none beyond the grid part (its coarse run also takes longer time steps)"
+
+
 def _reference(scene: Scene, coarse_scene: Scene, coarse_ds: xr.Dataset, method: str) -> tuple[Scene, str]:
     """The method part's reference run on the coarse grid, and what it is (ValueError where the
-    scene checks refuse it)."""
+    scene checks, which run when the reference scene is built, refuse it: e.g. the march on a
+    periodic domain, whose phases must fall on its steps)."""
     if method == "periodic":
         lattice = 2 * int(coarse_ds.attrs["periodic_phases"])
         other = replace(coarse_scene, solver=replace(coarse_scene.solver, periodic_phases=lattice))

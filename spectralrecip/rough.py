@@ -128,11 +128,14 @@ class PeriodicMap:
         kx = np.fft.fftfreq(nx, 1.0 / nx)[:, None]
         ky = np.fft.fftfreq(ny, 1.0 / ny)[None, :]
         H[(np.abs(kx) >= nx / 4) | (np.abs(ky) >= ny / 4)] = 0.0  # at or above the coarse Nyquist
-        ic, jc = (nx - 1) // 2, (ny - 1) // 2  # the point x = 0, and the coarse points around it
-        fine = np.fft.ifft2(H).real
-        coarse = np.roll(fine, (-(ic % 2), -(jc % 2)), axis=(0, 1))[::2, ::2]
-        # the coarse lattice's own centre, (nx/2 - 1) // 2, must be the fine point ic: shift to it
-        coarse = np.roll(coarse, ((nx // 2 - 1) // 2 - ic // 2, (ny // 2 - 1) // 2 - jc // 2), axis=(0, 1))
+        ic, jc = (nx - 1) // 2, (ny - 1) // 2  # the point x = 0: it is the coarse lattice's centre,
+        # (nx/2 - 1) // 2 = ic // 2 for even nx, once the sampling starts at ic's parity
+        coarse = np.roll(np.fft.ifft2(H).real, (-(ic % 2), -(jc % 2)), axis=(0, 1))[::2, ::2]
+        if np.ptp(coarse) <= 1e-12 * max(np.ptp(self.heights), 1e-300):
+            raise ValueError(
+                f"grid: the coarse lattice ({nx // 2} x {ny // 2}) keeps no wave of this surface (all its "
+                "waves are two coarse cells or shorter)"
+            )
         return PeriodicMap(coarse, 2.0 * self.spacing, self.file)
 
     def rms_height(self) -> float:

@@ -31,31 +31,31 @@ log = logging.getLogger("spectralrecip.engine")
 Progress = Callable[[int, int, PhaseSolution], None] | None
 
 
-#: a_t (cells) below which an alternation after a reversal is put down to the echo of §7.8: its
-#: ripple, about 1.5 a_t long (benchmarks/reversal_echo.md), then spans three cells or fewer
-ECHO_CELLS = 2.0
+#: a_t (cells) up to which an under_resolved phase is called "just after a reversal" in its message:
+#: the flagged phases there (a_t = 1.2 to 1.4 cells at 32 cells) are solved by the exact method
+#: (docs/theory.md §7.8, benchmarks/reversal_echo.md)
+REVERSAL_CELLS = 2.0
 
 
 def alternation_note(material: Material, motion: Reciprocating | Sliding, wt: float, dx: float) -> str:
-    """What an ``under_resolved`` phase's alternation is, for its message: the leading-edge
-    relaxation length |v| tau_R (fastest relaxation time) in cells (docs/theory.md §7.6), and, just
-    after a reversal, the distance a_t back to the dead point, whose echo the time-parametric field
-    carries (§7.8)."""
+    """What is known about an ``under_resolved`` phase, for its message: the leading-edge relaxation
+    length |v| tau_R (fastest relaxation time) in cells (docs/theory.md §7.6), the distance a_t back
+    to the last dead point in cells, and, just after a reversal, that the exact method solves such
+    phases (§7.8)."""
     tau_R = material.relaxation_times()
-    note = ""
+    notes = []
     if tau_R:
         ell = abs(float(motion.velocity(wt))) * min(tau_R)
-        note = f" (here |v| tau_R = {ell / dx:.2g} cells, tau_R = {min(tau_R):.3g} the fastest relaxation time"
+        notes.append(f"here |v| tau_R = {ell / dx:.2g} cells, tau_R = {min(tau_R):.3g} the fastest relaxation time")
     if isinstance(motion, Reciprocating):
         a_t = float(motion.turning_distance(wt)) / dx
-        note += f"{'; ' if note else ' ('}the last dead point is a_t = {a_t:.2g} cells behind"
-        if a_t <= ECHO_CELLS:
-            note += (
-                ": just after a reversal the time-parametric field echoes its own frozen shape over about "
-                "1.5 a_t (docs/theory.md §7.8), a ripple this grid renders as alternation; the exact "
-                'method = "periodic" has no such echo'
+        notes.append(f"the last dead point is a_t = {a_t:.3g} cells behind")
+        if 0.0 < a_t <= REVERSAL_CELLS:
+            notes.append(
+                "just after a reversal, where the time-parametric loop can alternate at the front although "
+                'the layer is resolved (docs/theory.md §7.8): the exact method = "periodic" solves such phases'
             )
-    return note + ")" if note else ""
+    return f" ({'; '.join(notes)})" if notes else ""
 
 
 def solve_in_form(

@@ -1,4 +1,4 @@
-"""The error estimate on a periodic domain ([grid] periodic = true; docs/theory.md §12, §14.8).
+"""The error estimate on a periodic domain ([grid] periodic = true; docs/theory.md §12, §14.7).
 
 The grid part halves the lattice: the coarse surface keeps the Fourier modes below the coarse
 Nyquist wavenumber (``PeriodicMap.coarsened``) and its penetration is measured from the fine
@@ -119,3 +119,19 @@ def test_total_estimate_brackets_the_exact_march_on_a_finer_lattice(egg_box_runs
         assert np.median(est[given] / true[given]) < 10.0, name
         assert np.allclose(est[given], (tp[f"{name}_error_grid"] + tp[f"{name}_error_method"]).values[given])
     assert "exact march" in tp.attrs["error_estimate_method"]
+
+
+def test_the_march_says_when_its_time_step_error_is_not_covered():
+    """The march's time-step error is in its grid part only where the coarse run takes longer steps:
+    with a short stroke both runs sit on the floor of 16 steps per cycle, and the note says so; with
+    a long one the coarse run takes fewer steps."""
+    wt = tuple(-0.5 * np.pi + 2.0 * np.pi * np.arange(4) / 4)
+    notes = {}
+    for xi0 in (0.05, 1.0):
+        sc = _with_estimate(periodic_scene(_egg_box(16), Fn=0.03, Einf=11.0, tau=5.0, xi0=xi0, wt=wt))
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            ds = sr.solve(replace(sc, solver=replace(sc.solver, method="march")))
+        notes[xi0] = (int(ds.attrs["steps_per_cycle"]), ds.attrs["error_estimate_method"])
+    assert notes[0.05][0] == 16 and "not covered" in notes[0.05][1] and "16 steps" in notes[0.05][1]
+    assert notes[1.0][0] > 16 and "longer time steps" in notes[1.0][1]

@@ -3,9 +3,9 @@
 The constant-shape assumption puts the current pressure field at every past position, and the
 indenter dwelt longest at the last dead point, a_t behind it: the field meets a copy of itself
 shifted by a_t and ripples along x with a wavelength set by a_t, not by the grid. The exact
-periodic method, whose past is its own past, has no such ripple. Where 1.5 a_t spans about
-two cells the grid renders the ripple as alternation, and the phase is ``under_resolved``
-(Gamma = 0.5 at 32 cells, wt = -0.40625 pi; ``benchmarks/reversal_echo.md``).
+periodic method, whose past is its own past, has no such ripple. (The phase flagged
+``under_resolved`` just after the reversal, Gamma = 0.5 at 32 cells, wt = -0.40625 pi, alternates at
+the front for another, unidentified reason: ``benchmarks/reversal_echo.md``, part 2.)
 """
 
 from __future__ import annotations
@@ -95,13 +95,14 @@ def test_the_echo_is_the_time_parametric_models_and_scales_with_a_t(fields):
     assert spacings[-1] > spacings[0]
 
 
-def test_an_unresolved_echo_is_named_in_the_message(fields):
+def test_a_flagged_phase_just_after_a_reversal_points_to_the_exact_method(fields):
     """At a_t = 1.4 cells the time-parametric phase alternates on a positive definite operator:
-    ``under_resolved``, and its message names the echo and the exact method; the periodic method's
-    phase is converged with no alternation."""
+    ``under_resolved``, its message says it is just after a reversal and names the exact method; and
+    the exact periodic method's phase there is converged, with no alternation (the claim the message
+    makes)."""
     tp, periodic = fields
     assert str(tp.status.values[0]) == "under_resolved"
     message = str(tp.solver_message.values[0])
-    assert "a_t = 1.4 cells" in message and "echoes its own frozen shape" in message and "periodic" in message
+    assert "a_t = 1.38 cells" in message and "just after a reversal" in message and "periodic" in message
     assert str(periodic.status.values[0]) == "converged"
     assert float(periodic.odd_even.values[0]) < 0.01
