@@ -1,15 +1,19 @@
 """The exact lab-frame march of a line contact: its lab grid, a row of cells (docs/theory.md §8, §13.7).
 
-A cylinder on a half-plane needs no y in the march either. ``LineLab`` is the line contact's kind of
-``march_lab.MarchLab``: the lab row of cells dx covering the stroke plus the window's half-width on
-each side, the contact window of n cells about the lattice point nearest the indenter, and the
-linear 1D convolutions (``line.LineConvolver``) with the plane-strain cell coefficients of the
-line's own discretisation, the x-Galerkin form (T63) (``plane_strain.PlaneStrain.cell_x``, reference
-length R, §13.3), with the heights averaged over each cell (T34), as the line's time-parametric
-loop. Its symbol, Σ_k 2(1 − ν²)/|q_k| sinc²(q_k dx/2) over the alias zones, is positive, so each step
-of the march is a symmetric positive definite elastic problem (§8, (T42)), solved by the same
-projected conjugate gradients. The internal variables and the cycle map are ``marcher.Marcher``'s,
-unchanged: arrays of shape (nx, 1) on the lab row and (n, 1) on the window.
+A cylinder on a half-plane or a layer needs no y in the march either. ``LineLab`` is the line
+contact's kind of ``march_lab.MarchLab``: the lab row of cells dx covering the stroke plus the
+window's half-width on each side, the contact window of n cells about the lattice point nearest the
+indenter, and the linear 1D convolutions (``line.LineConvolver``) with the plane-strain cell
+coefficients of the line's own discretisation, the x-Galerkin form, with the heights averaged over
+each cell (T34), as the line's time-parametric loop. The coefficients are the scene's plane-strain
+solid's ``cell_x`` (``line.line_solid``: the one place the solid is chosen): the half-plane's (T63)
+(``plane_strain.PlaneStrain``, reference length R, §13.3), or on a layer (``[material] thickness``)
+the half-plane's with reference length h plus the smooth difference (T67)
+(``plane_strain_layer.PlaneStrainLayer``, §13.6, §13.9). Both symbols, Σ_k Ĝ₁(q_k) sinc²(q_k dx/2)
+over the alias zones with Ĝ₁ of (T60) or (T66), are positive, so each step of the march is a
+symmetric positive definite elastic problem (§8, (T42)), solved by the same projected conjugate
+gradients. The internal variables and the cycle map are ``marcher.Marcher``'s, unchanged: arrays of
+shape (nx, 1) on the lab row and (n, 1) on the window.
 """
 
 from __future__ import annotations
@@ -29,7 +33,8 @@ FloatArray = NDArray[np.float64]
 
 class LineLab:
     """The lab row of a line scene for the march: cells dx (length), the window of n cells, the 1D
-    convolutions with the half-plane's x-averaged cell coefficients (unit modulus, eq. (T63)).
+    convolutions with the plane-strain solid's x-averaged cell coefficients (unit modulus; the
+    half-plane's eq. (T63), or a layer's (T63) with L = h plus (T67), ``line.line_solid``).
 
     Parameters
     ----------
@@ -61,7 +66,8 @@ class LineLab:
         self.pressure_scale = 2.0 * scene.Fn / (math.pi * scene.a0)
 
     def _offsets(self, m: int) -> FloatArray:
-        """The x-averaged strip coefficient (T63), unit modulus, at the offsets -(m-1) .. m-1 cells."""
+        """The solid's x-averaged strip coefficient (T63) (plus (T67) on a layer), unit modulus, at the
+        offsets -(m-1) .. m-1 cells."""
         return self.solid.cell_x(np.arange(-m + 1, m) * self.dx, 0.0, self.dx, self.dx)
 
     def window(self, xc: float, yc: float = 0.0) -> tuple[int, int]:

@@ -27,7 +27,8 @@ class MarchLab(Protocol):
 
     ``HalfSpaceLab`` (the nx x ny lab grid of an isolated half-space or layer, Love's coefficients,
     2D padded FFTs) and ``line_march.LineLab`` (a line contact's row of lab cells, the plane-strain
-    coefficients, a dense window product and a 1D FFT on the row; §13.7). Fields are arrays of shape (nx, ny) on the lab grid and
+    coefficients of a half-plane or a layer, a dense window product and a 1D FFT on the row; §13.7,
+    §13.9). Fields are arrays of shape (nx, ny) on the lab grid and
     ``window_shape`` on the contact window; ``lab_of`` picks the kind from the scene.
     """
 

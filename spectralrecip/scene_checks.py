@@ -118,14 +118,8 @@ def _check_combinations(scene: Scene) -> None:
 
 
 def _check_line(scene: Scene) -> None:
-    """What a line contact (a cylinder, docs/theory.md §13) supports so far: the time-parametric
-    method (on a half-plane or a layer, §13.6), the exact march and the exact periodic method (on a
-    half-plane), a stroke along x, no track profile and no error estimate."""
-    if scene.material.thickness is not None and scene.solver.method != "timeparametric":
-        raise ValueError(
-            f"solver: method = {scene.solver.method!r} does not support a line contact on a layer "
-            '(thickness) yet; use method = "timeparametric"'
-        )
+    """What a line contact (a cylinder, docs/theory.md §13) supports so far: the three methods (on a
+    half-plane or a layer, §13.6, §13.9), a stroke along x, no track profile and no error estimate."""
     if isinstance(scene.motion, Trajectory) or getattr(scene.motion, "angle", 0.0):
         raise ValueError("motion: a line contact moves along x, across the cylinder's axis: no angle or path")
     if scene.output.track:

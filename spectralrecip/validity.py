@@ -135,7 +135,4 @@ def add_validity(ds: xr.Dataset, scene: Scene, records: list, dx: float, stackle
     ds.attrs["validity_method"] = method
     ds.attrs["validity_doubtful"] = int(doubtful(ratio))
     if ds.attrs["validity_doubtful"]:
-        text = warning_text(ratio, Gamma)
-        if scene.line and scene.material.thickness is not None:  # docs/theory.md §13.5
-            text += " (not for a line contact on a layer: no exact method takes it yet)"
-        warnings.warn(text, ValidityWarning, stacklevel=stacklevel)
+        warnings.warn(warning_text(ratio, Gamma), ValidityWarning, stacklevel=stacklevel)

@@ -169,7 +169,6 @@ def test_steady_rolling_against_an_independent_solution(v):
 @pytest.mark.parametrize(
     ("change", "match"),
     [
-        ({"material": {"thickness": 0.5}, "solver": {"method": "march"}}, "march.*line contact on a layer"),
         ({"output": {"track": True}}, "track"),
         ({"solver": {"error_estimate": True}}, "error estimate"),
         ({"motion": {"angle": 30.0}}, "angle"),
