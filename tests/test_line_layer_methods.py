@@ -80,7 +80,9 @@ def test_elastic_exact_methods_on_a_thin_layer_are_the_winkler_limit(base):
         np.testing.assert_allclose(ds.penetration, tp.penetration, rtol=pen_tol)
         np.testing.assert_allclose(ds.pressure.max("x"), tp.pressure.max("x"), rtol=p0_tol)
         # wt = 0: x_c = 0 is a lab cell, so the march's frame field is its lab field
-        np.testing.assert_allclose(ds.pressure[0], tp.pressure[0], rtol=0, atol=1e-9 * float(tp.pressure.max()))
+        np.testing.assert_allclose(
+            ds.pressure[0], tp.pressure[0], rtol=0, atol=1e-9 * float(tp.pressure.max())
+        )
         assert float(np.abs(ds.mu).max()) < 1e-3  # elastic: no friction but the march's lattice's
 
 
