@@ -12,6 +12,8 @@ Run: OMP_NUM_THREADS=1 python benchmarks/line_layer_methods.py [--cells 16 32 64
    (2(1 - nu^2) Fn/(pi E0)) ln(L_eff/R), L_eff = h exp(d(0)), d(0) by adaptive quadrature.
 3. Elastic, a thin layer (nu = 0.3, h = b/20, 256 cells across 2b) at wt = 0 and pi/2: the exact
    methods against Johnson's Winkler limit (T68) and against the time-parametric solution.
+4. The mirror symmetry of the march's cycle (both halves marched) and of the periodic method's with
+   every phase solved.
 
 Writes benchmarks/line_layer_methods.md headed by the command and the commit. Outside the test suite.
 The machine (2 cores) was shared with other sessions while this ran: the wall times are indicative.
@@ -59,7 +61,8 @@ def iterations(ds) -> str:  # noqa: ANN001
     return f"{ds.attrs['phases_solved']} phases solved"
 
 
-def against_march(rows: list[str], cells_list: list[int], repeats: int) -> None:
+def against_march(rows: list[str], cells_list: list[int], repeats: int) -> dict:
+    """Section 1; returns the datasets by (solid, cells, method)."""
     rows += [
         "## 1. The periodic method against the march on a layer h = b",
         "",
@@ -70,13 +73,16 @@ def against_march(rows: list[str], cells_list: list[int], repeats: int) -> None:
         "max abs(dmu) is max over the phases of |mu - mu_march| / max|mu_march|; max abs(d delta) the largest "
         "relative difference of the penetration from the march's (absolute on a layer); the same two "
         "differences in absolute terms next to them. `contact cells`: the contact's "
-        f"width / dx, smallest and largest over the phases. Best of {repeats} run(s) each (kernel sets cleared).",
+        "width / dx, smallest and largest over the phases. `march vs finest`: the march against the march on "
+        f"the finest grid ({max(cells_list)} cells), the same two relative differences (its own grid change). "
+        f"Best of {repeats} run(s) each (kernel sets cleared).",
         "",
         "| solid | cells across 2b | method | wall s | / march | iterations | max abs(dmu) / max abs(mu) "
         "| max abs(dmu) | max abs(d delta) / delta | max abs(d delta) / R | contact cells | max abs(mu) "
-        "| all converged |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "| march vs finest: mu, delta | all converged |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
+    out: dict = {}
     for base in ("half-plane", "bonded", "frictionless"):
         for cells in cells_list:
             best: dict[str, tuple[float, object]] = {}
@@ -88,6 +94,7 @@ def against_march(rows: list[str], cells_list: list[int], repeats: int) -> None:
                         best[method] = (t, ds)
             t_ref, ref = best["march"]
             scale = float(np.abs(ref.mu).max())
+            out.update({(base, cells, m): ds for m, (_, ds) in best.items()})
             for method in METHODS:
                 t, ds = best[method]
                 dmu = float(np.abs(ds.mu - ref.mu).max())
@@ -98,11 +105,26 @@ def against_march(rows: list[str], cells_list: list[int], repeats: int) -> None:
                 rows.append(
                     f"| {base} | {cells} | {method} | {t:.2f} | {t / t_ref:.1%} | {iterations(ds)} | "
                     f"{dmu / scale:.2%} | {dmu:.1e} | {dpen:.3%} | {dpen_abs:.1e} | "
-                    f"{width.min():.1f} .. {width.max():.1f} | {float(np.abs(ds.mu).max()):.4f} "
-                    f"| {bool(ds.converged.all())} |"
+                    f"{width.min():.1f} .. {width.max():.1f} | {float(np.abs(ds.mu).max()):.4f} | "
+                    f"{{finest}} | {bool(ds.converged.all())} |"
                 )
-                print(rows[-1], flush=True)
+    # the march against the finest grid's march (same 64 phases): its own change with the grid
+    for i, row in enumerate(rows):
+        if "{finest}" not in row:
+            continue
+        base, cells, method = (c.strip() for c in row.split("|")[1:4])
+        text = ""
+        if method == "march":
+            ds, fine = out[base, int(cells), "march"], out[base, max(cells_list), "march"]
+            scale = float(np.abs(fine.mu).max())
+            text = (
+                f"{float(np.abs(ds.mu - fine.mu).max()) / scale:.2%}, "
+                f"{float(np.abs(ds.penetration / fine.penetration - 1.0).max()):.3%}"
+            )
+        rows[i] = row.replace("{finest}", text)
+        print(rows[i], flush=True)
     rows.append("")
+    return out
 
 
 def thick(rows: list[str]) -> None:
@@ -164,6 +186,39 @@ def winkler(rows: list[str]) -> None:
     rows.append("")
 
 
+def mirror(rows: list[str], runs: dict, cells: int) -> None:
+    rows += [
+        "## 4. Mirror symmetry of the cycle",
+        "",
+        f"The march of §1 at {cells} cells (both halves marched) and the periodic method at 16 cells with every "
+        "phase solved (`mirror = false`), cases/line_layer.toml: max|p(wt + pi, x) - p(wt, -x)| / max p, "
+        "max|mu(wt + pi) + mu(wt)| / max|mu|, max|delta(wt + pi) - delta(wt)| / max delta, and the tests' "
+        "bounds: the march's 4 (b/R) cycle_change in mu (here / max|mu|) and 4 cycle_change in delta, the "
+        "pressure 1e-3; the periodic method's sweep_change for all three.",
+        "",
+        "| base | method | pressure | mu | penetration | bound mu | bound delta | all converged |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for base in ("bonded", "frictionless"):
+        _, pe = timed(case(16, "periodic", base, mirror=False))
+        for method, ds in (("march", runs[base, cells, "march"]), ("periodic, mirror = false", pe)):
+            k = ds.sizes["wt"] // 2
+            p, mu, d = ds.pressure.values, ds.mu.values, ds.penetration.values
+            scale = float(np.abs(mu).max())
+            if method == "march":
+                change = float(ds.attrs["cycle_change"])
+                b_mu, b_d = 4.0 * (ds.attrs["a0"] / R) * change / scale, 4.0 * change
+            else:
+                b_mu = b_d = float(ds.attrs["sweep_change"])
+            rows.append(
+                f"| {base} | {method} | {np.abs(p[k:] - p[:k, ::-1]).max() / p.max():.1e} | "
+                f"{np.abs(mu[k:] + mu[:k]).max() / scale:.1e} | {np.abs(d[k:] - d[:k]).max() / d.max():.1e} | "
+                f"{b_mu:.1e} | {b_d:.1e} | {bool(ds.converged.all())} |"
+            )
+            print(rows[-1], flush=True)
+    rows.append("")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cells", type=int, nargs="+", default=[16, 32, 64])
@@ -182,9 +237,10 @@ def main() -> None:
         "the more stable numbers.",
         "",
     ]
-    against_march(rows, args.cells, args.repeats)
+    runs = against_march(rows, args.cells, args.repeats)
     thick(rows)
     winkler(rows)
+    mirror(rows, runs, 32 if 32 in args.cells else max(args.cells))
     (out_dir / "line_layer_methods.md").write_text(_provenance.markdown(cmd) + "\n".join(rows))
 
 
