@@ -117,7 +117,7 @@ def _thick_against_half_plane(ly: xr.Dataset, hp: xr.Dataset, h: float) -> tuple
 def test_thick_layer_march_is_the_half_plane_march():
     """The paper's viscoelastic loop, 16 cells, bonded, h = 200 b (the trail, 2 xi0, within 0.05 h): the
     march on the layer against the half-plane's march (``line_march``) on the same grid, mu within 2e-3
-    of max|mu| (measured 4.7e-4) and the penetration, with the rigid shift, within 1e-3 (2.0e-4)."""
+    of max|mu| (measured 4.6e-4) and the penetration, with the rigid shift, within 1e-3 (2.0e-4)."""
     hp = _solve(paper_line(16, "march"))
     h = 200.0 * _b()
     mu, pen = _thick_against_half_plane(_solve(paper_line(16, "march", thickness=h)), hp, h)
