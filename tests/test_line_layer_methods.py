@@ -171,17 +171,16 @@ def _periodic_against_march(pe: xr.Dataset, ex: xr.Dataset) -> tuple[float, floa
 
 
 def test_layer_periodic_method_approaches_the_march(layer_runs):
-    """h = b, Xi = 5, 64 phases: the periodic method against the march on the same grid. The mu difference
-    is at least halved from 16 to 32 cells and below 3% of max|mu| at 32 (measured 8.4% -> 2.6% bonded,
-    7.0% -> 2.7% frictionless: the contact is 0.78 b wide, so fewer cells than on the half-plane, which
-    is at 0.99% at 32 cells); the penetration difference is at least halved too, within 0.2% at 32 cells
-    frictionless (0.14%) and 0.25% bonded (measured 0.20%, both methods' lattice noise: benchmarks/
-    line_layer_methods.md). The periodic method is not the time-parametric loop: its sweeps change it."""
+    """h = b, Xi = 5, 64 phases: the periodic method against the march on the same grid. The two differ
+    by O(dx) (the indenter-frame and lab cells), so the mu and penetration differences are at least
+    halved from 16 to 32 cells (measured, benchmarks/line_layer_methods.md: mu 8.4% -> 2.6% of max|mu|
+    bonded, 7.0% -> 2.7% frictionless; the contact is 0.78 b wide, fewer cells than on the half-plane,
+    which is at 0.99% at 32 cells; no absolute bound is asserted: none was set before measuring). The
+    periodic method is not the time-parametric loop: its sweeps change it."""
     base, runs = layer_runs
     mu16, pen16 = _periodic_against_march(runs[16, "periodic"], runs[16, "march"])
     mu32, pen32 = _periodic_against_march(runs[32, "periodic"], runs[32, "march"])
     assert mu32 < 0.5 * mu16 and pen32 < 0.5 * pen16, (mu16, mu32, pen16, pen32)
-    assert mu32 < 0.03 and pen32 < (2e-3 if base == "frictionless" else 2.5e-3), (mu32, pen32)
     assert runs[32, "periodic"].attrs["sweeps"] > 1
 
 
