@@ -1,4 +1,4 @@
-"""The error estimate of a line contact against independent judges (docs/theory.md §13.9).
+"""The error estimate of a line contact against independent judges (docs/theory.md §13.10).
 
 Run: OMP_NUM_THREADS=1 python benchmarks/line_error.py [--cells 16 32] [--phases 32]
 

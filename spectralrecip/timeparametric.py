@@ -31,13 +31,31 @@ log = logging.getLogger("spectralrecip.engine")
 Progress = Callable[[int, int, PhaseSolution], None] | None
 
 
-def layer_note(material: Material, motion: Reciprocating | Sliding, wt: float, dx: float) -> str:
-    """The leading-edge relaxation length |v| tau_R (fastest relaxation time) in cells, for a message."""
+#: a_t (cells) up to which an under_resolved phase is called "just after a reversal" in its message:
+#: the flagged phases there (a_t = 1.2 to 1.4 cells at 32 cells) are solved by the exact method
+#: (docs/theory.md §7.8, benchmarks/reversal_echo.md)
+REVERSAL_CELLS = 2.0
+
+
+def alternation_note(material: Material, motion: Reciprocating | Sliding, wt: float, dx: float) -> str:
+    """What is known about an ``under_resolved`` phase, for its message: the leading-edge relaxation
+    length |v| tau_R (fastest relaxation time) in cells (docs/theory.md §7.6), the distance a_t back
+    to the last dead point in cells, and, just after a reversal, that the exact method solves such
+    phases (§7.8)."""
     tau_R = material.relaxation_times()
-    if not tau_R:
-        return ""
-    ell = abs(float(motion.velocity(wt))) * min(tau_R)
-    return f" (here |v| tau_R = {ell / dx:.2g} cells, tau_R = {min(tau_R):.3g} the fastest relaxation time)"
+    notes = []
+    if tau_R:
+        ell = abs(float(motion.velocity(wt))) * min(tau_R)
+        notes.append(f"here |v| tau_R = {ell / dx:.2g} cells, tau_R = {min(tau_R):.3g} the fastest relaxation time")
+    if isinstance(motion, Reciprocating):
+        a_t = float(motion.turning_distance(wt)) / dx
+        notes.append(f"the last dead point is a_t = {a_t:.3g} cells behind")
+        if 0.0 < a_t <= REVERSAL_CELLS:
+            notes.append(
+                "just after a reversal, where the time-parametric loop can alternate at the front although "
+                'the layer is resolved (docs/theory.md §7.8): the exact method = "periodic" solves such phases'
+            )
+    return f" ({'; '.join(notes)})" if notes else ""
 
 
 def solve_in_form(
@@ -179,7 +197,7 @@ def solve_timeparametric(
         sol = op.solve(scene, h, start, scene.solver.tolerance)
         sol.solve_time = time.perf_counter() - t_phase
         if sol.status == "under_resolved":
-            sol.message += layer_note(mat, mot, float(wt[i]), dx)
+            sol.message += alternation_note(mat, mot, float(wt[i]), dx)
         frame.check_edge(sol, f"wt = {wt[i]:.4f} rad", scene.grid.half_width)
         Ft, Ft_perp = frame.forces(sol.pressure)  # Ft = int p du/dx dA, u = delta - h in contact
         track = None if line is None else line.lab(line.row(K_half, sol.pressure), mot.xc(wt[i]))

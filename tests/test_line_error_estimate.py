@@ -1,4 +1,4 @@
-"""The error estimate of a line contact (issue 15; spectralrecip/error_estimate.py, docs/theory.md §13.9).
+"""The error estimate of a line contact (issue 15; spectralrecip/error_estimate.py, docs/theory.md §13.10).
 
 Judges independent of the estimate: the Hertz line contact in closed form (its half-width, and its
 penetration for the stated reference length L = R, eq. (T64)), and the exact lab-frame march of the
