@@ -35,8 +35,13 @@ ROOT = Path(__file__).resolve().parents[1]
 NAMES = ("mu", "penetration", "contact_area")
 
 
-def scene(cells: float, phases: dict, method: str, estimate: bool, elastic: bool = False) -> sr.Scene:
-    d = tomllib.loads((ROOT / "cases" / "line_cylinder.toml").read_text())
+def scene(
+    cells: float, phases: dict, method: str, estimate: bool, elastic: bool = False, base: str | None = None
+) -> sr.Scene:
+    """cases/line_cylinder.toml, or with ``base`` cases/line_layer.toml on that base."""
+    d = tomllib.loads((ROOT / "cases" / ("line_cylinder.toml" if base is None else "line_layer.toml")).read_text())
+    if base is not None:
+        d["material"]["base"] = base
     if elastic:
         d["material"] = {"E0": 1.0, "Einf": 1.0, "nu": 0.5}
     d["grid"]["cells"] = cells
@@ -58,6 +63,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cells", type=int, nargs="+", default=[16, 32])
     ap.add_argument("--phases", type=int, default=32)
+    ap.add_argument("--layer-cells", type=int, nargs="+", default=[16, 32])
     ap.add_argument("--out", type=Path, default=None)
     args = ap.parse_args()
     cmd = _provenance.command(
@@ -122,7 +128,27 @@ def main() -> None:
         "The true error of the march itself is not removed: at twice the cells it is a fraction of the "
         "result's grid error (second order in the cells).",
         "",
+        f"## 3. A line on a layer (cases/line_layer.toml, h = 0.2185 R), {args.phases} phases: the "
+        "time-parametric total against the march on twice the cells",
+        "",
+        "| base | cells | quantity | covered | median ratio | max ratio | phases estimated |",
+        "|---|---|---|---|---|---|---|",
     ]
+    for base in ("bonded", "frictionless"):
+        for cells in args.layer_cells:
+            _, march = run(scene(2 * cells, phases, "march", False, base=base))
+            _, ds = run(scene(cells, phases, "timeparametric", True, base=base))
+            for name in NAMES:
+                true = np.abs(ds[name].values - march[name].values)
+                est = ds[f"{name}_error"].values
+                ok = np.isfinite(est) & march.converged.values
+                ratio = est[ok] / np.maximum(true[ok], 1e-300)  # a width can match to the cell: ratio huge
+                rows.append(
+                    f"| {base} | {cells} | {name} | {np.mean(est[ok] >= true[ok]):.0%} | {np.median(ratio):.2f} "
+                    f"| {ratio.max():.3g} | {ok.mean():.0%} |"
+                )
+                print(rows[-1], flush=True)
+    rows += [""]
     (args.out or ROOT / "benchmarks").joinpath("line_error.md").write_text(
         _provenance.markdown(cmd) + "\n".join(rows)
     )
