@@ -131,7 +131,7 @@ def main() -> None:
         f"## 3. A line on a layer (cases/line_layer.toml, h = 0.2185 R), {args.phases} phases: the "
         "time-parametric total against the march on twice the cells",
         "",
-        "| base | cells | quantity | covered | median ratio | max ratio | phases estimated |",
+        "| base | cells | quantity | covered | median ratio | max ratio | phases estimated (of them equal) |",
         "|---|---|---|---|---|---|---|",
     ]
     for base in ("bonded", "frictionless"):
@@ -142,10 +142,12 @@ def main() -> None:
                 true = np.abs(ds[name].values - march[name].values)
                 est = ds[f"{name}_error"].values
                 ok = np.isfinite(est) & march.converged.values
-                ratio = est[ok] / np.maximum(true[ok], 1e-300)  # a width can match to the cell: ratio huge
+                # a width can match the march's to the cell (true error 0): no ratio there, counted
+                exact = ok & (true <= 1e-12 * np.abs(march[name].values).max())
+                ratio = est[ok & ~exact] / true[ok & ~exact]
                 rows.append(
                     f"| {base} | {cells} | {name} | {np.mean(est[ok] >= true[ok]):.0%} | {np.median(ratio):.2f} "
-                    f"| {ratio.max():.3g} | {ok.mean():.0%} |"
+                    f"| {ratio.max():.3g} | {ok.mean():.0%} ({int(exact.sum())} equal to the march) |"
                 )
                 print(rows[-1], flush=True)
     rows += [""]
