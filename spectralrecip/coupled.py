@@ -195,6 +195,8 @@ class Cycle:
 
     def __init__(self, phases: Phases, history: History | None, source: NDArray[np.int64]) -> None:
         self.phases, self.history, self.source = phases, history, source
+        #: the sweeps' own kernels (``lattice_form.OwnKernels``), set by ``periodic._iterate``
+        self.own = None
         self.solved = np.flatnonzero(source < 0)
         N = source.size
         self.P = np.zeros((N, *phases.h.shape))

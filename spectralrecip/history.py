@@ -198,6 +198,7 @@ class History:
         self.n, self.L, self.ly, self.dx = n, L, ly, dx
         self.ny = n if ny is None else int(ny)
         self._deposits = deposits
+        self._targets = np.asarray(targets)
         source = np.full(N, -1) if source is None else np.asarray(source)
         solved = np.flatnonzero(source < 0)
         self.column = {int(i): c for c, i in enumerate(solved)}  # phase -> column of P_hat
@@ -250,6 +251,22 @@ class History:
         phi_n's intervals (docs/theory.md §11.3): the implicit part of a sweep.
         """
         k = sfft.irfft2(self._Khat * self._S[t][:, None], s=(self.L, self.ly))
+        off = np.arange(-(self.n - 1), self.n)
+        off_y = np.arange(-(self.ny - 1), self.ny)
+        return k[np.ix_(np.mod(off, self.L), np.mod(off_y, self.ly))]
+
+    def own_kernel(self, t: int) -> FloatArray:
+        """T_nn, the lattice deposit of target row t's own hat through the elastic cell coefficients, as a
+        kernel on the offsets of ``self_kernel`` (t = -1: the elastic coefficients alone, unit modulus;
+        docs/theory.md §11.7, eq. (T91)), length per pressure."""
+        own = -1 if t < 0 else int(self._targets[t])
+        if t < 0:
+            khat = np.ones(self.L)
+        elif own < 0:  # a satellite has no hat of its own
+            khat = np.zeros(self.L)
+        else:
+            khat = np.conj(sfft.fft(self._deposits[t, own]))
+        k = sfft.irfft2(self._Khat * khat[:, None], s=(self.L, self.ly))
         off = np.arange(-(self.n - 1), self.n)
         off_y = np.arange(-(self.ny - 1), self.ny)
         return k[np.ix_(np.mod(off, self.L), np.mod(off_y, self.ly))]

@@ -37,6 +37,7 @@ from numpy.typing import NDArray
 from .coupled import Cycle, Direct, Phases
 from .fixed_point import anderson
 from .history import History, history_deposits, lattice_length, satellite_deposits
+from .lattice_form import OwnKernels
 from .motion import Reciprocating
 from .phases import mirror_sources, mirrored_record, phase_lattice
 from .results import PhaseRecord, to_dataset
@@ -65,16 +66,25 @@ def _check_scene(scene: Scene) -> None:
 def _iterate(cycle: Cycle, opts, progress, start=None) -> tuple[list[PhaseSolution], dict]:  # noqa: ANN001
     """Anderson-accelerated Gauss-Seidel sweeps to the coupled fixed point (docs/theory.md §11.3, eq. (T50)),
     started from the time-parametric sweep, solved here or ``start`` (its solutions, already solved)."""
-    t0 = time.perf_counter()
-    sols = cycle.adopt(start) if start is not None else cycle.sweep(None)[0]
-    stats = {"timeparametric_time": time.perf_counter() - t0, "history_time": 0.0, "sweeps": 0, "change": 0.0}
-    if cycle.history is None:  # elastic: no memory, the phases are independent
-        return sols, stats
-    t0 = time.perf_counter()
     ph, hist = cycle.phases, cycle.history
-    ph.use_kernels([K - hist.self_kernel(k) for k, K in enumerate(ph.K_full)])
-    stats["history_time"] += time.perf_counter() - t0
-    x = np.concatenate([p.ravel() for p in _start(sols)])
+    t0 = time.perf_counter()
+    own = None if hist is None else OwnKernels(ph.K_full, hist, ph.scene.material.Einf)
+    cycle.own = own
+    t_own = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    lattice = own is not None and own.lattice_form
+    if lattice:  # a stiff solid: the lattice form (T92) from the relaxed start, docs/theory.md §11.7
+        x = np.concatenate([_relaxed_pressure(ph, hist).ravel()] * cycle.solved.size)
+    else:
+        sols = cycle.adopt(start) if start is not None else cycle.sweep(None)[0]
+    stats = {"timeparametric_time": time.perf_counter() - t0, "history_time": t_own, "sweeps": 0, "change": 0.0}
+    stats["lattice_form"] = lattice
+    stats["mismatch"] = 0.0 if own is None else float(np.max(own.mismatch, initial=0.0))
+    if hist is None:  # elastic: no memory, the phases are independent
+        return sols, stats
+    ph.use_kernels(own.kernels())
+    if not lattice:
+        x = np.concatenate([p.ravel() for p in _start(sols)])
     hist_x: list = []
     hist_g: list = []
     change = math.inf
@@ -97,6 +107,15 @@ def _iterate(cycle: Cycle, opts, progress, start=None) -> tuple[list[PhaseSoluti
     sols = [_final(ph, k, s) for k, s in enumerate(sols)]
     stats["total_time"] = time.perf_counter() - t0
     return sols, stats
+
+
+def _relaxed_pressure(phases: Phases, history: History) -> FloatArray:
+    """The elastic contact with the relaxed modulus E0 (the lattice's cell coefficients), pressure
+    units: the start of every phase on a stiff solid (docs/theory.md §11.7), the march's own start."""
+    scene = phases.scene
+    phases.op.set_full_kernel(history.own_kernel(-1) / scene.material.E0, False)
+    sol = phases.op.solve(scene, phases.h, (None, None), scene.solver.tolerance)
+    return sol.pressure
 
 
 def _final(phases: Phases, k: int, sol: PhaseSolution | Direct) -> PhaseSolution:
@@ -214,7 +233,7 @@ def solve_periodic(
     ):
         given = start[1]
     sols, stats = _iterate(cycle, scene.solver, progress, given)
-    stats["start_reused"] = given is not None
+    stats["start_reused"] = given is not None and not stats["lattice_form"]
     records: list[PhaseRecord | None] = [None] * wt.size
     # the lattice phases' elastic rows along y = 0, once for the tracks of the lattice and satellites
     rows = None if phases.line is None or history is None else history.track_rows(cycle.P, phases.line.kmax)
@@ -269,7 +288,8 @@ def _satellites(
         h = cycle.history
         dep = satellite_deposits(mat, mot, float(wt[0]), wt.size, theta[todo], phases.dx, h.L)
         hist = History(dep, np.full(todo.size, -1), phases.n, phases.dx, h.solid, h.ly, cycle.source, ny=h.ny)
-        sp.use_kernels([K - hist.self_kernel(k) for k, K in enumerate(sp.K_full)])
+        split = [K - hist.self_kernel(k) for k, K in enumerate(sp.K_full)]
+        sp.use_kernels(split if cycle.own is None else cycle.own.satellite(todo.size, split, hist))
     line = phases.line
     records: list[PhaseRecord | None] = [None] * theta.size
     for k, i in enumerate(todo):
@@ -340,6 +360,9 @@ def _attrs(scene, phases, stats, t_dep, nsolved, nwt, history) -> dict:  # noqa:
         "cycle_tolerance": scene.solver.cycle_tolerance,
         "periodic_converged": int(stats.get("converged", True)),
         "quick_solves": int(phases.quick_count),
+        "periodic_form": "lattice (stiff solid, docs/theory.md §11.7)" if stats["lattice_form"] else "split",
+        "periodic_start": "relaxed" if stats["lattice_form"] else "timeparametric",
+        "own_kernel_mismatch": stats["mismatch"],
         "history_lattice": "none (elastic)" if history is None else f"{history.L} x {history.ly}",
         "track_margin": 0.0 if phases.line is None else phases.line.margin,
     }

@@ -1,0 +1,77 @@
+"""The periodic method's lattice form on a stiff solid (docs/theory.md §11.7, eqs. (T90)-(T92)).
+
+The sweeps of §11.3 solve phase n with its own kernel K_n - sum_{m != n} T_nm: the time-parametric
+kernel K_n (exact near trail, ``greens.KernelAssembler``) less the lattice deposits of the other
+phases' hats (``history.History``). The two represent the same trail differently; their difference
+
+    D_n = K_n - A_n - sum_{m != n} T_nm,    A_n = K_el / Einf + T_nn                      (T90)
+
+(A_n: the instant response and the phase's own hat, on the lattice) is small against K_n, but it
+lands whole in the own kernel. On a stiff solid A_n is itself small and D_n a third of it or more
+(32 cells, Einf/E0 = 1e3, Xi = 5: 0.3 to 0.45), and the own kernel is indefinite on contact sets.
+Where that happens at any phase,
+
+    max_n max |D_n| / max |A_n| > LATTICE_MISMATCH,                                        (T91)
+
+the whole cycle is solved in the lattice form, every phase with the lattice trail alone,
+
+    A_n * P_n + sum_{m != n} T_nm * P_m = u_n,                                              (T92)
+
+(T46) with every piece of the memory deposited on the lattice (eq. (T49)), started from the
+relaxed (E0) contact at every phase. Below the threshold nothing changes.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .history import History
+
+FloatArray = NDArray[np.float64]
+
+#: the mismatch (T90) relative to the lattice own kernel above which a cycle takes the lattice
+#: form (T91); the largest measured at Einf/E0 = 11 is 0.11 (Xi = 0.1, 32 cells), at 1e3 0.3 to 0.45
+LATTICE_MISMATCH = 0.2
+
+
+class OwnKernels:
+    """The sweeps' own-phase kernels of a cycle: the split of (T50), or the lattice form (T92).
+
+    Parameters
+    ----------
+    K_full : list of arrays (2n - 1, 2ny - 1)
+        The solved phases' time-parametric kernels K_n on all offsets (``Phases.K_full``), length
+        per pressure.
+    history : History
+        The lattice deposits of the cycle (targets: the solved phases).
+    Einf : float
+        The glassy modulus, pressure units.
+    """
+
+    def __init__(self, K_full: list[FloatArray], history: History, Einf: float) -> None:
+        self.history, self.Einf = history, Einf
+        K_el = history.own_kernel(-1)
+        self.split: list[FloatArray] = []
+        self.lattice: list[FloatArray] = []
+        #: max |D_n| / max |A_n| per phase (T90)
+        self.mismatch = np.zeros(len(K_full))
+        for k, K in enumerate(K_full):
+            S = history.self_kernel(k)
+            A = K_el / Einf + history.own_kernel(k)
+            self.split.append(K - S)
+            self.lattice.append(A)
+            self.mismatch[k] = float(np.max(np.abs(K - A - S)) / np.max(np.abs(A)))
+        #: whether the cycle is solved in the lattice form (T91)
+        self.lattice_form = bool(np.max(self.mismatch, initial=0.0) > LATTICE_MISMATCH)
+
+    def kernels(self) -> list[FloatArray]:
+        """The own kernels of the sweeps: A_n in the lattice form (T92), else K_n - sum_{m != n} T_nm."""
+        return self.lattice if self.lattice_form else self.split
+
+    def satellite(self, count: int, split: list[FloatArray], history: History) -> list[FloatArray]:
+        """The own kernels of ``count`` satellites (§11.5): K_el / Einf in the lattice form (a
+        satellite has no hat of its own), else the given split K_theta - sum_m T_*m."""
+        if not self.lattice_form:
+            return split
+        return [history.own_kernel(-1) / self.Einf] * count
