@@ -20,7 +20,7 @@ from .march import march
 from .periodic import solve_periodic
 from .periodic_domain import solve_periodic_domain
 from .periodic_march import march_periodic_domain
-from .phases import LATTICE_MAX, phase_error, refined_lattice
+from .phases import LATTICE_MAX, phase_error, refined_lattice, stiff_lattice
 from .scene import Scene
 from .solver import PhaseSolution
 from .surface import Surface, initial_pressure, surface_of  # noqa: F401  (initial_pressure: re-exported)
@@ -153,13 +153,17 @@ def _solve_periodic(scene: Scene, rerun: Callable[..., xr.Dataset], **kw: Any) -
     error of mu exceeds ``phase_tolerance`` of max |mu| (``phases.refined_lattice``, docs/theory.md §11.4)."""
     ds = solve_periodic(scene, **kw)
     steps = [int(ds.attrs["periodic_phases"])]
+    given = scene
+    ds, scene = _stiff_refined(ds, scene, steps, kw)
     if not scene.solver.error_estimate:
-        ds.attrs["periodic_lattices"] = str(steps[0])
+        ds.attrs["periodic_lattices"] = " -> ".join(map(str, steps))
         ds.attrs["phase_tolerance_met"] = "not estimated (error_estimate = false)"
+        if scene is not given:
+            _given_scene(ds, given)
         return ds
     rerun = _memoised(rerun)
     add_error_estimate(ds, scene, _march_edges(ds), rerun)
-    while (lattice := refined_lattice(ds, scene.solver)) is not None:
+    while (lattice := refined_lattice(ds, given.solver)) is not None:
         finer = replace(scene, solver=replace(scene.solver, periodic_phases=lattice))
         log.info("periodic: phase error above phase_tolerance, lattice %d -> %d phases", steps[-1], lattice)
         refined = solve_periodic(finer, **kw)
@@ -173,12 +177,39 @@ def _solve_periodic(scene: Scene, rerun: Callable[..., xr.Dataset], **kw: Any) -
             break
         ds = refined
     ds.attrs["periodic_lattices"] = " -> ".join(map(str, steps))
-    ds.attrs["phase_tolerance_met"] = _tolerance_note(ds, scene.solver)
-    ds.attrs["scene"] = scene.to_toml()  # the scene as given: the lattice is the run's own choice
+    ds.attrs["phase_tolerance_met"] = _tolerance_note(ds, given.solver)
+    _given_scene(ds, given)
+    return ds
+
+
+def _given_scene(ds: xr.Dataset, scene: Scene) -> None:
+    """The scene as given in the attrs: the lattice is the run's own choice."""
+    ds.attrs["scene"] = scene.to_toml()
     text = scene.source_text()
     if text is not None:  # the file's text still describes the scene as given
         ds.attrs["scene_file_text"] = text
-    return ds
+
+
+def _stiff_refined(
+    ds: xr.Dataset, scene: Scene, steps: list[int], kw: dict[str, Any]
+) -> tuple[xr.Dataset, Scene]:
+    """A stiff solid's lattice-form run repeated on twice the phases while its own kernel leaves
+    phases ``oscillatory`` or ``indefinite`` (``phases.stiff_lattice``, docs/theory.md §11.7); the
+    run with fewer failed phases kept, and the scene it was solved with (its lattice set)."""
+    opts = scene.solver  # the lattice automatic, as given
+    while (lattice := stiff_lattice(ds, opts)) is not None:
+        finer = replace(scene, solver=replace(scene.solver, periodic_phases=lattice))
+        log.info("periodic: stiff solid, own kernel too soft at %d phases: %d phases", steps[-1], lattice)
+        refined = solve_periodic(finer, **kw)
+        steps.append(lattice)
+        if failed_mask(refined).sum() >= failed_mask(ds).sum():
+            ds.attrs["periodic_refinement"] = (
+                f"{lattice} phases tried (stiff solid): {int(failed_mask(refined).sum())} phases failed "
+                f"there; the {steps[-2]}-phase result is kept"
+            )
+            break
+        ds, scene = refined, finer
+    return ds, scene
 
 
 def _tolerance_note(ds: xr.Dataset, solver: Any) -> str:

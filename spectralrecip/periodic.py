@@ -77,7 +77,12 @@ def _iterate(cycle: Cycle, opts, progress, start=None) -> tuple[list[PhaseSoluti
         x = np.concatenate([_relaxed_pressure(ph, hist).ravel()] * cycle.solved.size)
     else:
         sols = cycle.adopt(start) if start is not None else cycle.sweep(None)[0]
-    stats = {"timeparametric_time": time.perf_counter() - t0, "history_time": t_own, "sweeps": 0, "change": 0.0}
+    stats = {
+        "timeparametric_time": time.perf_counter() - t0,
+        "history_time": t_own,
+        "sweeps": 0,
+        "change": 0.0,
+    }
     stats["lattice_form"] = lattice
     stats["mismatch"] = 0.0 if own is None else float(np.max(own.mismatch, initial=0.0))
     if hist is None:  # elastic: no memory, the phases are independent

@@ -73,6 +73,19 @@ def refined_lattice(ds, solver: Solver) -> int | None:  # noqa: ANN001
     return 2 * N if phase_error(ds) > solver.phase_tolerance else None  # NaN (no estimate): False
 
 
+def stiff_lattice(ds, solver: Solver) -> int | None:  # noqa: ANN001
+    """Twice the lattice of ``ds``, or None: a run in the lattice form of a stiff solid (docs/theory.md
+    §11.7) whose own kernel left phases ``oscillatory`` or ``indefinite`` (a phase's own hat is too
+    long for its glassy instant response), the lattice automatic and 2N at most ``LATTICE_MAX``."""
+    N = int(ds.attrs["periodic_phases"])
+    if not str(ds.attrs.get("periodic_form", "")).startswith("lattice"):
+        return None
+    if solver.periodic_phases is not None or 2 * N > LATTICE_MAX:
+        return None
+    status = np.asarray(ds["status"].values).astype(str)
+    return 2 * N if np.isin(status, ("oscillatory", "indefinite")).any() else None
+
+
 def phase_error(ds) -> float:  # noqa: ANN001
     """The largest estimated phase-interpolation error of mu over max |mu| (NaN phases left out)."""
     err = np.asarray(ds["mu_error_method"].values)

@@ -50,11 +50,12 @@ def test_periodic_scope_is_checked():
 
 
 def test_an_under_resolved_phase_does_not_fail_the_others():
-    """Einf/E0 = 1000 at 16 cells: the glassy leading-edge layer is thinner than a cell at two
-    phases (``under_resolved``: the operator on their contact set is positive definite, so their
+    """Einf/E0 = 1000 at 20 cells (in the lattice form of a stiff solid, docs/theory.md §11.7; at 16
+    cells that form leaves no phase under_resolved): the glassy leading-edge layer is thinner than a
+    cell at four phases (``under_resolved``: the operator on their contact set is positive definite, so their
     field is the unique discrete solution, docs/theory.md §7.6). The coupled cycle is still a
     solution of the discrete problem: the other phases converge, none is ``history_failed``."""
-    ds = sr.solve(_periodic(make_scene(Einf=1000.0, n_phases=32, cells=16, fields=()), error_estimate=False))
+    ds = sr.solve(_periodic(make_scene(Einf=1000.0, n_phases=32, cells=20, fields=()), error_estimate=False))
     status = set(ds["status"].values)
     assert "under_resolved" in status and "converged" in status
     assert status <= {"under_resolved", "converged"}, status

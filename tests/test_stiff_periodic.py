@@ -1,0 +1,74 @@
+"""The periodic method on a stiff solid (docs/theory.md §11.7): the lattice form against the exact
+lab march, and what a stiff solid's periodic run must satisfy whatever its grid."""
+
+import dataclasses
+import warnings
+
+import numpy as np
+import pytest
+
+import spectralrecip as sr
+from spectralrecip import lattice_form
+
+from .conftest import make_scene, solve_checked
+
+
+def _periodic(scene: sr.Scene, **solver) -> sr.Scene:
+    opts = dict(method="periodic", error_estimate=False, **solver)
+    return dataclasses.replace(scene, solver=dataclasses.replace(scene.solver, **opts))
+
+
+def _errors(ds, ref):
+    """max |dmu| / max |mu_ref|, max relative penetration, mean relative contact area."""
+    area = np.abs(ds.contact_area.values / ref.contact_area.values - 1)
+    pen = np.abs(ds.penetration.values / ref.penetration.values - 1)
+    return (
+        float(np.max(np.abs(ds.mu.values - ref.mu.values)) / np.max(np.abs(ref.mu.values))),
+        float(pen.max()),
+        float(area.mean()),
+    )
+
+
+@pytest.mark.slow
+def test_lattice_form_on_the_paper_case_meets_the_issue_tolerances(paper_march_32, monkeypatch):
+    """The lattice form (T92) forced on the paper's case (Einf/E0 = 11, where its own kernel is
+    resolved) against the exact lab march on the same grid, 32 cells, 64 phases: the tolerances of
+    issue 11 (mu within 1% of max|mu|, penetration 0.2%, contact area 2% on average), as
+    test_periodic.py asks of the split form. The run starts from the relaxed contact, not from the
+    time-parametric sweep."""
+    monkeypatch.setattr(lattice_form, "LATTICE_MISMATCH", -1.0)
+    per = solve_checked(_periodic(make_scene(n_phases=64, cells=32, fields=())))
+    assert per.attrs["periodic_start"] == "relaxed" and per.attrs["periodic_form"].startswith("lattice")
+    assert per["converged"].all() and paper_march_32["converged"].all()
+    dmu, pen, area = _errors(per, paper_march_32)
+    assert dmu < 0.01, dmu
+    assert pen < 2e-3, pen
+    assert area < 0.02, area
+
+
+@pytest.mark.parametrize("Einf", [1e3, 1e4])
+def test_a_stiff_periodic_run_is_a_converged_cycle(Einf):
+    """Einf/E0 = 1e3 and 1e4, 20 cells, 32 phases: the cycle takes the lattice form (its own kernel's
+    mismatch is above the threshold), reaches the fixed point, every phase solves its discrete
+    problem (converged, or under_resolved: the glassy leading-edge layer is below a cell, §7.6),
+    none ``history_failed``, in a few sweeps (without the lattice form: history_failed, oscillatory
+    and indefinite phases after 30 sweeps at 32 cells)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", sr.ResolutionWarning)  # a glassy contact a few cells across
+        warnings.simplefilter("ignore", sr.ConvergenceWarning)  # the under_resolved phases
+        ds = sr.solve(_periodic(make_scene(Einf=Einf, n_phases=32, cells=20, fields=())))
+    assert ds.attrs["periodic_form"].startswith("lattice")
+    assert ds.attrs["own_kernel_mismatch"] > lattice_form.LATTICE_MISMATCH
+    assert int(ds.attrs["periodic_converged"]) == 1
+    status = set(np.asarray(ds["status"].values, str))
+    assert status <= {"converged", "under_resolved"}, status
+    assert (np.asarray(ds["status"].values, str) == "converged").sum() >= 16
+    assert ds.attrs["sweeps"] <= 20
+
+
+def test_the_paper_case_keeps_the_split_form():
+    """Einf/E0 = 11: the own kernel's mismatch (T90) is far below the threshold (T91), so the
+    periodic method keeps the split of (T50) and the time-parametric start."""
+    ds = sr.solve(_periodic(make_scene(n_phases=16, cells=12, fields=())))
+    assert ds.attrs["periodic_form"] == "split" and ds.attrs["periodic_start"] == "timeparametric"
+    assert ds.attrs["own_kernel_mismatch"] < 0.5 * lattice_form.LATTICE_MISMATCH
