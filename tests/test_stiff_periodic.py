@@ -72,3 +72,27 @@ def test_the_paper_case_keeps_the_split_form():
     ds = sr.solve(_periodic(make_scene(n_phases=16, cells=12, fields=())))
     assert ds.attrs["periodic_form"] == "split" and ds.attrs["periodic_start"] == "timeparametric"
     assert ds.attrs["own_kernel_mismatch"] < 0.5 * lattice_form.LATTICE_MISMATCH
+
+
+def test_a_stiff_run_with_soft_phases_asks_for_twice_the_phases():
+    """``phases.stiff_lattice``: a lattice-form run with an ``oscillatory`` or ``indefinite`` phase and
+    an automatic lattice asks for 2N phases (up to LATTICE_MAX); a split-form run, one whose phases
+    solved (``under_resolved`` included), or a lattice set by ``periodic_phases`` does not."""
+    import xarray as xr
+
+    from spectralrecip.phases import LATTICE_MAX, stiff_lattice
+
+    def run(form, status, N=64):
+        return xr.Dataset(
+            {"status": ("wt", np.array(status))}, attrs={"periodic_form": form, "periodic_phases": N}
+        )
+
+    auto = make_scene(n_phases=8, cells=12).solver
+    fixed = dataclasses.replace(auto, periodic_phases=64)
+    soft = ["converged", "oscillatory", "history_failed"]
+    assert stiff_lattice(run("lattice (stiff solid)", soft), auto) == 128
+    assert stiff_lattice(run("lattice (stiff solid)", ["indefinite", "converged"]), auto) == 128
+    assert stiff_lattice(run("lattice (stiff solid)", ["under_resolved", "converged"]), auto) is None
+    assert stiff_lattice(run("split", soft), auto) is None
+    assert stiff_lattice(run("lattice (stiff solid)", soft), fixed) is None
+    assert stiff_lattice(run("lattice (stiff solid)", soft, N=LATTICE_MAX), auto) is None
