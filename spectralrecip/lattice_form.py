@@ -75,3 +75,11 @@ class OwnKernels:
         if not self.lattice_form:
             return split
         return [history.own_kernel(-1) / self.Einf] * count
+
+    def track(self, history: History, t: int, E: FloatArray, kmax: int, e_own: FloatArray) -> FloatArray:
+        """The lattice form's displacement along y = 0 of target row t of ``history`` (a lattice phase
+        or a satellite), at the offsets k dx, |k| <= kmax (docs/theory.md §11.6, eq. (T92)): the
+        instant response K_el/Einf of its own elastic row ``e_own`` (``History.track_rows``) plus
+        the memory of every hat, its own included, on the rows ``E``; length."""
+        R = kmax + history.L // 2 + 1
+        return e_own[R - kmax : R + kmax + 1] / self.Einf + history.track(t, E, kmax, np.zeros_like(e_own))

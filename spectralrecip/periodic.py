@@ -303,9 +303,13 @@ def _satellites(
         sol = sp.solve(k, corr, final=True, start=start)
         track = None
         if line is not None:
-            u = line.row(sp.assembler.kernel(k), sol.pressure)
-            if hist is not None:
-                u = u + hist.track(k, E, line.kmax, hist.track_rows(sol.pressure[None], line.kmax)[0])
+            e_own = None if hist is None else hist.track_rows(sol.pressure[None], line.kmax)[0]
+            if cycle.own is not None and cycle.own.lattice_form:  # eq. (T92), docs/theory.md §11.7
+                u = cycle.own.track(hist, k, E, line.kmax, e_own)
+            else:
+                u = line.row(sp.assembler.kernel(k), sol.pressure)
+                if hist is not None:
+                    u = u + hist.track(k, E, line.kmax, e_own)
             track = line.lab(u, float(mot.xc(theta[i])))
         Ft, Ft_perp = sp.frame.forces(sol.pressure)
         records[i] = PhaseRecord(solution=sol, Ft=Ft, track=track, Ft_perp=Ft_perp)
@@ -339,6 +343,11 @@ def _tracks(
     out = {}
     for k in sorted(rows):
         i = int(cycle.solved[k])
+        if cycle.own is not None and cycle.own.lattice_form:  # eq. (T92), docs/theory.md §11.7
+            out[k] = line.lab(
+                cycle.own.track(cycle.history, k, E, line.kmax, E[i]), float(phases.scene.motion.xc(wt[i]))
+            )
+            continue
         u = line.row(phases.assembler.kernel(k), cycle.P[i])
         if E is not None:
             u = u + cycle.history.track(k, E, line.kmax, E[i])

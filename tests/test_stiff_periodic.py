@@ -96,3 +96,22 @@ def test_a_stiff_run_with_soft_phases_asks_for_twice_the_phases():
     assert stiff_lattice(run("split", soft), auto) is None
     assert stiff_lattice(run("lattice (stiff solid)", soft), fixed) is None
     assert stiff_lattice(run("lattice (stiff solid)", soft, N=LATTICE_MAX), auto) is None
+
+
+def test_a_stiff_track_is_the_displacement_field_on_its_row():
+    """In the lattice form (T92) the track (1D products along y = 0, ``OwnKernels.track``) is the
+    y = 0 row of the displacement field (the 2D products of the sweeps) inside the domain, at the
+    mid-stroke phases (xc = 0: no interpolation between lab points), to the cycle tolerance, as
+    test_periodic.py asks of the split form. The split form's track would differ by D_n * P_n (T90)."""
+    scene = make_scene(Einf=1e3, n_phases=32, cells=20, track=True, fields=("displacement",))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", sr.ResolutionWarning)
+        warnings.simplefilter("ignore", sr.ConvergenceWarning)
+        ds = sr.solve(_periodic(scene))
+    assert ds.attrs["periodic_form"].startswith("lattice")
+    mid = np.flatnonzero(np.abs(ds.xc.values) < 1e-12)
+    assert mid.size == 2
+    for k in mid:
+        row = ds.displacement[k].sel(y=0.0, method="nearest").values
+        track = np.interp(ds.x.values, ds.X.values, ds.track_displacement[k].values)
+        assert np.abs(track - row).max() < scene.solver.cycle_tolerance * np.abs(row).max()
