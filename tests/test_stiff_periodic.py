@@ -115,3 +115,24 @@ def test_a_stiff_track_is_the_displacement_field_on_its_row():
         row = ds.displacement[k].sel(y=0.0, method="nearest").values
         track = np.interp(ds.x.values, ds.X.values, ds.track_displacement[k].values)
         assert np.abs(track - row).max() < scene.solver.cycle_tolerance * np.abs(row).max()
+
+
+def test_a_stiff_satellite_next_to_a_lattice_phase_is_that_phase():
+    """In the lattice form a satellite (docs/theory.md §11.5) has the own kernel K_el/Einf and sees
+    every lattice hat through the history, so 1e-6 rad after lattice phase 16 of 64 (mid-stroke) it
+    gives that phase's answer (mu and penetration within 1e-5 relative, against a change of order
+    1e-6 over 1e-6 rad); with the split form's own kernel there, K_theta - sum_m T_*m, it need not."""
+    w0 = -0.5 * np.pi
+    runs = []
+    for eps in (0.0, 1e-6):
+        scene = make_scene(Einf=1e3, wt=[w0, w0 + 2 * np.pi * 16 / 64 + eps], cells=20, fields=())
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", sr.ResolutionWarning)
+            warnings.simplefilter("ignore", sr.ConvergenceWarning)
+            runs.append(sr.solve(_periodic(scene)))
+    a, b = runs
+    assert a.attrs["satellite_phases"] == 0 and b.attrs["satellite_phases"] == 1
+    assert b.attrs["periodic_form"].startswith("lattice")
+    assert str(b.status.values[1]) == "converged", str(b.status.values[1])
+    np.testing.assert_allclose(b.mu.values, a.mu.values, rtol=1e-5)
+    np.testing.assert_allclose(b.penetration.values, a.penetration.values, rtol=1e-5)
