@@ -1,21 +1,21 @@
-"""The periodic method's lattice form on a stiff solid (docs/theory.md §11.7, eqs. (T90)-(T92)).
+"""The periodic method's lattice form on a stiff solid (docs/theory.md §11.7, eqs. (T91)-(T93)).
 
 The sweeps of §11.3 solve phase n with its own kernel K_n - sum_{m != n} T_nm: the time-parametric
 kernel K_n (exact near trail, ``greens.KernelAssembler``) less the lattice deposits of the other
 phases' hats (``history.History``). The two represent the same trail differently; their difference
 
-    D_n = K_n - A_n - sum_{m != n} T_nm,    A_n = K_el / Einf + T_nn                      (T90)
+    D_n = K_n - A_n - sum_{m != n} T_nm,    A_n = K_el / Einf + T_nn                      (T91)
 
 (A_n: the instant response and the phase's own hat, on the lattice) is small against K_n, but it
 lands whole in the own kernel. On a stiff solid A_n is itself small and D_n a third of it or more
 (32 cells, Einf/E0 = 1e3, Xi = 5: 0.3 to 0.45), and the own kernel is indefinite on contact sets.
 Where that happens at any phase,
 
-    max_n max |D_n| / max |A_n| > LATTICE_MISMATCH,                                        (T91)
+    max_n max |D_n| / max |A_n| > LATTICE_MISMATCH,                                        (T92)
 
 the whole cycle is solved in the lattice form, every phase with the lattice trail alone,
 
-    A_n * P_n + sum_{m != n} T_nm * P_m = u_n,                                              (T92)
+    A_n * P_n + sum_{m != n} T_nm * P_m = u_n,                                              (T93)
 
 (T46) with every piece of the memory deposited on the lattice (eq. (T49)), started from the
 relaxed (E0) contact at every phase. Below the threshold nothing changes.
@@ -30,13 +30,14 @@ from .history import History
 
 FloatArray = NDArray[np.float64]
 
-#: the mismatch (T90) relative to the lattice own kernel above which a cycle takes the lattice
-#: form (T91); the largest measured at Einf/E0 = 11 is 0.11 (Xi = 0.1, 32 cells), at 1e3 0.3 to 0.45
+#: the mismatch (T91) relative to the lattice own kernel above which a cycle takes the lattice
+#: form (T92); measured: at most 0.12 at Einf/E0 = 11 (21 benchmark cases; Xi = 0.1, 32 cells),
+#: 0.22 at 100, 0.3 to 0.5 at 1e3 and 1e4 (16 to 32 cells)
 LATTICE_MISMATCH = 0.2
 
 
 class OwnKernels:
-    """The sweeps' own-phase kernels of a cycle: the split of (T50), or the lattice form (T92).
+    """The sweeps' own-phase kernels of a cycle: the split of (T50), or the lattice form (T93).
 
     Parameters
     ----------
@@ -54,7 +55,7 @@ class OwnKernels:
         K_el = history.own_kernel(-1)
         self.split: list[FloatArray] = []
         self.lattice: list[FloatArray] = []
-        #: max |D_n| / max |A_n| per phase (T90)
+        #: max |D_n| / max |A_n| per phase (T91)
         self.mismatch = np.zeros(len(K_full))
         for k, K in enumerate(K_full):
             S = history.self_kernel(k)
@@ -62,11 +63,11 @@ class OwnKernels:
             self.split.append(K - S)
             self.lattice.append(A)
             self.mismatch[k] = float(np.max(np.abs(K - A - S)) / np.max(np.abs(A)))
-        #: whether the cycle is solved in the lattice form (T91)
+        #: whether the cycle is solved in the lattice form (T92)
         self.lattice_form = bool(np.max(self.mismatch, initial=0.0) > LATTICE_MISMATCH)
 
     def kernels(self) -> list[FloatArray]:
-        """The own kernels of the sweeps: A_n in the lattice form (T92), else K_n - sum_{m != n} T_nm."""
+        """The own kernels of the sweeps: A_n in the lattice form (T93), else K_n - sum_{m != n} T_nm."""
         return self.lattice if self.lattice_form else self.split
 
     def satellite(self, count: int, split: list[FloatArray], history: History) -> list[FloatArray]:
@@ -78,7 +79,7 @@ class OwnKernels:
 
     def track(self, history: History, t: int, E: FloatArray, kmax: int, e_own: FloatArray) -> FloatArray:
         """The lattice form's displacement along y = 0 of target row t of ``history`` (a lattice phase
-        or a satellite), at the offsets k dx, |k| <= kmax (docs/theory.md §11.6, eq. (T92)): the
+        or a satellite), at the offsets k dx, |k| <= kmax (docs/theory.md §11.6, eq. (T93)): the
         instant response K_el/Einf of its own elastic row ``e_own`` (``History.track_rows``) plus
         the memory of every hat, its own included, on the rows ``E``; length."""
         R = kmax + history.L // 2 + 1

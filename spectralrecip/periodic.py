@@ -73,7 +73,7 @@ def _iterate(cycle: Cycle, opts, progress, start=None) -> tuple[list[PhaseSoluti
     t_own = time.perf_counter() - t0
     t0 = time.perf_counter()
     lattice = own is not None and own.lattice_form
-    if lattice:  # a stiff solid: the lattice form (T92) from the relaxed start, docs/theory.md §11.7
+    if lattice:  # a stiff solid: the lattice form (T93) from the relaxed start, docs/theory.md §11.7
         x = np.concatenate([_relaxed_pressure(ph, hist).ravel()] * cycle.solved.size)
     else:
         sols = cycle.adopt(start) if start is not None else cycle.sweep(None)[0]
@@ -304,7 +304,7 @@ def _satellites(
         track = None
         if line is not None:
             e_own = None if hist is None else hist.track_rows(sol.pressure[None], line.kmax)[0]
-            if cycle.own is not None and cycle.own.lattice_form:  # eq. (T92), docs/theory.md §11.7
+            if cycle.own is not None and cycle.own.lattice_form:  # eq. (T93), docs/theory.md §11.7
                 u = cycle.own.track(hist, k, E, line.kmax, e_own)
             else:
                 u = line.row(sp.assembler.kernel(k), sol.pressure)
@@ -343,7 +343,7 @@ def _tracks(
     out = {}
     for k in sorted(rows):
         i = int(cycle.solved[k])
-        if cycle.own is not None and cycle.own.lattice_form:  # eq. (T92), docs/theory.md §11.7
+        if cycle.own is not None and cycle.own.lattice_form:  # eq. (T93), docs/theory.md §11.7
             out[k] = line.lab(
                 cycle.own.track(cycle.history, k, E, line.kmax, E[i]), float(phases.scene.motion.xc(wt[i]))
             )

@@ -31,7 +31,7 @@ def _errors(ds, ref):
 
 @pytest.mark.slow
 def test_lattice_form_on_the_paper_case_meets_the_issue_tolerances(paper_march_32, monkeypatch):
-    """The lattice form (T92) forced on the paper's case (Einf/E0 = 11, where its own kernel is
+    """The lattice form (T93) forced on the paper's case (Einf/E0 = 11, where its own kernel is
     resolved) against the exact lab march on the same grid, 32 cells, 64 phases: the tolerances of
     issue 11 (mu within 1% of max|mu|, penetration 0.2%, contact area 2% on average), as
     test_periodic.py asks of the split form. The run starts from the relaxed contact, not from the
@@ -67,7 +67,7 @@ def test_a_stiff_periodic_run_is_a_converged_cycle(Einf):
 
 
 def test_the_paper_case_keeps_the_split_form():
-    """Einf/E0 = 11: the own kernel's mismatch (T90) is far below the threshold (T91), so the
+    """Einf/E0 = 11: the own kernel's mismatch (T91) is far below the threshold (T92), so the
     periodic method keeps the split of (T50) and the time-parametric start."""
     ds = sr.solve(_periodic(make_scene(n_phases=16, cells=12, fields=())))
     assert ds.attrs["periodic_form"] == "split" and ds.attrs["periodic_start"] == "timeparametric"
@@ -99,10 +99,10 @@ def test_a_stiff_run_with_soft_phases_asks_for_twice_the_phases():
 
 
 def test_a_stiff_track_is_the_displacement_field_on_its_row():
-    """In the lattice form (T92) the track (1D products along y = 0, ``OwnKernels.track``) is the
+    """In the lattice form (T93) the track (1D products along y = 0, ``OwnKernels.track``) is the
     y = 0 row of the displacement field (the 2D products of the sweeps) inside the domain, at the
     mid-stroke phases (xc = 0: no interpolation between lab points), to the cycle tolerance, as
-    test_periodic.py asks of the split form. The split form's track would differ by D_n * P_n (T90)."""
+    test_periodic.py asks of the split form. The split form's track would differ by D_n * P_n (T91)."""
     scene = make_scene(Einf=1e3, n_phases=32, cells=20, track=True, fields=("displacement",))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", sr.ResolutionWarning)
