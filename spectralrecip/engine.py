@@ -53,6 +53,7 @@ def solve(
     _solutions: list | None = None,
     _start: tuple[np.ndarray, list[PhaseSolution]] | None = None,
     _relax_at: tuple[float, ...] = (),
+    _periodic_form: str | None = None,
 ) -> xr.Dataset:
     """Solve a scene at all its phases and return the results as an xarray.Dataset.
 
@@ -97,7 +98,8 @@ def solve(
     (solved phases' wt, their PhaseSolutions) to ``_solutions``; a periodic run takes such a pair as
     ``_start`` instead of solving its own time-parametric start sweep (``periodic.solve_periodic``);
     ``_relax_at``, the phases an "auto" run forced into the relaxation form, for its coarse runs
-    (``timeparametric.solve_in_form``).
+    (``timeparametric.solve_in_form``); ``_periodic_form``, the own kernels' form of a periodic run
+    (docs/theory.md §11.7), for its estimate's runs.
     """
     t_start = time.perf_counter()
     rerun = _rerun(backend, threads)
@@ -111,7 +113,9 @@ def solve(
             add_error_estimate(ds, scene, edges, rerun)
     elif scene.solver.method == "periodic":
         ds, label = (
-            _solve_periodic(scene, rerun, backend=backend, threads=threads, progress=progress, start=_start),
+            _solve_periodic(
+                scene, backend=backend, threads=threads, progress=progress, start=_start, form=_periodic_form
+            ),
             "periodic",
         )
     elif scene.solver.method == "march":
@@ -147,11 +151,15 @@ def _solve_march(scene: Scene, rerun: Callable[..., xr.Dataset], **kw: Any) -> x
     return ds
 
 
-def _solve_periodic(scene: Scene, rerun: Callable[..., xr.Dataset], **kw: Any) -> xr.Dataset:
+def _solve_periodic(scene: Scene, **kw: Any) -> xr.Dataset:
     """``[solver] method = "periodic"``: ``periodic.solve_periodic``, then the error estimate; with the
     estimate and no ``periodic_phases`` set, the lattice doubled while the estimated phase-interpolation
-    error of mu exceeds ``phase_tolerance`` of max |mu| (``phases.refined_lattice``, docs/theory.md §11.4)."""
+    error of mu exceeds ``phase_tolerance`` of max |mu| (``phases.refined_lattice``, docs/theory.md §11.4).
+    The own kernels' form the first run chose (§11.7) is kept by the refined lattices and by the
+    estimate's runs, so that no difference the estimate takes spans the two forms."""
     ds = solve_periodic(scene, **kw)
+    kw["form"] = "lattice" if str(ds.attrs["periodic_form"]).startswith("lattice") else "split"
+    rerun = _rerun(kw["backend"], kw["threads"], periodic_form=kw["form"])
     steps = [int(ds.attrs["periodic_phases"])]
     given = scene
     ds, scene = _stiff_refined(ds, scene, steps, kw)
@@ -225,11 +233,16 @@ def _tolerance_note(ds: xr.Dataset, solver: Any) -> str:
     return f"no: estimate {err:.3g} of max |mu| at {int(ds.attrs['periodic_phases'])} phases ({why})"
 
 
-def _rerun(backend: str, threads: int | None, relax_at: tuple[float, ...] = ()) -> Callable[..., xr.Dataset]:
+def _rerun(
+    backend: str, threads: int | None, relax_at: tuple[float, ...] = (), periodic_form: str | None = None
+) -> Callable[..., xr.Dataset]:
     """``solve`` with this run's backend and threads (the error estimate's runs), which takes the
     estimate's internal ``_solutions`` and ``_start`` (``shares_sweep``); with ``relax_at``, the phases
-    forced into the relaxation form (a time-parametric run's in that form; ignored by the others)."""
-    rerun = functools.partial(solve, backend=backend, threads=threads, _relax_at=relax_at)
+    forced into the relaxation form (a time-parametric run's in that form; ignored by the others);
+    with ``periodic_form``, the periodic method's own-kernel form (a periodic run's; §11.7)."""
+    rerun = functools.partial(
+        solve, backend=backend, threads=threads, _relax_at=relax_at, _periodic_form=periodic_form
+    )
     rerun.shares_sweep = True
     return rerun
 

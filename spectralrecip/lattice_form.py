@@ -50,7 +50,9 @@ class OwnKernels:
         The glassy modulus, pressure units.
     """
 
-    def __init__(self, K_full: list[FloatArray], history: History, Einf: float) -> None:
+    def __init__(
+        self, K_full: list[FloatArray], history: History, Einf: float, form: str | None = None
+    ) -> None:
         self.history, self.Einf = history, Einf
         K_el = history.own_kernel(-1)
         self.split: list[FloatArray] = []
@@ -63,8 +65,12 @@ class OwnKernels:
             self.split.append(K - S)
             self.lattice.append(A)
             self.mismatch[k] = float(np.max(np.abs(K - A - S)) / np.max(np.abs(A)))
-        #: whether the cycle is solved in the lattice form (T92)
-        self.lattice_form = bool(np.max(self.mismatch, initial=0.0) > LATTICE_MISMATCH)
+        #: whether the cycle is solved in the lattice form: by (T92), or ``form`` ("lattice" or "split")
+        #: where a run must keep the form of the run it belongs to (the error estimate's runs, a refined
+        #: lattice: ``engine._solve_periodic``)
+        self.lattice_form = (
+            bool(np.max(self.mismatch, initial=0.0) > LATTICE_MISMATCH) if form is None else form == "lattice"
+        )
 
     def kernels(self) -> list[FloatArray]:
         """The own kernels of the sweeps: A_n in the lattice form (T93), else K_n - sum_{m != n} T_nm."""

@@ -63,12 +63,12 @@ def _check_scene(scene: Scene) -> None:
         )
 
 
-def _iterate(cycle: Cycle, opts, progress, start=None) -> tuple[list[PhaseSolution], dict]:  # noqa: ANN001
+def _iterate(cycle: Cycle, opts, progress, start=None, form=None) -> tuple[list[PhaseSolution], dict]:  # noqa: ANN001
     """Anderson-accelerated Gauss-Seidel sweeps to the coupled fixed point (docs/theory.md §11.3, eq. (T50)),
     started from the time-parametric sweep, solved here or ``start`` (its solutions, already solved)."""
     ph, hist = cycle.phases, cycle.history
     t0 = time.perf_counter()
-    own = None if hist is None else OwnKernels(ph.K_full, hist, ph.scene.material.Einf)
+    own = None if hist is None else OwnKernels(ph.K_full, hist, ph.scene.material.Einf, form)
     cycle.own = own
     t_own = time.perf_counter() - t0
     t0 = time.perf_counter()
@@ -186,6 +186,7 @@ def solve_periodic(
     threads: int | None = None,
     progress: Callable[[int, int, float], None] | None = None,
     start: tuple[NDArray[np.float64], list[PhaseSolution]] | None = None,
+    form: str | None = None,
 ) -> xr.Dataset:
     """Exact periodic steady state of a reciprocating scene at its phases (docs/theory.md §11).
 
@@ -204,6 +205,9 @@ def solve_periodic(
         with the same kernels and solver options (the error estimate's coarse time-parametric
         run): the start sweep then takes them instead of solving them again. Ignored unless
         ``wt`` is exactly the lattice's solved phases.
+    form : "lattice", "split" or None
+        The own kernels' form (docs/theory.md §11.7): None chooses by the mismatch (T92); a form is
+        given where a run must keep that of the run it belongs to (``engine._solve_periodic``).
 
     Returns
     -------
@@ -237,7 +241,7 @@ def solve_periodic(
         and len(start[1]) == solved.size
     ):
         given = start[1]
-    sols, stats = _iterate(cycle, scene.solver, progress, given)
+    sols, stats = _iterate(cycle, scene.solver, progress, given, form)
     stats["start_reused"] = given is not None and not stats["lattice_form"]
     records: list[PhaseRecord | None] = [None] * wt.size
     # the lattice phases' elastic rows along y = 0, once for the tracks of the lattice and satellites

@@ -136,3 +136,54 @@ def test_a_stiff_satellite_next_to_a_lattice_phase_is_that_phase():
     assert str(b.status.values[1]) == "converged", str(b.status.values[1])
     np.testing.assert_allclose(b.mu.values, a.mu.values, rtol=1e-5)
     np.testing.assert_allclose(b.penetration.values, a.penetration.values, rtol=1e-5)
+
+
+def _march(scene: sr.Scene) -> sr.Scene:
+    return dataclasses.replace(scene, solver=dataclasses.replace(scene.solver, method="march", error_estimate=False))
+
+
+def test_stiff_lattice_form_approaches_the_march_with_the_grid():
+    """Einf/E0 = 100 (the lattice form chosen: mismatch above 0.2 at both grids), 64 phases: the
+    periodic method against the exact lab march on the same grid at 16 and 24 cells. The two differ
+    by O(dx) (indenter-frame against lab cells), so the differences of mu and of the penetration
+    shrink at least as fast as dx^(1/2) from 16 to 24 cells (measured before this test was written:
+    7.8% -> 5.0% of max|mu|, 0.40% -> 0.18% in penetration)."""
+    diffs = []
+    for cells in (16, 24):
+        base = make_scene(Einf=100.0, n_phases=64, cells=cells, fields=())
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            per = sr.solve(_periodic(base))
+            ref = sr.solve(_march(base))
+        assert per.attrs["periodic_form"].startswith("lattice")
+        ok = (per.status.values == "converged") & (ref.status.values == "converged")
+        assert ok.sum() >= 60, (per.status.values, ref.status.values)
+        mu = float(np.abs(per.mu.values - ref.mu.values)[ok].max() / np.abs(ref.mu.values[ok]).max())
+        pen = float(np.abs(per.penetration.values / ref.penetration.values - 1.0)[ok].max())
+        diffs.append((mu, pen))
+    factor = (16 / 24) ** 0.5
+    assert diffs[1][0] < factor * diffs[0][0] and diffs[1][1] < factor * diffs[0][1], diffs
+
+
+def test_the_estimate_and_a_refined_lattice_keep_the_runs_form(monkeypatch):
+    """A periodic run's error estimate (its coarse-grid run, the twice-as-many-phases run) and a
+    refined lattice take the own-kernel form the run chose, though the mismatch (T92) of those runs
+    falls on the other side of the threshold (Einf/E0 = 50, 16 cells, 64 phases: 0.18 on the run's
+    grid, 0.24 to 0.30 on the coarse grid)."""
+    forms = []
+    built = lattice_form.OwnKernels.__init__
+
+    def spy(self, K_full, history, Einf, form=None):  # noqa: ANN001
+        built(self, K_full, history, Einf, form)
+        forms.append((self.lattice_form, float(np.max(self.mismatch))))
+
+    monkeypatch.setattr(lattice_form.OwnKernels, "__init__", spy)
+    base = make_scene(Einf=50.0, n_phases=64, cells=16, fields=())
+    scene = dataclasses.replace(base, solver=dataclasses.replace(base.solver, method="periodic", error_estimate=True))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        sr.solve(scene)
+    assert len(forms) >= 3
+    assert forms[0][1] < lattice_form.LATTICE_MISMATCH and not forms[0][0]  # the run: the split form
+    assert any(m > lattice_form.LATTICE_MISMATCH for _, m in forms[1:])  # its own choice would differ
+    assert not any(f for f, _ in forms), forms
