@@ -36,6 +36,7 @@ import os
 import sys
 import time
 import tomllib
+import uuid
 import warnings
 from collections.abc import Sequence
 from pathlib import Path
@@ -288,9 +289,13 @@ def _run(
 ) -> None:
     from distributed import as_completed
 
+    # each submission its own task key: a key the scheduler still holds from an earlier run (an erred
+    # task released but not yet forgotten) would hand that run's result back (seen under load in the
+    # suite's lost-worker test)
+    run = uuid.uuid4().hex[:8]
     futures = {
         client.submit(
-            run_case, c.scene.to_toml(), spec.fields, spec.field_wt, key=f"case-{keys[c.number]}", pure=False
+            run_case, c.scene.to_toml(), spec.fields, spec.field_wt, key=f"case-{keys[c.number]}-{run}", pure=False
         ): c
         for c in todo
     }
