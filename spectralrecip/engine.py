@@ -229,7 +229,12 @@ def _tolerance_note(ds: xr.Dataset, solver: Any) -> str:
         return "unknown: no phase has an estimate"
     if err <= solver.phase_tolerance:
         return "yes"
-    why = "a failed phase" if failed_mask(ds).any() else f"the largest lattice, {LATTICE_MAX} phases"
+    if failed_mask(ds).any():
+        why = "a failed phase"
+    elif "periodic_refinement" in ds.attrs:  # a finer lattice was tried and not kept
+        why = "a finer lattice had more failed phases: periodic_refinement"
+    else:
+        why = f"the largest lattice, {LATTICE_MAX} phases"
     return f"no: estimate {err:.3g} of max |mu| at {int(ds.attrs['periodic_phases'])} phases ({why})"
 
 

@@ -120,3 +120,25 @@ def test_a_refined_run_keeps_the_scene_file_text(tmp_path):
     assert ds.attrs["periodic_lattices"] == "64 -> 128"
     assert ds.attrs["scene_file_text"] == text
     assert ds.attrs["phase_tolerance_met"] == "yes"
+
+
+def test_a_rejected_finer_lattice_is_the_reason_given():
+    """When a finer lattice was tried and not kept (it had more failed phases), the tolerance note
+    says so, not that the largest lattice was reached (a note read from a run's own attrs)."""
+    from spectralrecip.engine import _tolerance_note
+
+    wt = np.linspace(0.0, 2.0 * np.pi, 8, endpoint=False)
+    ds = xr.Dataset(
+        {
+            "mu": ("wt", np.full(8, 0.1)),
+            "mu_error_method": ("wt", np.full(8, 0.05)),
+            "status": ("wt", np.array(["converged"] * 8)),
+            "converged": ("wt", np.ones(8, bool)),
+        },
+        coords={"wt": wt},
+        attrs={"periodic_phases": 8},
+    )
+    assert "the largest lattice" in _tolerance_note(ds, Solver())
+    ds.attrs["periodic_refinement"] = "16 phases tried: 2 phases failed there; the 8-phase result is kept"
+    note = _tolerance_note(ds, Solver())
+    assert note.startswith("no: estimate 0.5 of max |mu| at 8 phases") and "finer lattice had more failed" in note
