@@ -254,7 +254,6 @@ def _method_part(
     return guarded, words + ", the largest of each phase and its two neighbours"
 
 
-
 def _march_steps_note(ds: xr.Dataset, coarse_ds: xr.Dataset | None) -> str:
     """The march's method part is in its grid part only where the coarse run took longer steps."""
     steps = ds.attrs.get("steps_per_cycle")
