@@ -21,6 +21,7 @@ from .periodic import solve_periodic
 from .periodic_domain import solve_periodic_domain
 from .periodic_march import march_periodic_domain
 from .phases import LATTICE_MAX, phase_error, refined_lattice, stiff_lattice
+from .results import record_scene
 from .scene import Scene
 from .solver import PhaseSolution
 from .surface import Surface, initial_pressure, surface_of  # noqa: F401  (initial_pressure: re-exported)
@@ -167,7 +168,7 @@ def _solve_periodic(scene: Scene, **kw: Any) -> xr.Dataset:
         ds.attrs["periodic_lattices"] = " -> ".join(map(str, steps))
         ds.attrs["phase_tolerance_met"] = "not estimated (error_estimate = false)"
         if scene is not given:
-            _given_scene(ds, given)
+            record_scene(ds.attrs, given)
         return ds
     rerun = _memoised(rerun)
     add_error_estimate(ds, scene, _march_edges(ds), rerun)
@@ -186,16 +187,8 @@ def _solve_periodic(scene: Scene, **kw: Any) -> xr.Dataset:
         ds = refined
     ds.attrs["periodic_lattices"] = " -> ".join(map(str, steps))
     ds.attrs["phase_tolerance_met"] = _tolerance_note(ds, given.solver)
-    _given_scene(ds, given)
+    record_scene(ds.attrs, given)
     return ds
-
-
-def _given_scene(ds: xr.Dataset, scene: Scene) -> None:
-    """The scene as given in the attrs: the lattice is the run's own choice."""
-    ds.attrs["scene"] = scene.to_toml()
-    text = scene.source_text()
-    if text is not None:  # the file's text still describes the scene as given
-        ds.attrs["scene_file_text"] = text
 
 
 def _stiff_refined(

@@ -120,11 +120,18 @@ def _attrs(scene: Scene, extra: dict[str, float | int | str]) -> dict[str, objec
     elif not isinstance(mot, Reciprocating):
         attrs["v"] = mot.v
     attrs.update(extra)
-    attrs["scene"] = scene.to_toml()  # always from the values: also after dataclasses.replace
-    source = scene.source_text()
-    if source is not None:  # the file as read, comments and all, while it describes the scene
-        attrs["scene_file_text"] = source
+    record_scene(attrs, scene)
     return attrs
+
+
+def record_scene(attrs: dict, scene: Scene) -> None:
+    """``attrs["scene"]``, always from the scene's values (also after ``dataclasses.replace``), and
+    ``attrs["scene_file_text"]``, the file as read, comments and all, while it describes the scene.
+    Also where a run solved a variant of the scene it was given (its own form or lattice)."""
+    attrs["scene"] = scene.to_toml()
+    source = scene.source_text()
+    if source is not None:
+        attrs["scene_file_text"] = source
 
 
 def _line_meta(meta: dict[str, tuple[str, str]], units: dict[str, str]) -> None:

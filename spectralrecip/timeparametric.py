@@ -21,7 +21,7 @@ from .frame import TrackLine
 from .material import Material
 from .motion import Reciprocating, Sliding
 from .phases import mirror_sources, mirrored_record
-from .results import PhaseRecord, to_dataset
+from .results import PhaseRecord, record_scene, to_dataset
 from .scene import Scene
 from .solver import PhaseSolution
 from .surface import Surface, surface_of
@@ -102,9 +102,7 @@ def solve_in_form(
     ds.attrs["memory_form"] = used.solver.kernel_form
     ds.attrs["memory_form_choice"] = note
     if note.startswith("relaxation ("):  # the scene as given: the form is the run's own choice
-        ds.attrs["scene"] = scene.to_toml()
-        if (text := scene.source_text()) is not None:
-            ds.attrs["scene_file_text"] = text
+        record_scene(ds.attrs, scene)
     return ds, records, used, (forced if used.solver.kernel_form == "relaxation" else ())
 
 
