@@ -134,15 +134,19 @@ def _coarse(scene: Scene) -> Scene | str:
     modes below its Nyquist wavenumber (``PeriodicMap.coarsened``)."""
     try:
         cells = {"indenter": scene.indenter.coarsened()} if scene.grid.periodic else {"grid": scene.grid.coarsened()}
-        return replace(
-            scene,
-            **cells,
-            solver=replace(scene.solver, error_estimate=False),
-            output=replace(scene.output, fields=(), track=False, field_wt=None),
-            text="",
-        )
+        return _bare(replace(scene, **cells))
     except ValueError as exc:  # e.g. too few cells to halve
         return f"not available: {exc}"
+
+
+def _bare(scene: Scene) -> Scene:
+    """The same scene with no fields, track or estimate: a run of the estimate on the scene's own grid."""
+    return replace(
+        scene,
+        solver=replace(scene.solver, error_estimate=False),
+        output=replace(scene.output, fields=(), track=False, field_wt=None),
+        text="",
+    )
 
 
 def _in_this_frame(coarse: xr.Dataset | None, coarse_scene: Scene | str, scene: Scene) -> xr.Dataset | None:
@@ -238,6 +242,10 @@ def _method_part(
             "none: the time-parametric method is exact for an elastic solid and for steady sliding"
         )
     coarse_scene, coarse_ds = coarse
+    if method == "timeparametric" and ds.attrs.get("geometry") == "line":
+        # a row: the exact periodic run on the row itself, where the method error is asked for
+        # (it changes with the cells near the reversals, docs/theory.md §13.10, (T100))
+        coarse_scene, coarse_ds, start = _bare(scene), ds, None
     if coarse_ds is None or isinstance(coarse_scene, str):
         return nan, "not available: no coarse-grid run"
     try:
@@ -282,6 +290,7 @@ def _reference(scene: Scene, coarse_scene: Scene, coarse_ds: xr.Dataset, method:
     opts = replace(
         coarse_scene.solver, method="periodic", cycle_tolerance=ESTIMATE_CYCLE_TOLERANCE, memory_form="auto"
     )
+    where = "this row" if coarse_scene.grid == scene.grid else "the coarse grid"
     return replace(coarse_scene, solver=opts), (
-        "difference from the exact periodic solution (method = 'periodic') on the coarse grid"
+        f"difference from the exact periodic solution (method = 'periodic') on {where}"
     )
