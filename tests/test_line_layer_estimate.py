@@ -45,7 +45,9 @@ def test_the_method_error_changes_with_the_cells_at_the_reversal():
     """|time-parametric - exact periodic| of the penetration at wt = -pi/2 (a reversal) grows from 8 to
     16 cells by more than the time-parametric run's own grid difference: a method part taken on the
     coarse row, plus that grid difference, cannot hold the fine row's method error there."""
-    runs = {(c, m): solve_checked(_layer(c, method=m)) for c in (8, 16) for m in ("timeparametric", "periodic")}
+    runs = {
+        (c, m): solve_checked(_layer(c, method=m)) for c in (8, 16) for m in ("timeparametric", "periodic")
+    }
     assert all(bool(ds.converged.all()) for ds in runs.values())
     i = int(np.argmin(np.abs(runs[8, "periodic"].wt.values + np.pi / 2)))
     pen = {k: float(ds.penetration.values[i]) for k, ds in runs.items()}
