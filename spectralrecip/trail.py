@@ -31,7 +31,8 @@ def trail_support(motion: Motion, material: Material, wt: FloatArray) -> tuple[F
 
     The trail coordinate is a = x_c(t) - x_c(t'), t' <= t (the past positions of
     the centre seen from the current one); creep memory older than
-    tau_j ln(1/MEMORY_TOL) is dropped (a full period at most).
+    tau_j ln(1/MEMORY_TOL) is dropped (a full period at most; a memory of a whole cycle gives the
+    closed form (T101), docs/theory.md §13.11).
     """
     wt = np.atleast_1d(np.asarray(wt, dtype=float))
     tau_max = max(material.tau)
@@ -40,6 +41,10 @@ def trail_support(motion: Motion, material: Material, wt: FloatArray) -> tuple[F
         hi = motion.v * span_t
         return np.zeros_like(wt), np.full_like(wt, hi)
     psi_max = min(2.0 * np.pi, motion.omega * span_t)
+    if psi_max == 2.0 * np.pi:
+        # a whole cycle of memory holds both turning points, and the sampled values below never pass
+        # theirs (|sin| <= 1, rounding monotone): the extremes are xi0 (sin wt -+ 1), the same numbers
+        return motion.xi0 * (np.sin(wt) - 1.0), motion.xi0 * (np.sin(wt) - -1.0)
     psi = np.linspace(0.0, psi_max, 4097)
     a = motion.xi0 * (np.sin(wt)[:, None] - np.sin(wt[:, None] - psi[None, :]))
     lo, hi = a.min(axis=1), a.max(axis=1)

@@ -131,10 +131,10 @@ class TrailLattice:
         frac = f - j
         if j.min() < 0 or j.max() + 1 >= self.ns:
             raise RuntimeError("internal: a near-trail piece lies outside the trail window")
-        out = np.zeros(self.ns)
-        np.add.at(out, j, W_g * (1.0 - frac))
-        np.add.at(out, j + 1, W_g * frac)
-        return out
+        # one bincount in the order of two passes of np.add.at (left hats, then right): the same sums
+        return np.bincount(
+            np.concatenate([j, j + 1]), np.concatenate([W_g * (1.0 - frac), W_g * frac]), minlength=self.ns
+        )
 
     def trail_weights(self, i: int, pieces: list | None = None) -> FloatArray:
         """Hat-function weights sum_j C_j w_j,n of the trail at phase i, on a_n = (centre + n - ns//2) h.
