@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import copy
 import time
+from dataclasses import replace
 from typing import NamedTuple
 
 import numpy as np
@@ -64,6 +65,14 @@ class Phases:
         self.factors = [Factors() for _ in range(wt_solved.size)]  # K_n is fixed over the sweeps
         self.quick_count = 0
         self.touched = [False] * wt_solved.size
+        #: the scene each solve runs with: the scene's, or with a time limit per solve (``set_budget``)
+        self.solve_scene = scene
+
+    def set_budget(self, seconds: float) -> None:
+        """Cap every later contact solve at ``seconds`` (status "time_limit" beyond; the scene's
+        ``time_limit`` if smaller): the lattice form's sweeps (docs/theory.md §11.7, eq. (T98))."""
+        opts = self.scene.solver
+        self.solve_scene = replace(self.scene, solver=replace(opts, time_limit=min(opts.time_limit, seconds)))
 
     def use_kernels(self, kernels: list[FloatArray]) -> None:
         """Solve with these kernels from now on (the sweeps' own-phase kernels), new LU factors."""
@@ -169,7 +178,7 @@ class Phases:
         if prev is None and k > 0 and self.last[k - 1] is not None and self.last[k - 1].converged:
             prev = self.last[k - 1]  # the first sweep: warm start from the phase before, as engine.solve
         sol = self.op.solve(
-            self.scene,
+            self.solve_scene,
             self.h + history,
             (None, None) if prev is None else (prev.pressure, prev.penetration),
             self.scene.solver.tolerance,

@@ -16,3 +16,39 @@ def anderson(history_x: list, history_g: list, x: FloatArray, g: FloatArray) -> 
     dG = np.stack([g - hg for hg in history_g], axis=1)
     gamma, *_ = np.linalg.lstsq(dG, g, rcond=None)
     return x + g - (dX + dG) @ gamma
+
+
+#: consecutive sweeps a phase's own solve may fail, with no new least sweep change, before the
+#: lattice form's sweeps give up (docs/theory.md §11.7, eq. (T98))
+STALL_SWEEPS = 2
+
+
+class StallWatch:
+    """Whether the sweeps to a fixed point have stalled (docs/theory.md §11.7, eq. (T98)).
+
+    Stalled after a sweep when some phase's own solve has failed in each of the last
+    ``sweeps`` sweeps and that sweep's change is not below the least change of the sweeps
+    before it: the failed phase keeps the others' history from being a solution, and the
+    iteration is not getting closer."""
+
+    def __init__(self, sweeps: int = STALL_SWEEPS) -> None:
+        self.sweeps = sweeps
+        self.runs: dict[int, int] = {}  # phase -> consecutive sweeps its own solve failed
+        self.least = np.inf
+
+    def stalled(self, failed: set[int], change: float) -> list[int]:
+        """The phases that failed in ``sweeps`` consecutive sweeps if the sweeps have stalled, else []."""
+        self.runs = {k: self.runs.get(k, 0) + 1 for k in failed}
+        progress = change < self.least
+        self.least = min(self.least, change)
+        stuck = sorted(k for k, n in self.runs.items() if n >= self.sweeps)
+        return [] if progress else stuck
+
+    @staticmethod
+    def note(sweeps: int, stuck: list[int]) -> str:
+        """Why the sweeps gave up, and what to do."""
+        return (
+            f"periodic sweeps stalled after {sweeps}: solved phases {stuck} failed their own solve in "
+            f"consecutive sweeps with no new least change; on a stiff solid the glassy contact is a few "
+            "cells across: refine the grid, or use method = 'march'"
+        )

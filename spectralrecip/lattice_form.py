@@ -9,11 +9,13 @@ phases' hats (``history.History``). The two represent the same trail differently
 (A_n: the instant response and the phase's own hat, on the lattice) is small against K_n, but it
 lands whole in the own kernel. On a stiff solid A_n is itself small and D_n a third of it or more
 (32 cells, Einf/E0 = 1e3, Xi = 5: 0.3 to 0.45), and the own kernel is indefinite on contact sets.
-Where that happens at any phase,
+The part of the trail the lattice cannot hold, D_n, is set by the memory and the cell; it does not
+depend on the phase count (the hats sum to one), while the own hat in A_n shrinks like 1/N. So the
+form is chosen against the instant response alone (eq. (T97)):
 
-    max_n max |D_n| / max |A_n| > LATTICE_MISMATCH,                                        (T92)
+    max_n max |D_n| / max |K_el / Einf| > DEFECT_LIMIT,                                     (T97)
 
-the whole cycle is solved in the lattice form, every phase with the lattice trail alone,
+and then the whole cycle is solved in the lattice form, every phase with the lattice trail alone,
 
     A_n * P_n + sum_{m != n} T_nm * P_m = u_n,                                              (T93)
 
@@ -30,10 +32,11 @@ from .history import History
 
 FloatArray = NDArray[np.float64]
 
-#: the mismatch (T91) relative to the lattice own kernel above which a cycle takes the lattice
-#: form (T92); measured: at most 0.12 at Einf/E0 = 11 (21 benchmark cases; Xi = 0.1, 32 cells),
-#: 0.22 at 100, 0.3 to 0.5 at 1e3 and 1e4 (16 to 32 cells)
-LATTICE_MISMATCH = 0.2
+#: the lattice defect D_n (T91) relative to the instant response K_el/Einf above which a cycle takes
+#: the lattice form (T97). Measured (docs/theory.md §11.7): at most 0.065 at Einf/E0 = 11 for Xi >= 5
+#: and every Gamma benchmarked, 0.15 at Xi = 1, 0.45 to 0.53 at Xi = 0.03 to 0.1 (16 to 48 cells, 32 to
+#: 256 phases); 0.44 at Einf/E0 = 100 (32 cells), 0.62 (16 cells); 3.3 to 6.3 at 1e3 (16 to 48 cells)
+DEFECT_LIMIT = 0.4
 
 
 class OwnKernels:
@@ -48,6 +51,8 @@ class OwnKernels:
         The lattice deposits of the cycle (targets: the solved phases).
     Einf : float
         The glassy modulus, pressure units.
+    form : "lattice", "split" or None
+        The form to take; None: by the criterion (T97).
     """
 
     def __init__(
@@ -57,19 +62,24 @@ class OwnKernels:
         K_el = history.own_kernel(-1)
         self.split: list[FloatArray] = []
         self.lattice: list[FloatArray] = []
-        #: max |D_n| / max |A_n| per phase (T91)
+        #: max |D_n| / max |A_n| per phase (T91), (T92): a diagnostic
         self.mismatch = np.zeros(len(K_full))
+        #: max |D_n| / max |K_el / Einf| per phase (T97): the form's criterion
+        self.defect = np.zeros(len(K_full))
+        instant = float(np.max(np.abs(K_el))) / Einf
         for k, K in enumerate(K_full):
             S = history.self_kernel(k)
             A = K_el / Einf + history.own_kernel(k)
             self.split.append(K - S)
             self.lattice.append(A)
-            self.mismatch[k] = float(np.max(np.abs(K - A - S)) / np.max(np.abs(A)))
-        #: whether the cycle is solved in the lattice form: by (T92), or ``form`` ("lattice" or "split")
+            D = float(np.max(np.abs(K - A - S)))
+            self.mismatch[k] = D / float(np.max(np.abs(A)))
+            self.defect[k] = D / instant
+        #: whether the cycle is solved in the lattice form: by (T97), or ``form`` ("lattice" or "split")
         #: where a run must keep the form of the run it belongs to (the error estimate's runs, a refined
         #: lattice: ``engine._solve_periodic``)
         self.lattice_form = (
-            bool(np.max(self.mismatch, initial=0.0) > LATTICE_MISMATCH) if form is None else form == "lattice"
+            bool(np.max(self.defect, initial=0.0) > DEFECT_LIMIT) if form is None else form == "lattice"
         )
 
     def kernels(self) -> list[FloatArray]:

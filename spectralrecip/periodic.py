@@ -35,7 +35,7 @@ import xarray as xr
 from numpy.typing import NDArray
 
 from .coupled import Cycle, Direct, Phases
-from .fixed_point import anderson
+from .fixed_point import StallWatch, anderson
 from .history import History, history_deposits, lattice_length, satellite_deposits
 from .lattice_form import OwnKernels
 from .motion import Reciprocating
@@ -51,6 +51,10 @@ FloatArray = NDArray[np.float64]
 
 #: depth of the Anderson mixing over the Gauss-Seidel sweeps
 ANDERSON_DEPTH = 5
+#: the lattice form's cap on one contact solve in a sweep: this many times the relaxed start's solve,
+#: and at least SOLVE_BUDGET_FLOOR seconds (docs/theory.md §11.7, eq. (T98))
+SOLVE_BUDGET_FACTOR = 100.0
+SOLVE_BUDGET_FLOOR = 2.0
 
 
 def _check_scene(scene: Scene) -> None:
@@ -75,6 +79,7 @@ def _iterate(cycle: Cycle, opts, progress, start=None, form=None) -> tuple[list[
     lattice = own is not None and own.lattice_form
     if lattice:  # a stiff solid: the lattice form (T93) from the relaxed start, docs/theory.md §11.7
         x = np.concatenate([_relaxed_pressure(ph, hist).ravel()] * cycle.solved.size)
+        ph.set_budget(max(SOLVE_BUDGET_FLOOR, SOLVE_BUDGET_FACTOR * (time.perf_counter() - t0)))
     else:
         sols = cycle.adopt(start) if start is not None else cycle.sweep(None)[0]
     stats = {
@@ -85,6 +90,7 @@ def _iterate(cycle: Cycle, opts, progress, start=None, form=None) -> tuple[list[
     }
     stats["lattice_form"] = lattice
     stats["mismatch"] = 0.0 if own is None else float(np.max(own.mismatch, initial=0.0))
+    stats["defect"] = 0.0 if own is None else float(np.max(own.defect, initial=0.0))
     if hist is None:  # elastic: no memory, the phases are independent
         return sols, stats
     ph.use_kernels(own.kernels())
@@ -93,6 +99,7 @@ def _iterate(cycle: Cycle, opts, progress, start=None, form=None) -> tuple[list[
     hist_x: list = []
     hist_g: list = []
     change = math.inf
+    watch = StallWatch()
     for sweep in range(1, opts.max_cycles + 1):
         sols, t_hist = cycle.sweep(x)
         stats["history_time"] += t_hist
@@ -104,6 +111,10 @@ def _iterate(cycle: Cycle, opts, progress, start=None, form=None) -> tuple[list[
         if progress is not None:
             progress(sweep, opts.max_cycles, change)
         if change < opts.cycle_tolerance:
+            break
+        failed = {k for k, s in enumerate(sols) if isinstance(s, PhaseSolution) and s.status not in SOLVED}
+        if lattice and (stuck := watch.stalled(failed, change)):  # (T98): give up, docs/theory.md §11.7
+            stats["stop"] = watch.note(sweep, stuck)
             break
         hist_x.append(x.copy())
         hist_g.append(g.copy())
@@ -157,6 +168,7 @@ def _finalise_status(
     sweeps: int,
     change: float,
     upstream: list[PhaseRecord] | None = None,
+    why: str = "",
 ) -> None:
     """Flag the phases: a failed own solve keeps its status; if another phase has no solution
     of its discrete problem (a status outside ``SOLVED``), the history is not a solution
@@ -165,15 +177,20 @@ def _finalise_status(
     An ``under_resolved`` phase stays flagged itself, but its field is the unique solution of
     its discrete problem, so the memory it leaves in the other phases is that of the discrete
     coupled problem: those phases are not flagged for it (docs/theory.md §11.3). ``upstream``: the
-    phases whose memory these phases see, when not themselves (the lattice, for satellites)."""
+    phases whose memory these phases see, when not themselves (the lattice, for satellites); ``why``:
+    why the sweeps stopped early (``StallWatch.note``), added to every phase's message."""
     failed = [r for r in (records if upstream is None else upstream) if r.solution.status not in SOLVED]
     for r in records:
         s = r.solution
+        if why:
+            s.message = f"{s.message}; {why}" if s.message else why
         if not s.converged:
             continue
         if failed:
             s.converged, s.status = False, "history_failed"
-            s.message = f"{len(failed)} phases of the cycle failed, so this phase's history is not a solution"
+            s.message = f"{len(failed)} phases of the cycle failed, so this phase's history is not a solution" + (
+                f"; {why}" if why else ""
+            )
         elif not fixed_point:
             s.converged, s.status = False, "periodic_not_reached"
             s.message = f"periodic fixed point not reached in {sweeps} sweeps (change {change:.2e})"
@@ -206,7 +223,7 @@ def solve_periodic(
         run): the start sweep then takes them instead of solving them again. Ignored unless
         ``wt`` is exactly the lattice's solved phases.
     form : "lattice", "split" or None
-        The own kernels' form (docs/theory.md §11.7): None chooses by the mismatch (T92); a form is
+        The own kernels' form (docs/theory.md §11.7): None chooses by the lattice defect (T97); a form is
         given where a run must keep that of the run it belongs to (``engine._solve_periodic``).
 
     Returns
@@ -252,13 +269,13 @@ def solve_periodic(
         records[i] = PhaseRecord(solution=sols[k], Ft=Ft, track=tracks.get(k), Ft_perp=Ft_perp)
     lattice = [records[i] for i in solved]
     failed = [r for r in lattice if r.solution.status not in SOLVED]  # before the flags below
-    fixed = (stats.get("converged", True), stats["sweeps"], stats["change"])
+    fixed = (stats.get("converged", True), stats["sweeps"], stats["change"], None, stats.get("stop", ""))
     _finalise_status(lattice, *fixed)
     for j in np.flatnonzero(source >= 0):
         records[j] = mirrored_record(records[source[j]], float(wt[source[j]]))
     t0 = time.perf_counter()
     off = wt_scene[report < 0]
-    flag = lambda recs: _finalise_status(recs, *fixed, upstream=failed)  # noqa: E731
+    flag = lambda recs: _finalise_status(recs, *fixed[:3], upstream=failed, why=fixed[4])  # noqa: E731
     satellites = _satellites(phases, cycle, wt, off, (backend, threads), flag, rows) if off.size else []
     extra = _attrs(scene, phases, stats, t_dep, solved.size, wt.size, history)
     extra.update(satellite_phases=int(off.size), satellite_time=time.perf_counter() - t0)
@@ -377,10 +394,12 @@ def _attrs(scene, phases, stats, t_dep, nsolved, nwt, history) -> dict:  # noqa:
         "sweep_change": float(stats["change"]),
         "cycle_tolerance": scene.solver.cycle_tolerance,
         "periodic_converged": int(stats.get("converged", True)),
+        "periodic_stop": stats.get("stop", "converged" if stats.get("converged", True) else "max_cycles"),
         "quick_solves": int(phases.quick_count),
         "periodic_form": "lattice (stiff solid, docs/theory.md §11.7)" if stats["lattice_form"] else "split",
         "periodic_start": "relaxed" if stats["lattice_form"] else "timeparametric",
         "own_kernel_mismatch": stats["mismatch"],
+        "lattice_defect": stats["defect"],
         "history_lattice": "none (elastic)" if history is None else f"{history.L} x {history.ly}",
         "track_margin": 0.0 if phases.line is None else phases.line.margin,
     }

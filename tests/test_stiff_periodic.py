@@ -36,7 +36,7 @@ def test_lattice_form_on_the_paper_case_meets_the_issue_tolerances(paper_march_3
     issue 11 (mu within 1% of max|mu|, penetration 0.2%, contact area 2% on average), as
     test_periodic.py asks of the split form. The run starts from the relaxed contact, not from the
     time-parametric sweep."""
-    monkeypatch.setattr(lattice_form, "LATTICE_MISMATCH", -1.0)
+    monkeypatch.setattr(lattice_form, "DEFECT_LIMIT", -1.0)
     per = solve_checked(_periodic(make_scene(n_phases=64, cells=32, fields=())))
     assert per.attrs["periodic_start"] == "relaxed" and per.attrs["periodic_form"].startswith("lattice")
     assert per["converged"].all() and paper_march_32["converged"].all()
@@ -48,8 +48,8 @@ def test_lattice_form_on_the_paper_case_meets_the_issue_tolerances(paper_march_3
 
 @pytest.mark.parametrize("Einf", [1e3, 1e4])
 def test_a_stiff_periodic_run_is_a_converged_cycle(Einf):
-    """Einf/E0 = 1e3 and 1e4, 20 cells, 32 phases: the cycle takes the lattice form (its own kernel's
-    mismatch is above the threshold), reaches the fixed point, every phase solves its discrete
+    """Einf/E0 = 1e3 and 1e4, 20 cells, 32 phases: the cycle takes the lattice form (its lattice
+    defect (T97) is above the threshold), reaches the fixed point, every phase solves its discrete
     problem (converged, or under_resolved: the glassy leading-edge layer is below a cell, §7.6),
     none ``history_failed``, in a few sweeps (without the lattice form: history_failed, oscillatory
     and indefinite phases after 30 sweeps at 32 cells)."""
@@ -58,7 +58,7 @@ def test_a_stiff_periodic_run_is_a_converged_cycle(Einf):
         warnings.simplefilter("ignore", sr.ConvergenceWarning)  # the under_resolved phases
         ds = sr.solve(_periodic(make_scene(Einf=Einf, n_phases=32, cells=20, fields=())))
     assert ds.attrs["periodic_form"].startswith("lattice")
-    assert ds.attrs["own_kernel_mismatch"] > lattice_form.LATTICE_MISMATCH
+    assert ds.attrs["lattice_defect"] > lattice_form.DEFECT_LIMIT
     assert int(ds.attrs["periodic_converged"]) == 1
     status = set(np.asarray(ds["status"].values, str))
     assert status <= {"converged", "under_resolved"}, status
@@ -67,11 +67,11 @@ def test_a_stiff_periodic_run_is_a_converged_cycle(Einf):
 
 
 def test_the_paper_case_keeps_the_split_form():
-    """Einf/E0 = 11: the own kernel's mismatch (T91) is far below the threshold (T92), so the
-    periodic method keeps the split of (T50) and the time-parametric start."""
+    """Einf/E0 = 11: the lattice defect (T97) is far below its threshold, so the periodic method keeps
+    the split of (T50) and the time-parametric start."""
     ds = sr.solve(_periodic(make_scene(n_phases=16, cells=12, fields=())))
     assert ds.attrs["periodic_form"] == "split" and ds.attrs["periodic_start"] == "timeparametric"
-    assert ds.attrs["own_kernel_mismatch"] < 0.5 * lattice_form.LATTICE_MISMATCH
+    assert ds.attrs["lattice_defect"] < 0.5 * lattice_form.DEFECT_LIMIT
 
 
 def test_a_stiff_run_with_soft_phases_asks_for_twice_the_phases():
@@ -143,7 +143,7 @@ def _march(scene: sr.Scene) -> sr.Scene:
 
 
 def test_stiff_lattice_form_approaches_the_march_with_the_grid():
-    """Einf/E0 = 100 (the lattice form chosen: mismatch above 0.2 at both grids), 64 phases: the
+    """Einf/E0 = 100 (the lattice form chosen: lattice defect (T97) above 0.4 at both grids), 64 phases: the
     periodic method against the exact lab march on the same grid at 16 and 24 cells. The two differ
     by O(dx) (indenter-frame against lab cells), so the differences of mu and of the penetration
     shrink at least as fast as dx^(1/2) from 16 to 24 cells (measured before this test was written:
@@ -167,15 +167,15 @@ def test_stiff_lattice_form_approaches_the_march_with_the_grid():
 
 def test_the_estimate_and_a_refined_lattice_keep_the_runs_form(monkeypatch):
     """A periodic run's error estimate (its coarse-grid run, the twice-as-many-phases run) and a
-    refined lattice take the own-kernel form the run chose, though the mismatch (T92) of those runs
-    falls on the other side of the threshold (Einf/E0 = 50, 16 cells, 64 phases: 0.18 on the run's
-    grid, 0.24 to 0.30 on the coarse grid)."""
+    refined lattice take the own-kernel form the run chose, though the lattice defect (T97) of those
+    runs falls on the other side of the threshold (Einf/E0 = 50, 16 cells, 64 phases: 0.31 on the run's
+    grid, 0.42 on the coarse grid)."""
     forms = []
     built = lattice_form.OwnKernels.__init__
 
     def spy(self, K_full, history, Einf, form=None):  # noqa: ANN001
         built(self, K_full, history, Einf, form)
-        forms.append((self.lattice_form, float(np.max(self.mismatch))))
+        forms.append((self.lattice_form, float(np.max(self.defect))))
 
     monkeypatch.setattr(lattice_form.OwnKernels, "__init__", spy)
     base = make_scene(Einf=50.0, n_phases=64, cells=16, fields=())
@@ -184,6 +184,6 @@ def test_the_estimate_and_a_refined_lattice_keep_the_runs_form(monkeypatch):
         warnings.simplefilter("ignore")
         sr.solve(scene)
     assert len(forms) >= 3
-    assert forms[0][1] < lattice_form.LATTICE_MISMATCH and not forms[0][0]  # the run: the split form
-    assert any(m > lattice_form.LATTICE_MISMATCH for _, m in forms[1:])  # its own choice would differ
+    assert forms[0][1] < lattice_form.DEFECT_LIMIT and not forms[0][0]  # the run: the split form
+    assert any(m > lattice_form.DEFECT_LIMIT for _, m in forms[1:])  # its own choice would differ
     assert not any(f for f, _ in forms), forms
