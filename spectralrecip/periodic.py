@@ -53,8 +53,8 @@ FloatArray = NDArray[np.float64]
 ANDERSON_DEPTH = 5
 #: the lattice form's cap on one contact solve in a sweep: this many times the relaxed start's solve,
 #: and at least SOLVE_BUDGET_FLOOR seconds (docs/theory.md §11.7, eq. (T98))
-SOLVE_BUDGET_FACTOR = 100.0
-SOLVE_BUDGET_FLOOR = 2.0
+SOLVE_BUDGET_FACTOR = 5.0
+SOLVE_BUDGET_FLOOR = 1.0
 
 
 def _check_scene(scene: Scene) -> None:
