@@ -24,15 +24,15 @@ STALL_SWEEPS = 2
 
 
 class StallWatch:
-    """Whether the sweeps to a fixed point have stalled (docs/theory.md §11.7, eq. (T98)).
+    """Whether the sweeps to a fixed point should give up (docs/theory.md §11.7, eq. (T98)).
 
-    Stalled after a sweep when some phase's own solve has failed in each of the last
-    ``sweeps`` sweeps and that sweep's change is not below the least change of the sweeps
-    before it: the failed phase keeps the others' history from being a solution, and the
-    iteration is not getting closer."""
+    Stalled after a sweep when some phase's own solve has failed in each of the last ``sweeps``
+    sweeps and that sweep's change is not below the least change of the sweeps before it: the
+    failed phase keeps the others' history from being a solution, and the iteration is not
+    getting closer. Over budget when the sweeps so far took more than ``budget`` seconds."""
 
-    def __init__(self, sweeps: int = STALL_SWEEPS) -> None:
-        self.sweeps = sweeps
+    def __init__(self, sweeps: int = STALL_SWEEPS, budget: float = np.inf) -> None:
+        self.sweeps, self.budget = sweeps, budget
         self.runs: dict[int, int] = {}  # phase -> consecutive sweeps its own solve failed
         self.least = np.inf
 
@@ -44,11 +44,17 @@ class StallWatch:
         stuck = sorted(k for k, n in self.runs.items() if n >= self.sweeps)
         return [] if progress else stuck
 
-    @staticmethod
-    def note(sweeps: int, stuck: list[int]) -> str:
-        """Why the sweeps gave up, and what to do."""
-        return (
-            f"periodic sweeps stalled after {sweeps}: solved phases {stuck} failed their own solve in "
-            f"consecutive sweeps with no new least change; on a stiff solid the glassy contact is a few "
-            "cells across: refine the grid, or use method = 'march'"
-        )
+    def stop(self, sweep: int, failed: set[int], change: float, elapsed: float) -> str:
+        """Why the sweeps give up after sweep ``sweep`` (``elapsed`` s so far), and what to do; '' to go on."""
+        advice = "on a stiff solid the glassy contact is a few cells across: refine the grid, or use method = 'march'"
+        if stuck := self.stalled(failed, change):
+            return (
+                f"periodic sweeps stalled after {sweep}: solved phases {stuck} failed their own solve in "
+                f"consecutive sweeps with no new least change; {advice}"
+            )
+        if elapsed > self.budget:
+            return (
+                f"periodic sweeps over their cost budget after {sweep} ({elapsed:.3g} s > {self.budget:.3g} s, "
+                f"change {change:.2e}, {len(failed)} phases failed their own solve); {advice}"
+            )
+        return ""

@@ -55,6 +55,8 @@ ANDERSON_DEPTH = 5
 #: and at least SOLVE_BUDGET_FLOOR seconds (docs/theory.md §11.7, eq. (T98))
 SOLVE_BUDGET_FACTOR = 5.0
 SOLVE_BUDGET_FLOOR = 1.0
+#: the lattice form's budget for all its sweeps: this many relaxed start solves per solved phase (T98)
+SWEEP_BUDGET_FACTOR = 50.0
 
 
 def _check_scene(scene: Scene) -> None:
@@ -79,7 +81,9 @@ def _iterate(cycle: Cycle, opts, progress, start=None, form=None) -> tuple[list[
     lattice = own is not None and own.lattice_form
     if lattice:  # a stiff solid: the lattice form (T93) from the relaxed start, docs/theory.md §11.7
         x = np.concatenate([_relaxed_pressure(ph, hist).ravel()] * cycle.solved.size)
-        ph.set_budget(max(SOLVE_BUDGET_FLOOR, SOLVE_BUDGET_FACTOR * (time.perf_counter() - t0)))
+        t_relaxed = time.perf_counter() - t0
+        ph.set_budget(max(SOLVE_BUDGET_FLOOR, SOLVE_BUDGET_FACTOR * t_relaxed))
+        watch = StallWatch(budget=SWEEP_BUDGET_FACTOR * cycle.solved.size * t_relaxed)
     else:
         sols = cycle.adopt(start) if start is not None else cycle.sweep(None)[0]
     stats = {
@@ -99,7 +103,7 @@ def _iterate(cycle: Cycle, opts, progress, start=None, form=None) -> tuple[list[
     hist_x: list = []
     hist_g: list = []
     change = math.inf
-    watch = StallWatch()
+    t_sweeps = time.perf_counter()
     for sweep in range(1, opts.max_cycles + 1):
         sols, t_hist = cycle.sweep(x)
         stats["history_time"] += t_hist
@@ -113,8 +117,8 @@ def _iterate(cycle: Cycle, opts, progress, start=None, form=None) -> tuple[list[
         if change < opts.cycle_tolerance:
             break
         failed = {k for k, s in enumerate(sols) if isinstance(s, PhaseSolution) and s.status not in SOLVED}
-        if lattice and (stuck := watch.stalled(failed, change)):  # (T98): give up, docs/theory.md §11.7
-            stats["stop"] = watch.note(sweep, stuck)
+        if lattice and (why := watch.stop(sweep, failed, change, time.perf_counter() - t_sweeps)):
+            stats["stop"] = why  # (T98): give up, docs/theory.md §11.7
             break
         hist_x.append(x.copy())
         hist_g.append(g.copy())
@@ -178,7 +182,7 @@ def _finalise_status(
     its discrete problem, so the memory it leaves in the other phases is that of the discrete
     coupled problem: those phases are not flagged for it (docs/theory.md §11.3). ``upstream``: the
     phases whose memory these phases see, when not themselves (the lattice, for satellites); ``why``:
-    why the sweeps stopped early (``StallWatch.note``), added to every phase's message."""
+    why the sweeps stopped early (``StallWatch.stop``), added to every phase's message."""
     failed = [r for r in (records if upstream is None else upstream) if r.solution.status not in SOLVED]
     for r in records:
         s = r.solution

@@ -33,7 +33,10 @@ def test_stall_watch_gives_up_only_on_a_repeated_failure_without_progress():
     assert w.stalled({3}, 0.7) == [3]  # again, no progress
     w = StallWatch(2)
     assert w.stalled({1}, 1.0) == [] and w.stalled({2}, 1.0) == [] and w.stalled(set(), 2.0) == []
-    assert "march" in StallWatch.note(2, [3]) and "refine the grid" in StallWatch.note(2, [3])
+    w = StallWatch(2, budget=10.0)
+    assert w.stop(1, {3}, 1.0, 1.0) == ""
+    assert "stalled" in (why := w.stop(2, {3}, 1.0, 2.0)) and "method = 'march'" in why
+    assert w.stop(1, set(), 1.0, 9.0) == "" and "budget" in w.stop(2, set(), 0.5, 11.0)
 
 
 def test_a_stalled_lattice_run_gives_up_with_named_statuses(monkeypatch):
