@@ -2,6 +2,7 @@
 
 Run: python benchmarks/periodic.py [--cases 32x64,48x64] [--gammas 0.22] [--Xi 5] [--Einf 11]
                                    [--out DIR] [--threads 1] [--name periodic] [--repeat 1]
+                                   [--methods timeparametric,periodic,march]
 Each case is CELLSxPHASES (cells across 2 a0, phases per cycle) of the paper's scene
 (cases/putignano2016.toml: Einf/E0 = 11, Xi = 5) at each Gamma. The three methods run side by
 side in one process, one after the other, with the error estimate off (the pure solve), and are
@@ -93,21 +94,24 @@ def run_case(
     phases: int,
     repeat: int = 1,
     half_width: float | None = None,
+    methods: tuple[str, ...] = ("timeparametric", "periodic", "march"),
 ) -> dict:
-    """All three methods on one case, side by side; the time-parametric and periodic runs
-    ``repeat`` times, alternating, their median times (the march once)."""
+    """The three methods (or those in ``methods``; the others NaN) on one case, side by side; the
+    time-parametric and periodic runs ``repeat`` times, alternating, their median times (the march once)."""
     out, runs = {}, {"timeparametric": [], "periodic": [], "march": []}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", sr.ValidityWarning)
         for r in range(repeat):
             for method in ("timeparametric", "periodic", "march")[: 3 if r == 0 else 2]:
+                if method not in methods:
+                    continue
                 t0 = time.perf_counter()
                 greens.clear_kernel_sets()  # cold kernels: each run builds its own
                 out[method] = sr.solve(scene(Gamma, Xi, Einf, cells, phases, method, half_width))
                 runs[method].append(time.perf_counter() - t0)
-    times = {m: float(np.median(v)) for m, v in runs.items()}
-    tp, per, ref = out["timeparametric"], out["periodic"], out["march"]
-    e_tp, e_per = errors(tp, ref), errors(per, ref)
+    times = {m: float(np.median(v)) if v else float("nan") for m, v in runs.items()}
+    tp, per, ref = out.get("timeparametric"), out["periodic"], out["march"]
+    e_tp, e_per = errors(tp, ref) if tp is not None else (float("nan"),) * 4, errors(per, ref)
     a = per.attrs
     history = a["history_setup_time"] + a["history_time"]
     # the parts of the last periodic run, against its own total (run_time)
@@ -213,6 +217,9 @@ def main() -> None:
     ap.add_argument(
         "--repeat", type=int, default=1, help="time-parametric and periodic runs per case (median)"
     )
+    ap.add_argument(
+        "--methods", default="timeparametric,periodic,march", help="the methods run (periodic and march needed)"
+    )
     args = ap.parse_args()
     argv = [
         "--cases",
@@ -229,12 +236,15 @@ def main() -> None:
     argv += ["--threads", args.threads, "--name", args.name, "--repeat", str(args.repeat)] + (
         ["--out", str(args.out)] if args.out else []
     )
+    methods = tuple(args.methods.split(","))
+    if methods != ("timeparametric", "periodic", "march"):
+        argv += ["--methods", args.methods]
     cmd = _provenance.command("periodic.py", argv)
     out_dir = args.out or ROOT / "benchmarks"
     out_dir.mkdir(parents=True, exist_ok=True)
     with warnings.catch_warnings():  # warm-up (imports, FFT plans), not timed
         warnings.simplefilter("ignore")
-        for method in ("timeparametric", "periodic", "march"):
+        for method in methods:
             greens.clear_kernel_sets()  # cold kernels: each run builds its own
             sr.solve(scene(0.22, args.Xi, args.Einf, 8, 8, method))
     rows = []
@@ -242,7 +252,9 @@ def main() -> None:
         for case in args.cases.split(","):
             cells, phases = case.split("x")
             rows.append(
-                run_case(Gamma, args.Xi, args.Einf, float(cells), int(phases), args.repeat, args.half_width)
+                run_case(
+                    Gamma, args.Xi, args.Einf, float(cells), int(phases), args.repeat, args.half_width, methods
+                )
             )
             print({k: _fmt(v) for k, v in rows[-1].items()}, flush=True)
             write(rows, cmd, out_dir, args.name)
