@@ -82,8 +82,8 @@ def _iterate(cycle: Cycle, opts, progress, start=None, form=None) -> tuple[list[
     if lattice:  # a stiff solid: the lattice form (T93) from the relaxed start, docs/theory.md §11.7
         x = np.concatenate([_relaxed_pressure(ph, hist).ravel()] * cycle.solved.size)
         t_relaxed = time.perf_counter() - t0
-        ph.set_budget(max(SOLVE_BUDGET_FLOOR, SOLVE_BUDGET_FACTOR * t_relaxed))
         watch = StallWatch(budget=SWEEP_BUDGET_FACTOR * cycle.solved.size * t_relaxed)
+        ph.set_budget(max(SOLVE_BUDGET_FLOOR, SOLVE_BUDGET_FACTOR * t_relaxed), time.perf_counter() + watch.budget)
     else:
         sols = cycle.adopt(start) if start is not None else cycle.sweep(None)[0]
     stats = {
