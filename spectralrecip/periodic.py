@@ -55,8 +55,10 @@ ANDERSON_DEPTH = 5
 #: and at least SOLVE_BUDGET_FLOOR seconds (docs/theory.md §11.7, eq. (T98))
 SOLVE_BUDGET_FACTOR = 5.0
 SOLVE_BUDGET_FLOOR = 1.0
-#: the lattice form's budget for all its sweeps: this many relaxed start solves per solved phase (T98)
+#: the lattice form's budget for all its sweeps: this many relaxed start solves per solved phase, and at
+#: least SWEEP_BUDGET_FLOOR seconds (a small grid's sweeps are mostly the history products) (T98)
 SWEEP_BUDGET_FACTOR = 50.0
+SWEEP_BUDGET_FLOOR = 30.0
 
 
 def _check_scene(scene: Scene) -> None:
@@ -82,7 +84,7 @@ def _iterate(cycle: Cycle, opts, progress, start=None, form=None) -> tuple[list[
     if lattice:  # a stiff solid: the lattice form (T93) from the relaxed start, docs/theory.md §11.7
         x = np.concatenate([_relaxed_pressure(ph, hist).ravel()] * cycle.solved.size)
         t_relaxed = time.perf_counter() - t0
-        watch = StallWatch(budget=SWEEP_BUDGET_FACTOR * cycle.solved.size * t_relaxed)
+        watch = StallWatch(budget=max(SWEEP_BUDGET_FLOOR, SWEEP_BUDGET_FACTOR * cycle.solved.size * t_relaxed))
         ph.set_budget(max(SOLVE_BUDGET_FLOOR, SOLVE_BUDGET_FACTOR * t_relaxed), time.perf_counter() + watch.budget)
     else:
         sols = cycle.adopt(start) if start is not None else cycle.sweep(None)[0]
