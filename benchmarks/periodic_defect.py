@@ -80,13 +80,22 @@ def main() -> None:
         for case in args.cases.split(","):
             Einf, Xi, Gamma, cells, phases = case.split(":")
             scene = make_scene(
-                Einf=float(Einf), Xi=float(Xi), Gamma=float(Gamma), cells=int(cells), n_phases=int(phases), fields=()
+                Einf=float(Einf),
+                Xi=float(Xi),
+                Gamma=float(Gamma),
+                cells=int(cells),
+                n_phases=int(phases),
+                fields=(),
             )
             d, m, ell = criteria(scene)
             form = "lattice" if d > DEFECT_LIMIT else "split"
-            rows.append(f"| {Einf} | {Xi} | {Gamma} | {cells} | {phases} | {d:.3f} | {m:.3f} | {ell:.3f} | {form} |")
+            rows.append(
+                f"| {Einf} | {Xi} | {Gamma} | {cells} | {phases} | {d:.3f} | {m:.3f} | {ell:.3f} | {form} |"
+            )
             print(rows[-1], flush=True)
-    (ROOT / "benchmarks" / f"{args.name}.md").write_text(_provenance.markdown(cmd) + head + "\n".join(rows) + "\n")
+    (ROOT / "benchmarks" / f"{args.name}.md").write_text(
+        _provenance.markdown(cmd) + head + "\n".join(rows) + "\n"
+    )
 
 
 if __name__ == "__main__":

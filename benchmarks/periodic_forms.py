@@ -60,7 +60,9 @@ def counts(ds) -> str:  # noqa: ANN001
 
 def errors(ds, ref) -> tuple[float, float, float]:  # noqa: ANN001
     """max |dmu| / max |mu_ref|, max relative penetration, mean relative area, where both solved."""
-    ok = np.isin(np.asarray(ds.status.values, str), SOLVED) & np.isin(np.asarray(ref.status.values, str), SOLVED)
+    ok = np.isin(np.asarray(ds.status.values, str), SOLVED) & np.isin(
+        np.asarray(ref.status.values, str), SOLVED
+    )
     if not ok.any():
         return (np.nan,) * 3
     mu = np.abs(ds.mu.values - ref.mu.values)[ok].max() / np.abs(ref.mu.values).max()
@@ -76,7 +78,10 @@ def run_case(Einf: float, Xi: float, cells: int, phases: int) -> list[str]:
     runs = {}
     for form in ("split", "lattice"):
         t = time.perf_counter()
-        runs[form] = (solve_periodic(scene(Einf, Xi, cells, phases, "periodic"), form=form), time.perf_counter() - t)
+        runs[form] = (
+            solve_periodic(scene(Einf, Xi, cells, phases, "periodic"), form=form),
+            time.perf_counter() - t,
+        )
     lat = runs["lattice"][0]
     a, b = (np.asarray(runs[f][0].status.values, str) == "converged" for f in ("split", "lattice"))
     both = a & b
@@ -114,10 +119,16 @@ def estimate(cells: int) -> str:
         f"the total at {int(np.isnan(ds.mu_error.values).sum())}",
         f"- method part: {ds.attrs['error_estimate_method']}",
     ]
-    ok = np.isfinite(ds.mu_error.values) & (st == "converged") & (np.asarray(march.status.values, str) == "converged")
+    ok = (
+        np.isfinite(ds.mu_error.values)
+        & (st == "converged")
+        & (np.asarray(march.status.values, str) == "converged")
+    )
     lines.append(f"- phases with a total estimate, converged in the run and the march: {int(ok.sum())}")
     if ok.any():
-        lines.append("\n| quantity | coverage (estimate >= true) | largest estimate / largest true | largest true (rel.) |")
+        lines.append(
+            "\n| quantity | coverage (estimate >= true) | largest estimate / largest true | largest true (rel.) |"
+        )
         lines.append("|---|---|---|---|")
         for name in ("mu", "penetration", "contact_area"):
             true = np.abs(ds[name].values - march[name].values)[ok]
@@ -146,9 +157,7 @@ def main() -> None:
         "pen = max relative penetration difference, area = mean relative contact-area difference; "
         "split-lattice = the two forms' largest mu difference / max |mu_march| where both converged.\n\n"
         "| Einf/E0 | Xi | cells | phases | defect (T97) | mismatch (T92) | chosen | form | t (s) | sweeps | dmu | pen | "
-        "area mean | split-lattice | statuses | march t (s): statuses |\n"
-        + "|---" * 16
-        + "|\n"
+        "area mean | split-lattice | statuses | march t (s): statuses |\n" + "|---" * 16 + "|\n"
     )
     rows: list[str] = []
     out = ROOT / "benchmarks" / f"{args.name}.md"

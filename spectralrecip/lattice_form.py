@@ -25,10 +25,15 @@ relaxed (E0) contact at every phase. Below the threshold nothing changes.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 from numpy.typing import NDArray
 
 from .history import History
+
+if TYPE_CHECKING:
+    from .coupled import Phases
 
 FloatArray = NDArray[np.float64]
 
@@ -100,3 +105,12 @@ class OwnKernels:
         the memory of every hat, its own included, on the rows ``E``; length."""
         R = kmax + history.L // 2 + 1
         return e_own[R - kmax : R + kmax + 1] / self.Einf + history.track(t, E, kmax, np.zeros_like(e_own))
+
+
+def relaxed_pressure(phases: Phases, history: History) -> FloatArray:
+    """The elastic contact with the relaxed modulus E0 (the lattice's cell coefficients), pressure
+    units: the start of every phase on a stiff solid (docs/theory.md §11.7), the march's own start."""
+    scene = phases.scene
+    phases.op.set_full_kernel(history.own_kernel(-1) / scene.material.E0, False)
+    sol = phases.op.solve(scene, phases.h, (None, None), scene.solver.tolerance)
+    return sol.pressure

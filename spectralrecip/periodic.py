@@ -37,7 +37,7 @@ from numpy.typing import NDArray
 from .coupled import Cycle, Direct, Phases
 from .fixed_point import StallWatch, anderson
 from .history import History, history_deposits, lattice_length, satellite_deposits
-from .lattice_form import OwnKernels
+from .lattice_form import OwnKernels, relaxed_pressure
 from .motion import Reciprocating
 from .phases import mirror_sources, mirrored_record, phase_lattice
 from .results import PhaseRecord, to_dataset
@@ -82,10 +82,14 @@ def _iterate(cycle: Cycle, opts, progress, start=None, form=None) -> tuple[list[
     t0 = time.perf_counter()
     lattice = own is not None and own.lattice_form
     if lattice:  # a stiff solid: the lattice form (T93) from the relaxed start, docs/theory.md §11.7
-        x = np.concatenate([_relaxed_pressure(ph, hist).ravel()] * cycle.solved.size)
+        x = np.concatenate([relaxed_pressure(ph, hist).ravel()] * cycle.solved.size)
         t_relaxed = time.perf_counter() - t0
-        watch = StallWatch(budget=max(SWEEP_BUDGET_FLOOR, SWEEP_BUDGET_FACTOR * cycle.solved.size * t_relaxed))
-        ph.set_budget(max(SOLVE_BUDGET_FLOOR, SOLVE_BUDGET_FACTOR * t_relaxed), time.perf_counter() + watch.budget)
+        watch = StallWatch(
+            budget=max(SWEEP_BUDGET_FLOOR, SWEEP_BUDGET_FACTOR * cycle.solved.size * t_relaxed)
+        )
+        ph.set_budget(
+            max(SOLVE_BUDGET_FLOOR, SOLVE_BUDGET_FACTOR * t_relaxed), time.perf_counter() + watch.budget
+        )
     else:
         sols = cycle.adopt(start) if start is not None else cycle.sweep(None)[0]
     stats = {
@@ -129,15 +133,6 @@ def _iterate(cycle: Cycle, opts, progress, start=None, form=None) -> tuple[list[
     sols = [_final(ph, k, s) for k, s in enumerate(sols)]
     stats["total_time"] = time.perf_counter() - t0
     return sols, stats
-
-
-def _relaxed_pressure(phases: Phases, history: History) -> FloatArray:
-    """The elastic contact with the relaxed modulus E0 (the lattice's cell coefficients), pressure
-    units: the start of every phase on a stiff solid (docs/theory.md §11.7), the march's own start."""
-    scene = phases.scene
-    phases.op.set_full_kernel(history.own_kernel(-1) / scene.material.E0, False)
-    sol = phases.op.solve(scene, phases.h, (None, None), scene.solver.tolerance)
-    return sol.pressure
 
 
 def _final(phases: Phases, k: int, sol: PhaseSolution | Direct) -> PhaseSolution:
@@ -194,8 +189,9 @@ def _finalise_status(
             continue
         if failed:
             s.converged, s.status = False, "history_failed"
-            s.message = f"{len(failed)} phases of the cycle failed, so this phase's history is not a solution" + (
-                f"; {why}" if why else ""
+            s.message = (
+                f"{len(failed)} phases of the cycle failed, so this phase's history is not a solution"
+                + (f"; {why}" if why else "")
             )
         elif not fixed_point:
             s.converged, s.status = False, "periodic_not_reached"

@@ -129,7 +129,11 @@ def test_the_short_memory_estimate_has_its_method_part():
         ref = sr.solve(sr.scene_from_dict(d))
     has = np.isfinite(ds.mu_error_method.values)
     assert has.any()
-    ok = np.isfinite(ds.mu_error.values) & (ds.status.values == "converged") & (ref.status.values == "converged")
+    ok = (
+        np.isfinite(ds.mu_error.values)
+        & (ds.status.values == "converged")
+        & (ref.status.values == "converged")
+    )
     true = np.abs(ds.mu.values - ref.mu.values)[ok]
     est = ds.mu_error.values[ok]
     assert ok.sum() >= 4 and np.mean(est >= true) >= 0.9, (est, true)
