@@ -232,7 +232,9 @@ def solve_periodic(
     -------
     xarray.Dataset
         As ``engine.solve``, attrs ``solver_method = "periodic"``, ``sweeps``,
-        ``sweep_change``, ``periodic_converged`` and the times of the parts (s).
+        ``sweep_change``, ``periodic_converged``, the times of the parts (s), the own-kernel form
+        (``periodic_form``, ``lattice_defect`` of (T97), ``own_kernel_mismatch`` of (T92)) and
+        ``periodic_stop`` (why the sweeps ended: docs/theory.md §11.7, eq. (T98)).
     """
     _check_scene(scene)
     t_start = time.perf_counter()
