@@ -35,9 +35,9 @@ import xarray as xr
 from numpy.typing import NDArray
 
 from .coupled import Cycle, Direct, Phases
-from .fixed_point import anderson
+from .fixed_point import StallWatch, anderson
 from .history import History, history_deposits, lattice_length, satellite_deposits
-from .lattice_form import OwnKernels
+from .lattice_form import OwnKernels, relaxed_pressure
 from .motion import Reciprocating
 from .phases import mirror_sources, mirrored_record, phase_lattice
 from .results import PhaseRecord, to_dataset
@@ -51,6 +51,14 @@ FloatArray = NDArray[np.float64]
 
 #: depth of the Anderson mixing over the Gauss-Seidel sweeps
 ANDERSON_DEPTH = 5
+#: the lattice form's cap on one contact solve in a sweep: this many times the relaxed start's solve,
+#: and at least SOLVE_BUDGET_FLOOR seconds (docs/theory.md §11.7, eq. (T98))
+SOLVE_BUDGET_FACTOR = 5.0
+SOLVE_BUDGET_FLOOR = 1.0
+#: the lattice form's budget for all its sweeps: this many relaxed start solves per solved phase, and at
+#: least SWEEP_BUDGET_FLOOR seconds (a small grid's sweeps are mostly the history products) (T98)
+SWEEP_BUDGET_FACTOR = 50.0
+SWEEP_BUDGET_FLOOR = 30.0
 
 
 def _check_scene(scene: Scene) -> None:
@@ -74,7 +82,14 @@ def _iterate(cycle: Cycle, opts, progress, start=None, form=None) -> tuple[list[
     t0 = time.perf_counter()
     lattice = own is not None and own.lattice_form
     if lattice:  # a stiff solid: the lattice form (T93) from the relaxed start, docs/theory.md §11.7
-        x = np.concatenate([_relaxed_pressure(ph, hist).ravel()] * cycle.solved.size)
+        x = np.concatenate([relaxed_pressure(ph, hist).ravel()] * cycle.solved.size)
+        t_relaxed = time.perf_counter() - t0
+        watch = StallWatch(
+            budget=max(SWEEP_BUDGET_FLOOR, SWEEP_BUDGET_FACTOR * cycle.solved.size * t_relaxed)
+        )
+        ph.set_budget(
+            max(SOLVE_BUDGET_FLOOR, SOLVE_BUDGET_FACTOR * t_relaxed), time.perf_counter() + watch.budget
+        )
     else:
         sols = cycle.adopt(start) if start is not None else cycle.sweep(None)[0]
     stats = {
@@ -85,6 +100,7 @@ def _iterate(cycle: Cycle, opts, progress, start=None, form=None) -> tuple[list[
     }
     stats["lattice_form"] = lattice
     stats["mismatch"] = 0.0 if own is None else float(np.max(own.mismatch, initial=0.0))
+    stats["defect"] = 0.0 if own is None else float(np.max(own.defect, initial=0.0))
     if hist is None:  # elastic: no memory, the phases are independent
         return sols, stats
     ph.use_kernels(own.kernels())
@@ -93,6 +109,7 @@ def _iterate(cycle: Cycle, opts, progress, start=None, form=None) -> tuple[list[
     hist_x: list = []
     hist_g: list = []
     change = math.inf
+    t_sweeps = time.perf_counter()
     for sweep in range(1, opts.max_cycles + 1):
         sols, t_hist = cycle.sweep(x)
         stats["history_time"] += t_hist
@@ -105,6 +122,10 @@ def _iterate(cycle: Cycle, opts, progress, start=None, form=None) -> tuple[list[
             progress(sweep, opts.max_cycles, change)
         if change < opts.cycle_tolerance:
             break
+        failed = {k for k, s in enumerate(sols) if isinstance(s, PhaseSolution) and s.status not in SOLVED}
+        if lattice and (why := watch.stop(sweep, failed, change, time.perf_counter() - t_sweeps)):
+            stats["stop"] = why  # (T98): give up, docs/theory.md §11.7
+            break
         hist_x.append(x.copy())
         hist_g.append(g.copy())
         x = anderson(hist_x[:-1][-ANDERSON_DEPTH:], hist_g[:-1][-ANDERSON_DEPTH:], x, g)
@@ -112,15 +133,6 @@ def _iterate(cycle: Cycle, opts, progress, start=None, form=None) -> tuple[list[
     sols = [_final(ph, k, s) for k, s in enumerate(sols)]
     stats["total_time"] = time.perf_counter() - t0
     return sols, stats
-
-
-def _relaxed_pressure(phases: Phases, history: History) -> FloatArray:
-    """The elastic contact with the relaxed modulus E0 (the lattice's cell coefficients), pressure
-    units: the start of every phase on a stiff solid (docs/theory.md §11.7), the march's own start."""
-    scene = phases.scene
-    phases.op.set_full_kernel(history.own_kernel(-1) / scene.material.E0, False)
-    sol = phases.op.solve(scene, phases.h, (None, None), scene.solver.tolerance)
-    return sol.pressure
 
 
 def _final(phases: Phases, k: int, sol: PhaseSolution | Direct) -> PhaseSolution:
@@ -157,6 +169,7 @@ def _finalise_status(
     sweeps: int,
     change: float,
     upstream: list[PhaseRecord] | None = None,
+    why: str = "",
 ) -> None:
     """Flag the phases: a failed own solve keeps its status; if another phase has no solution
     of its discrete problem (a status outside ``SOLVED``), the history is not a solution
@@ -165,15 +178,21 @@ def _finalise_status(
     An ``under_resolved`` phase stays flagged itself, but its field is the unique solution of
     its discrete problem, so the memory it leaves in the other phases is that of the discrete
     coupled problem: those phases are not flagged for it (docs/theory.md §11.3). ``upstream``: the
-    phases whose memory these phases see, when not themselves (the lattice, for satellites)."""
+    phases whose memory these phases see, when not themselves (the lattice, for satellites); ``why``:
+    why the sweeps stopped early (``StallWatch.stop``), added to every phase's message."""
     failed = [r for r in (records if upstream is None else upstream) if r.solution.status not in SOLVED]
     for r in records:
         s = r.solution
+        if why:
+            s.message = f"{s.message}; {why}" if s.message else why
         if not s.converged:
             continue
         if failed:
             s.converged, s.status = False, "history_failed"
-            s.message = f"{len(failed)} phases of the cycle failed, so this phase's history is not a solution"
+            s.message = (
+                f"{len(failed)} phases of the cycle failed, so this phase's history is not a solution"
+                + (f"; {why}" if why else "")
+            )
         elif not fixed_point:
             s.converged, s.status = False, "periodic_not_reached"
             s.message = f"periodic fixed point not reached in {sweeps} sweeps (change {change:.2e})"
@@ -206,14 +225,16 @@ def solve_periodic(
         run): the start sweep then takes them instead of solving them again. Ignored unless
         ``wt`` is exactly the lattice's solved phases.
     form : "lattice", "split" or None
-        The own kernels' form (docs/theory.md §11.7): None chooses by the mismatch (T92); a form is
+        The own kernels' form (docs/theory.md §11.7): None chooses by the lattice defect (T97); a form is
         given where a run must keep that of the run it belongs to (``engine._solve_periodic``).
 
     Returns
     -------
     xarray.Dataset
         As ``engine.solve``, attrs ``solver_method = "periodic"``, ``sweeps``,
-        ``sweep_change``, ``periodic_converged`` and the times of the parts (s).
+        ``sweep_change``, ``periodic_converged``, the times of the parts (s), the own-kernel form
+        (``periodic_form``, ``lattice_defect`` of (T97), ``own_kernel_mismatch`` of (T92)) and
+        ``periodic_stop`` (why the sweeps ended: docs/theory.md §11.7, eq. (T98)).
     """
     _check_scene(scene)
     t_start = time.perf_counter()
@@ -252,13 +273,13 @@ def solve_periodic(
         records[i] = PhaseRecord(solution=sols[k], Ft=Ft, track=tracks.get(k), Ft_perp=Ft_perp)
     lattice = [records[i] for i in solved]
     failed = [r for r in lattice if r.solution.status not in SOLVED]  # before the flags below
-    fixed = (stats.get("converged", True), stats["sweeps"], stats["change"])
+    fixed = (stats.get("converged", True), stats["sweeps"], stats["change"], None, stats.get("stop", ""))
     _finalise_status(lattice, *fixed)
     for j in np.flatnonzero(source >= 0):
         records[j] = mirrored_record(records[source[j]], float(wt[source[j]]))
     t0 = time.perf_counter()
     off = wt_scene[report < 0]
-    flag = lambda recs: _finalise_status(recs, *fixed, upstream=failed)  # noqa: E731
+    flag = lambda recs: _finalise_status(recs, *fixed[:3], upstream=failed, why=fixed[4])  # noqa: E731
     satellites = _satellites(phases, cycle, wt, off, (backend, threads), flag, rows) if off.size else []
     extra = _attrs(scene, phases, stats, t_dep, solved.size, wt.size, history)
     extra.update(satellite_phases=int(off.size), satellite_time=time.perf_counter() - t0)
@@ -377,10 +398,12 @@ def _attrs(scene, phases, stats, t_dep, nsolved, nwt, history) -> dict:  # noqa:
         "sweep_change": float(stats["change"]),
         "cycle_tolerance": scene.solver.cycle_tolerance,
         "periodic_converged": int(stats.get("converged", True)),
+        "periodic_stop": stats.get("stop", "converged" if stats.get("converged", True) else "max_cycles"),
         "quick_solves": int(phases.quick_count),
         "periodic_form": "lattice (stiff solid, docs/theory.md §11.7)" if stats["lattice_form"] else "split",
         "periodic_start": "relaxed" if stats["lattice_form"] else "timeparametric",
         "own_kernel_mismatch": stats["mismatch"],
+        "lattice_defect": stats["defect"],
         "history_lattice": "none (elastic)" if history is None else f"{history.L} x {history.ly}",
         "track_margin": 0.0 if phases.line is None else phases.line.margin,
     }
