@@ -90,8 +90,13 @@ def hereditary_kernel(
     shift = xi0 * (np.sin(wt) - np.sin(wt - psi))
     solid = HalfSpace(nu) if solid is None else solid
     K = solid.cell_x(X, Y, dx, dx) / Einf
-    for s, wgt in zip(shift, weight, strict=True):
-        K = K + C * wgt * solid.cell_x(X + s, Y, dx, dx)
+    # Love's half-space is evaluated for a block of shifts at once (elementwise, the same numbers as one
+    # shift at a time); the sum keeps its order, so the result is the same to the last bit
+    block = max(1, 2**16 // X.size) if type(solid) is HalfSpace else 1
+    for k in range(0, shift.size, block):
+        cells = solid.cell_x(X + shift[k : k + block, None, None], Y, dx, dx)
+        for c, wgt in zip(cells, weight[k : k + block], strict=True):
+            K = K + C * wgt * c
     return K
 
 
