@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import copy
 import time
-from dataclasses import replace
 from typing import NamedTuple
 
 import numpy as np
@@ -65,18 +64,6 @@ class Phases:
         self.factors = [Factors() for _ in range(wt_solved.size)]  # K_n is fixed over the sweeps
         self.quick_count = 0
         self.touched = [False] * wt_solved.size
-        #: the scene each solve runs with: the scene's, or with a time limit per solve (``set_budget``)
-        self.solve_scene = scene
-        self.deadline, self.spent_scene = np.inf, scene
-
-    def set_budget(self, seconds: float, deadline: float = np.inf) -> None:
-        """Cap every later contact solve at ``seconds`` (status "time_limit" beyond; the scene's
-        ``time_limit`` if smaller), and after ``deadline`` (``time.perf_counter``) at one active-set
-        iteration: the lattice form's sweeps (docs/theory.md §11.7, eq. (T98))."""
-        opts = self.scene.solver
-        self.solve_scene = replace(self.scene, solver=replace(opts, time_limit=min(opts.time_limit, seconds)))
-        self.spent_scene = replace(self.scene, solver=replace(opts, time_limit=1e-9))
-        self.deadline = deadline
 
     def use_kernels(self, kernels: list[FloatArray]) -> None:
         """Solve with these kernels from now on (the sweeps' own-phase kernels), new LU factors."""
@@ -182,7 +169,7 @@ class Phases:
         if prev is None and k > 0 and self.last[k - 1] is not None and self.last[k - 1].converged:
             prev = self.last[k - 1]  # the first sweep: warm start from the phase before, as engine.solve
         sol = self.op.solve(
-            self.solve_scene if t0 < self.deadline else self.spent_scene,
+            self.scene,
             self.h + history,
             (None, None) if prev is None else (prev.pressure, prev.penetration),
             self.scene.solver.tolerance,

@@ -29,7 +29,8 @@ class StallWatch:
     Stalled after a sweep when some phase's own solve has failed in each of the last ``sweeps``
     sweeps and that sweep's change is not below the least change of the sweeps before it: the
     failed phase keeps the others' history from being a solution, and the iteration is not
-    getting closer. Over budget when the sweeps so far took more than ``budget`` seconds."""
+    getting closer. Over budget when the sweeps so far took more than ``budget`` seconds and some
+    phase failed in the last sweep (a converging run is never stopped by the wall clock)."""
 
     def __init__(self, sweeps: int = STALL_SWEEPS, budget: float = np.inf) -> None:
         self.sweeps, self.budget = sweeps, budget
@@ -52,7 +53,7 @@ class StallWatch:
                 f"periodic sweeps stalled after {sweep}: solved phases {stuck} failed their own solve in "
                 f"consecutive sweeps with no new least change; {advice}"
             )
-        if elapsed > self.budget:
+        if elapsed > self.budget and failed:  # the wall clock: only where the sweeps are failing anyway
             return (
                 f"periodic sweeps over their cost budget after {sweep} ({elapsed:.3g} s > {self.budget:.3g} s, "
                 f"change {change:.2e}, {len(failed)} phases failed their own solve); {advice}"

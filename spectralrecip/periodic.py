@@ -51,12 +51,9 @@ FloatArray = NDArray[np.float64]
 
 #: depth of the Anderson mixing over the Gauss-Seidel sweeps
 ANDERSON_DEPTH = 5
-#: the lattice form's cap on one contact solve in a sweep: this many times the relaxed start's solve,
-#: and at least SOLVE_BUDGET_FLOOR seconds (docs/theory.md §11.7, eq. (T98))
-SOLVE_BUDGET_FACTOR = 5.0
-SOLVE_BUDGET_FLOOR = 1.0
 #: the lattice form's budget for all its sweeps: this many relaxed start solves per solved phase, and at
-#: least SWEEP_BUDGET_FLOOR seconds (a small grid's sweeps are mostly the history products) (T98)
+#: least SWEEP_BUDGET_FLOOR seconds (a small grid's sweeps are mostly the history products) (T98); it
+#: stops only a run with failed phases, so that the wall clock never changes a converging run
 SWEEP_BUDGET_FACTOR = 50.0
 SWEEP_BUDGET_FLOOR = 30.0
 
@@ -86,9 +83,6 @@ def _iterate(cycle: Cycle, opts, progress, start=None, form=None) -> tuple[list[
         t_relaxed = time.perf_counter() - t0
         watch = StallWatch(
             budget=max(SWEEP_BUDGET_FLOOR, SWEEP_BUDGET_FACTOR * cycle.solved.size * t_relaxed)
-        )
-        ph.set_budget(
-            max(SOLVE_BUDGET_FLOOR, SOLVE_BUDGET_FACTOR * t_relaxed), time.perf_counter() + watch.budget
         )
     else:
         sols = cycle.adopt(start) if start is not None else cycle.sweep(None)[0]
