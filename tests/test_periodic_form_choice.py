@@ -113,7 +113,9 @@ def test_both_sides_of_the_threshold_against_the_march():
         dev.append((per.mu.values - ref.mu.values) / np.abs(ref.mu.values).max())
     assert forms == ["split", "lattice"], forms
     jump = np.abs(dev[1] - dev[0]).max()
-    assert jump < max(np.abs(d).max() for d in dev), (jump, [np.abs(d).max() for d in dev])
+    # the two forms discretise the same problem on the same grid: their difference is below the smaller
+    # of their distances from the exact march (a worse form on one side cannot widen the bound)
+    assert jump < min(np.abs(d).max() for d in dev), (jump, [np.abs(d).max() for d in dev])
 
 
 @pytest.mark.slow
