@@ -110,8 +110,7 @@ def solve(
         ds, records = domain(scene, threads=threads, progress=progress)
         label = "march, periodic domain" if march_it else "periodic domain"
         if scene.solver.error_estimate:  # the coarse lattice: the surface's band below its Nyquist
-            edges = _edge_cells(np.stack([r.solution.contact for r in records]), periodic=True)
-            add_error_estimate(ds, scene, edges, rerun)
+            add_error_estimate(ds, scene, rerun)
     elif scene.solver.method == "periodic":
         ds, label = (
             _solve_periodic(
@@ -125,8 +124,7 @@ def solve(
         ds, records, used, forced = solve_in_form(scene, backend, threads, progress, _solutions, _relax_at)
         label = "line contact" if scene.line else ""
         if scene.solver.error_estimate:  # its coarse runs in the form used here, the same phases forced
-            edges = np.array([_edge_cells(r.solution.contact[None])[0] for r in records])
-            add_error_estimate(ds, used, edges, _rerun(backend, threads, forced) if forced else rerun)
+            add_error_estimate(ds, used, _rerun(backend, threads, forced) if forced else rerun)
     ds.attrs["run_time"] = time.perf_counter() - t_start
     log.info("solved %d phases in %.2f s", ds.sizes["wt"], ds.attrs["run_time"])
     what = f"solve ({label})" if label else "solve"
@@ -148,7 +146,7 @@ def _solve_march(scene: Scene, rerun: Callable[..., xr.Dataset], **kw: Any) -> x
         **kw,
     )
     if opts.error_estimate:
-        add_error_estimate(ds, scene, _march_edges(ds), rerun)
+        add_error_estimate(ds, scene, rerun)
     return ds
 
 
@@ -171,12 +169,12 @@ def _solve_periodic(scene: Scene, **kw: Any) -> xr.Dataset:
             record_scene(ds.attrs, given)
         return ds
     rerun = _memoised(rerun)
-    add_error_estimate(ds, scene, _march_edges(ds), rerun)
+    add_error_estimate(ds, scene, rerun)
     while (lattice := refined_lattice(ds, given.solver)) is not None:
         finer = replace(scene, solver=replace(scene.solver, periodic_phases=lattice))
         log.info("periodic: phase error above phase_tolerance, lattice %d -> %d phases", steps[-1], lattice)
         refined = solve_periodic(finer, **kw)
-        add_error_estimate(refined, finer, _march_edges(refined), rerun)
+        add_error_estimate(refined, finer, rerun)
         steps.append(lattice)
         if failed_mask(refined).sum() > failed_mask(ds).sum():  # keep the lattice whose phases solved
             ds.attrs["periodic_refinement"] = (
@@ -260,37 +258,3 @@ def _memoised(rerun: Callable[..., xr.Dataset]) -> Callable[..., xr.Dataset]:
 
     solve_once.shares_sweep = getattr(rerun, "shares_sweep", False)
     return solve_once
-
-
-def _march_edges(ds: xr.Dataset) -> np.ndarray:
-    """Contact-edge cells per reported phase of a march: counted where the contact field is
-    kept, else those of a disc of the same area (2 sqrt(pi N) for N cells; a line contact: the
-    two ends of a strip)."""
-    if ds.attrs.get("geometry") == "line":
-        disc = np.where(ds["contact_area"].values > 0, 2.0, 0.0)
-    else:
-        disc = 2.0 * np.sqrt(np.pi * ds["contact_area"].values / float(ds.attrs["dx"]) ** 2)
-    if "contact" not in ds:
-        return disc
-    return np.where(ds["field_kept"].values, _edge_cells(ds["contact"].values), disc)
-
-
-def _edge_cells(contact: np.ndarray, periodic: bool = False) -> np.ndarray:
-    """Per phase, contact cells with a neighbour out of contact (on a periodic lattice the
-    neighbours wrap; otherwise the cells on the grid's border are not counted: a contact never
-    reaches them, ``frame.check_edge``). A line contact's row, shape (n_wt, n, 1) or its (wt, x)
-    field: neighbours along x."""
-    c = contact.astype(bool)
-    if c.ndim == 2:
-        c = c[:, :, None]
-    if periodic:
-        inner = c.copy()
-        for axis in (1, 2):
-            inner &= np.roll(c, 1, axis=axis) & np.roll(c, -1, axis=axis)
-        return (c & ~inner).sum(axis=(1, 2)).astype(float)
-    inner = c.copy()
-    if c.shape[2] == 1:
-        inner[:, 1:-1] &= c[:, :-2] & c[:, 2:]
-    else:
-        inner[:, 1:-1, 1:-1] &= c[:, :-2, 1:-1] & c[:, 2:, 1:-1] & c[:, 1:-1, :-2] & c[:, 1:-1, 2:]
-    return (c & ~inner).sum(axis=(1, 2)).astype(float)

@@ -72,11 +72,10 @@ ESTIMATE_CYCLE_TOLERANCE = 1e-3
 Rerun = Callable[..., xr.Dataset]
 
 
-def add_error_estimate(ds: xr.Dataset, scene: Scene, edges: np.ndarray, rerun: Rerun) -> None:
+def add_error_estimate(ds: xr.Dataset, scene: Scene, rerun: Rerun) -> None:
     """Add ``<name>_error`` (total), ``<name>_error_grid`` and ``<name>_error_method`` to ``ds``.
 
-    ``edges`` are the contact-edge cells per phase; ``rerun`` solves a scene (the same
-    backend and threads as ``ds``). Units: those of the quantity (1, length, length^2).
+    ``rerun`` solves a scene (the same backend and threads as ``ds``). Units: those of the quantity (1, length, length^2).
     """
     method = str(ds.attrs.get("solver_method", scene.solver.method))
     coarse_scene = _coarse(scene)
@@ -90,7 +89,7 @@ def add_error_estimate(ds: xr.Dataset, scene: Scene, edges: np.ndarray, rerun: R
     )
     if coarse is not None and scene.grid.periodic:
         grid_note += "; the coarse lattice keeps the surface's waves longer than two of its cells"
-    grid = _grid_part(ds, _in_this_frame(coarse, coarse_scene, scene), edges)
+    grid = _grid_part(ds, _in_this_frame(coarse, coarse_scene, scene))
     start = kept[0] if kept else None
     model, model_note = _method_part(ds, scene, (coarse_scene, coarse), method, rerun, start)
     units = {"mu": "1", "penetration": scene.units.length, "contact_area": combine((scene.units.length, 2))}
@@ -133,7 +132,11 @@ def _coarse(scene: Scene) -> Scene | str:
     On a periodic domain the surface is the lattice: its coarse lattice keeps the surface's Fourier
     modes below its Nyquist wavenumber (``PeriodicMap.coarsened``)."""
     try:
-        cells = {"indenter": scene.indenter.coarsened()} if scene.grid.periodic else {"grid": scene.grid.coarsened()}
+        cells = (
+            {"indenter": scene.indenter.coarsened()}
+            if scene.grid.periodic
+            else {"grid": scene.grid.coarsened()}
+        )
         return replace(
             scene,
             **cells,
@@ -192,7 +195,7 @@ def _difference(a: xr.Dataset, b: xr.Dataset | None, name: str, guard: str = "rm
     return np.where(ok, near, np.nan)
 
 
-def _grid_part(ds: xr.Dataset, coarse: xr.Dataset | None, edges: np.ndarray) -> dict[str, np.ndarray]:
+def _grid_part(ds: xr.Dataset, coarse: xr.Dataset | None) -> dict[str, np.ndarray]:
     """The discretisation error per quantity (docstring of the module).
 
     The residual: the contact cells' largest |gap| plus the complementarity, both in
@@ -209,15 +212,8 @@ def _grid_part(ds: xr.Dataset, coarse: xr.Dataset | None, edges: np.ndarray) -> 
         value = np.abs(ds[name].values)
         est = _difference(ds, coarse, name) + (resid if name == "penetration" else rel * value)
         out[name] = est + 1e-14 * (scale / float(ds.attrs["a0"]) if name == "mu" else value)
-    out["contact_area"] = out["contact_area"] + 0.5 * cell_measure(ds) * edges
+    out["contact_area"] = out["contact_area"] + ds["contact_area_unlocated"].values  # docs/theory.md §6.8
     return out
-
-
-def cell_measure(ds: xr.Dataset) -> float:
-    """The measure of a cell in the units of ``contact_area``: dx^2, or dx for a line contact, whose
-    contact area is a width (per unit length of the cylinder, docs/theory.md §13.1)."""
-    dx = float(ds.attrs["dx"])
-    return dx if ds.attrs.get("geometry") == "line" else dx**2
 
 
 def _method_part(

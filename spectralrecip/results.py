@@ -11,6 +11,7 @@ import xarray as xr
 from numpy.typing import NDArray
 
 from ._version import __version__
+from .contact_area import contact_area, edge_offsets, square_root_edge, unlocated_edges
 from .failures import ConvergenceWarning, failed_mask, failure_text
 from .groups import Gamma, Pi, Xi
 from .motion import Reciprocating, Trajectory
@@ -30,6 +31,8 @@ class PhaseRecord:
     mirrored: bool = False
     Fn: float | None = None  # when the field is resampled: the load and area of the solved grid
     contact_area: float | None = None
+    #: the area's uncertainty from edges located only to the cell, on the solved grid (as ``contact_area``)
+    area_unlocated: float | None = None
 
 
 def _meta(units: dict[str, str]) -> dict[str, tuple[str, str]]:
@@ -52,7 +55,14 @@ def _meta(units: dict[str, str]) -> dict[str, tuple[str, str]]:
         "Ft_x": (F, "tangential force on the indenter along +x (lab axes)"),
         "Ft_y": (F, "tangential force on the indenter along +y (lab axes)"),
         "penetration": (L, "penetration delta of the indenter"),
-        "contact_area": (combine((L, 2)), "contact area"),
+        "contact_area": (
+            combine((L, 2)),
+            "contact area, edges located inside the cells (docs/theory.md §6.8)",
+        ),
+        "contact_area_unlocated": (
+            combine((L, 2)),
+            "uncertainty of contact_area from the contact edges located only to the cell (half a cell per row end)",
+        ),
         "xc": (L, "indenter centre x_c = xi0 sin(wt)"),
         "velocity": (combine((L, 1), (T, -1)), "indenter velocity xi0 omega cos(wt)"),
         "converged": ("1", "active set stable and the checks passed (gap, pressure, load, complementarity)"),
@@ -140,12 +150,38 @@ def _line_meta(meta: dict[str, tuple[str, str]], units: dict[str, str]) -> None:
     per_length = combine((F, 1), (L, -1))
     for name in ("Fn", "Ft", "Ft_x", "Ft_y"):
         meta[name] = (per_length, meta[name][1] + ", per unit length of the cylinder")
-    meta["contact_area"] = (L, "contact width (contact area per unit length of the cylinder)")
+    meta["contact_area"] = (
+        L,
+        "contact width (contact area per unit length of the cylinder), ends inside the cells",
+    )
+    meta["contact_area_unlocated"] = (
+        L,
+        "uncertainty of the contact width from contact ends located only to the cell",
+    )
     meta["pressure"] = (units["pressure"], "contact pressure p (uniform along the cylinder)")
     meta["min_pressure"] = ("1", "min p over the grid / (2 Fn / (pi b)), b the Hertz half-width")
     meta["min_gap"] = ("1", "min gap out of contact / (b^2 / R)")
     meta["complementarity"] = ("1", "sum |p| |gap| dx / (Fn b^2 / R)")
     meta["linear_residual"] = ("1", "max |gap| over the contact cells / (b^2 / R): residual of u = delta - h")
+
+
+def _area(
+    r: PhaseRecord, scene: Scene, x: NDArray[np.float64], y: NDArray[np.float64] | None
+) -> tuple[float, float]:
+    """A phase's contact area on the cells x (, y), edges inside the cells, and its uncertainty from
+    the edges located only to the cell (docs/theory.md §6.8); the record's own where it has them
+    (the march's, from its lab grid)."""
+    s = r.solution
+    dx = float(x[1] - x[0])
+    dy = float(y[1] - y[0]) if y is not None else None
+    where = {"periodic": scene.grid.periodic, "locate": square_root_edge(scene.material, dx)}
+    area = (
+        r.contact_area if r.contact_area is not None else contact_area(s.pressure, s.contact, dx, dy, **where)
+    )
+    if r.area_unlocated is not None:
+        return area, r.area_unlocated
+    cells = unlocated_edges(s.pressure, s.contact, line=y is None, **where)
+    return area, cells * dx * (dy if dy is not None else 1.0)
 
 
 def to_dataset(
@@ -192,6 +228,7 @@ def to_dataset(
     # the lab components: the stroke's frame turned back by [motion] angle
     angle = math.radians(getattr(scene.motion, "angle", 0.0))
     Ft_perp = np.array([r.Ft_perp for r in records])
+    areas = np.array([_area(r, scene, x, y) for r in records]).reshape(-1, 2)
     per_phase = {
         "Fn": Fn,
         "Ft": Ft,
@@ -199,12 +236,8 @@ def to_dataset(
         "Ft_x": math.cos(angle) * Ft - math.sin(angle) * Ft_perp,
         "Ft_y": math.sin(angle) * Ft + math.cos(angle) * Ft_perp,
         "penetration": np.array([s.penetration for s in sols]),
-        "contact_area": np.array(
-            [
-                r.contact_area if r.contact_area is not None else s.contact.sum() * dA
-                for r, s in zip(records, sols, strict=True)
-            ]
-        ),
+        "contact_area": areas[:, 0],
+        "contact_area_unlocated": areas[:, 1],
         "xc": scene.motion.xc(wt),
         "velocity": scene.motion.velocity(wt),
         "converged": np.array([s.converged for s in sols]),
@@ -295,39 +328,35 @@ class RecipAccessor:
     def contact_edges(self) -> xr.DataArray:
         """Contact edges along the axes through the indenter centre, per phase.
 
-        Along each half-axis (+x, -x, +y, -y; +x and -x for a line contact) the edge is where p^2, linear near a
-        smooth contact edge (p ~ sqrt(a - r)), extrapolates to zero from the
-        last two cells in contact: a sub-cell estimate (measured on Hertz: 0.19%
-        at 32 cells across 2 a0, 0.09% at 64). Distances from the centre, length
-        units, dims (wt, side).
+        Along each half-axis (+x, -x, +y, -y; +x and -x for a line contact) the edge lies beyond the
+        last cell with p > 0 where p^gamma, linear in the distance to a smooth contact's edge
+        (gamma = 2 for p ~ sqrt(a - r)), extrapolates to zero: the sub-cell edge of the contact
+        area (``contact_area.edge_offsets``, docs/theory.md §6.8, (T103)). Distances from the
+        centre, length units, dims (wt, side).
         """
         ds = self._ds
         if "pressure" not in ds:
             raise ValueError("contact_edges: needs the pressure field in the Dataset")
         p = ds["pressure"].values
-        x = ds["x"].values
-        ic = x.size // 2
         if "y" not in ds.dims:  # a line contact: its two ends along x
             p = p[:, :, None]
-        y = ds["y"].values if "y" in ds.dims else np.zeros(1)
-        jc = y.size // 2
-        rays = {
-            "+x": (lambda q: q[:, ic:, jc], x[ic:]),
-            "-x": (lambda q: q[:, ic::-1, jc], -x[ic::-1]),
-        }
+        x = ds["x"].values
+        dx, ic, jc = float(x[1] - x[0]), x.size // 2, p.shape[2] // 2
+        # (axis, direction, the ray's cells as index arrays into the field)
+        rays = {"+x": (0, 1), "-x": (0, -1)}
         if "y" in ds.dims:
-            rays["+y"] = (lambda q: q[:, ic, jc:], y[jc:])
-            rays["-y"] = (lambda q: q[:, ic, jc::-1], -y[jc::-1])
+            rays.update({"+y": (1, 1), "-y": (1, -1)})
         out = np.full((p.shape[0], len(rays)), np.nan)
-        for k, (take, r) in enumerate(rays.values()):
-            prof = take(p)
-            for i in range(p.shape[0]):
-                inside = np.nonzero(prof[i] > 0)[0]
+        for i in range(p.shape[0]):
+            for k, (axis, direction) in enumerate(rays.values()):
+                ray = p[i, ic::direction, jc] if axis == 0 else p[i, ic, jc::direction]
+                inside = np.nonzero(ray > 0)[0]
                 if inside.size < 2 or inside[-1] == 0:
                     continue
+                s = edge_offsets(p[i], p[i] > 0, axis, direction)
                 j = inside[-1]
-                p2a, p2b = prof[i, j - 1] ** 2, prof[i, j] ** 2
-                out[i, k] = r[j] + (r[j] - r[j - 1]) * p2b / (p2a - p2b) if p2a > p2b else r[j]
+                cell = (ic + direction * j, jc) if axis == 0 else (ic, jc + direction * j)
+                out[i, k] = (j + s[cell]) * dx
         return xr.DataArray(out, dims=("wt", "side"), coords={"wt": ds["wt"], "side": list(rays)})
 
     def contact_radius(self) -> xr.DataArray:

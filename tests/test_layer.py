@@ -250,7 +250,10 @@ def test_bonded_layer_against_contactmechanics_periodic():
     assert res.success
     p = np.abs(np.asarray(res.jac)) / dx**2
     area_cm, p0_cm = float((p > 0).sum() * dx * dx), float(p.max())
-    assert float(ours.contact_area[0]) == pytest.approx(area_cm, rel=5e-3)
+    # like for like: ContactMechanics counts the cells in contact; our contact_area locates the edges
+    # inside the cells (docs/theory.md §6.8), so the count of our cells with p > 0 is compared
+    area_ours = float((ours.pressure.values[0] > 0).sum()) * float(ours.attrs["dx"]) ** 2
+    assert area_ours == pytest.approx(area_cm, rel=5e-3)
     assert float(ours.pressure.max()) == pytest.approx(p0_cm, rel=5e-3)
 
 

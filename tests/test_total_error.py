@@ -116,8 +116,7 @@ def test_method_part_not_available_is_nan_and_said():
             raise ValueError("solver: method = 'periodic' cannot run this scene")
         return plain(s, **kw)
 
-    edges = np.zeros(ds.sizes["wt"], dtype=int)
-    add_error_estimate(ds, scene, edges, rerun)
+    add_error_estimate(ds, scene, rerun)
     assert np.isnan(ds.mu_error.values).all() and np.isnan(ds.mu_error_method.values).all()
     assert np.isfinite(ds.mu_error_grid.values).all()
     assert "cannot run this scene" in ds.attrs["error_estimate_method"]
