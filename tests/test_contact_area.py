@@ -42,7 +42,7 @@ def test_square_root_field_gives_the_disc_area_at_any_lattice_offset():
             count.append(abs(c.sum() * dx * dx / exact - 1))
         assert max(sub) < max(count), (cells, sub, count)
         worst[cells] = max(sub)
-    assert worst[64] < worst[16] / 4 ** 1.5, worst
+    assert worst[64] < worst[16] / 4**1.5, worst
 
 
 def test_square_root_row_gives_the_width():
@@ -110,7 +110,9 @@ def test_periodic_method_area_within_2_percent_of_the_march(paper_march_32):
     cells) against the lab march (lab cells): contact_area within 2% at every phase."""
     scene = make_scene(n_phases=64, cells=32, fields=())
     per = solve_checked(
-        dataclasses.replace(scene, solver=dataclasses.replace(scene.solver, method="periodic", error_estimate=False))
+        dataclasses.replace(
+            scene, solver=dataclasses.replace(scene.solver, method="periodic", error_estimate=False)
+        )
     )
     ok = per.converged.values & paper_march_32.converged.values
     assert ok.all()
