@@ -158,7 +158,9 @@ def contactmechanics(rows: list[str]) -> None:
     rows += [
         "Elastic sphere on a bonded layer h = a0, nu = 0.3. ContactMechanics: "
         "`PeriodicFFTElasticHalfSpace(thickness=a0, poisson=0.3)` (Carbone and Mangialardi's layer, bonded), "
-        "period 16 a0, the same cell size, `minimize_proxy`; its area is the count of pixels under pressure.",
+        "period 16 a0, the same cell size, `minimize_proxy`; its area is the count of pixels under pressure, "
+        "and ours is the count of our cells with p > 0 (like for like: `contact_area` locates the edges "
+        "inside the cells, docs/theory.md §6.8).",
         "",
         "| cells across 2 a0 | area: ours | ContactMechanics | rel. | p0: ours | ContactMechanics | rel. | "
         "penetration rel. |",
@@ -181,7 +183,9 @@ def contactmechanics(rows: list[str]) -> None:
             )
         p = np.abs(np.asarray(res.jac)) / dx**2
         A_cm, p_cm = float((p > 0).sum() * dx * dx), float(p.max())
-        A, p0, pen = float(ours.contact_area[0]), float(ours.pressure.max()), float(ours.penetration[0])
+        # like for like: the count of our cells with p > 0 (contact_area locates the edges inside the cells)
+        A = float((ours.pressure.values[0] > 0).sum()) * dx * dx
+        p0, pen = float(ours.pressure.max()), float(ours.penetration[0])
         rows.append(
             f"| {cells} | {A:.6g} | {A_cm:.6g} | {A / A_cm - 1:+.2e} | {p0:.6g} | {p_cm:.6g} | "
             f"{p0 / p_cm - 1:+.2e} | {pen / float(res.offset) - 1:+.2e} |"
