@@ -183,8 +183,9 @@ def contactmechanics(rows: list[str]) -> None:
             )
         p = np.abs(np.asarray(res.jac)) / dx**2
         A_cm, p_cm = float((p > 0).sum() * dx * dx), float(p.max())
-        # like for like: the count of our cells with p > 0 (contact_area locates the edges inside the cells)
-        A = float((ours.pressure.values[0] > 0).sum()) * dx * dx
+        # like for like: the count of our cells (their own size) with p > 0; contact_area locates the
+        # edges inside the cells
+        A = float((ours.pressure.values[0] > 0).sum()) * float(ours.attrs["dx"]) ** 2
         p0, pen = float(ours.pressure.max()), float(ours.penetration[0])
         rows.append(
             f"| {cells} | {A:.6g} | {A_cm:.6g} | {A / A_cm - 1:+.2e} | {p0:.6g} | {p_cm:.6g} | "
