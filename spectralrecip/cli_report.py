@@ -9,7 +9,7 @@ import math
 
 import numpy as np
 
-from .contact_area import contact_area, square_root_edge
+from .contact_area import phase_area
 
 #: (header, width) of the per-phase table
 COLUMNS = (
@@ -180,13 +180,12 @@ def _partial_rows(scene, sols: list) -> list[str]:  # noqa: ANN001
     slope = scene.stroke_indenter.slope_x(X, Y)
     xi0 = float(getattr(scene.motion, "xi0", np.nan))
     rows = []
-    locate = square_root_edge(scene.material, dx)
     for w, s in zip(_phases_to_solve(scene), sols, strict=False):
         load = float(s.pressure.sum())  # mu = Ft / Fn = -sum(p dh/dx) / sum(p), as the engine
         mu = -float(np.sum(s.pressure * slope)) / load if load > 0 else math.nan
         xc = float(scene.motion.xc(w)) / xi0
-        area = contact_area(
-            s.pressure, s.contact, dx, None if scene.line else dx, scene.grid.periodic, locate
-        )
+        area = phase_area(
+            s.pressure, s.contact, scene.material, dx, None if scene.line else dx, scene.grid.periodic
+        )[0]
         rows.append(_row(w, xc, mu, s.penetration, area, s.iterations, s.status))
     return rows

@@ -8,7 +8,7 @@ p ≈ C √d, so p² is linear in d across the last cells and its zero, extrapol
 and the contact cell behind it, locates the edge (T103). Where that does not hold (the two cells'
 pressures do not decrease towards the edge, the edge cell has no contact cell behind it, or a layer
 is so thin that the edge is linear at the scale of a cell) the edge stays half a cell out, as in
-the count, and counts as unlocated (``unlocated_edges``, the area's share of (T53)).
+the count, with half a cell of uncertainty (the area's share of (T53), (T105)).
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 
 from .material import Material
 
-__all__ = ["EDGE_LAYER_CELLS", "contact_area", "edge_offsets", "square_root_edge", "unlocated_edges"]
+__all__ = ["EDGE_LAYER_CELLS", "contact_area", "edge_offsets", "phase_area", "square_root_edge"]
 
 #: a layer thinner than this many cells has a linear edge at the cell scale (Winkler-like, §1.6):
 #: its edges are not located inside the cells
@@ -76,20 +76,31 @@ def _offsets(
     direction: int,
     periodic: bool,
     locate: bool,
-) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
-    """``edge_offsets`` and the mask of the edge cells whose edge it located (the others: 1/2)."""
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """``edge_offsets`` and, per edge cell, the uncertainty of its offset in cells (T105): 1/2 where
+    the edge is not located or (T103) put it beyond the neighbour (clipped), else the quadratic term
+    of p² over the edge cell and the two contact cells behind it, |q_0 − 2 q_1 + q_2| s (s + 1) /
+    (2 (q_1 − q_0)) with q = p², capped at 1/2 (1/2 without a second contact cell behind)."""
     c = np.asarray(contact, dtype=bool)
     p = np.asarray(p, dtype=float)
     ahead = _shift(c, -direction, axis, periodic, False)
     behind = _shift(c, direction, axis, periodic, False)
+    behind2 = _shift(c, 2 * direction, axis, periodic, False)
     p1 = _shift(p, direction, axis, periodic, 0.0)
+    p2 = _shift(p, 2 * direction, axis, periodic, 0.0)
     edge = c & ~ahead
     falls = edge & behind & (p1 > p) & locate
     s = np.full(p.shape, np.nan)
-    s[edge] = 0.5
+    err = np.full(p.shape, np.nan)
+    s[edge], err[edge] = 0.5, 0.5
     q0, q1 = np.square(p[falls]), np.square(p1[falls])
-    s[falls] = np.clip(q0 / (q1 - q0), 0.0, 1.0)
-    return s, falls
+    raw = q0 / (q1 - q0)
+    sf = np.clip(raw, 0.0, 1.0)
+    s[falls] = sf
+    curve = np.abs(q0 - 2.0 * q1 + np.square(p2[falls])) * sf * (sf + 1.0) / (2.0 * (q1 - q0))
+    # beyond the neighbour (raw > 1) the square-root law has failed there: known to the cell only
+    err[falls] = np.where(behind2[falls] & (raw <= 1.0), np.minimum(curve, 0.5), 0.5)
+    return s, err
 
 
 def contact_area(
@@ -99,45 +110,47 @@ def contact_area(
     dy: float | None = None,
     periodic: bool = False,
     locate: bool = True,
-) -> float:
+) -> tuple[float, float]:
     """The contact area (length², or a line contact's width when ``dy`` is None), edges inside
-    the cells (T104).
+    the cells (T104), and its uncertainty from the location of the edges (T105), same units.
 
     ``p`` and ``contact`` are a phase's pressure and contact mask on the cells, shape (nx, ny), or
     (nx,) / (nx, 1) for a line contact. Along each axis the count's width of every row is corrected
     by (s − 1/2) Δ at each of its ends (``edge_offsets``); in 2D the area is the mean of the rows'
-    sum along x and the columns' sum along y, so that no direction is favoured. On a ``periodic``
-    lattice neighbours wrap; ``locate`` False gives the cell count.
+    sum along x and the columns' sum along y, so that no direction is favoured, and each end's
+    uncertainty counts half. On a ``periodic`` lattice neighbours wrap; ``locate`` False
+    (``square_root_edge``) gives the cell count, with half a cell of uncertainty at every end.
     """
-    c, p = _shaped(p, contact, dy is None)
-    axes = (0,) if dy is None else (0, 1)
-    corr = [np.nansum(edge_offsets(p, c, axis, d, periodic, locate) - 0.5) for axis in axes for d in (1, -1)]
-    if dy is None:
-        return float(dx * (c.sum() + sum(corr)))
-    return float(dx * dy * (c.sum() + 0.5 * sum(corr)))
-
-
-def unlocated_edges(
-    p: NDArray[np.float64],
-    contact: NDArray[np.bool_],
-    line: bool = False,
-    periodic: bool = False,
-    locate: bool = True,
-) -> float:
-    """The contact area's uncertainty from the edges that (T103) did not locate, in cells (of area
-    Δx Δy, or of width Δx for a line): half a cell for each such end of a row, and in 2D a quarter,
-    since (T104) averages the two directions (docs/theory.md §12, (T53))."""
-    c, p = _shaped(p, contact, line)
-    n = 0
+    line = dy is None
+    c, q = _shaped(p, contact, line)
+    corr = err = 0.0
     for axis in (0,) if line else (0, 1):
         for direction in (1, -1):
-            s, located = _offsets(p, c, axis, direction, periodic, locate)
-            n += int(np.count_nonzero(~np.isnan(s) & ~located))
-    return (0.5 if line else 0.25) * n
+            s, ds = _offsets(q, c, axis, direction, periodic, locate)
+            corr += float(np.nansum(s - 0.5))
+            err += float(np.nansum(ds))
+    cell = dx if line else dx * dy
+    weight = 1.0 if line else 0.5
+    return cell * (c.sum() + weight * corr), cell * weight * err
+
+
+def phase_area(
+    p: NDArray[np.float64],
+    contact: NDArray[np.bool_],
+    material: Material,
+    dx: float,
+    dy: float | None = None,
+    periodic: bool = False,
+) -> tuple[float, float]:
+    """``contact_area`` of a phase of a scene's solid: the edges located where the solid's edge is a
+    square root at the cell scale (``square_root_edge``). The one entry point of the package's
+    results (the Dataset, the march's lab cells, the command line's table)."""
+    return contact_area(p, contact, dx, dy, periodic, square_root_edge(material, dx))
 
 
 def _shaped(
     p: NDArray[np.float64], contact: NDArray[np.bool_], line: bool
 ) -> tuple[NDArray[np.bool_], NDArray[np.float64]]:
+    """The contact mask and pressure as arrays, a line contact's as one row (nx,)."""
     c, q = np.asarray(contact, dtype=bool), np.asarray(p, dtype=float)
     return (c.reshape(-1), q.reshape(-1)) if line else (c, q)

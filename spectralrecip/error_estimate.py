@@ -212,7 +212,7 @@ def _grid_part(ds: xr.Dataset, coarse: xr.Dataset | None) -> dict[str, np.ndarra
         value = np.abs(ds[name].values)
         est = _difference(ds, coarse, name) + (resid if name == "penetration" else rel * value)
         out[name] = est + 1e-14 * (scale / float(ds.attrs["a0"]) if name == "mu" else value)
-    out["contact_area"] = out["contact_area"] + ds["contact_area_unlocated"].values  # docs/theory.md §6.8
+    out["contact_area"] = out["contact_area"] + ds["contact_area_edge_error"].values  # docs/theory.md §6.8
     return out
 
 

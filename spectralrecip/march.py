@@ -33,7 +33,7 @@ import numpy as np
 import xarray as xr
 from numpy.typing import NDArray
 
-from .contact_area import contact_area, square_root_edge, unlocated_edges
+from .contact_area import phase_area
 from .fixed_point import anderson
 from .frame import IndenterFrame
 from .marcher import Marcher, march_grid
@@ -272,24 +272,19 @@ def _one_cycle(marcher, mot, thetas, out_theta, theta0, omega, n, hist, sweep): 
         t_hist.append((sweep - 1) * 2.0 * np.pi / omega + (th - theta0) / omega)
         mu_hist.append(Ft / Fn_now)
         pen_hist.append(sol.penetration)
-        area_hist.append(_lab_area(marcher, sol))
+        area_hist.append(_lab_area(marcher, sol)[0])
         hits = np.flatnonzero(np.abs(out_theta - th) <= PHASE_TOLERANCE)
         for k in hits:
             records[k] = _record(marcher, sol, Ft, xc, yc, time.perf_counter() - t_start)
     return records, failures
 
 
-def _lab_area(marcher: Marcher, sol: PhaseSolution) -> float:
-    """The contact area of a step on the lab cells (docs/theory.md §6.8; a line's width)."""
-    lab, line = marcher.lab, marcher.scene.line
-    locate = square_root_edge(marcher.scene.material, lab.dx)
-    return contact_area(sol.pressure, sol.contact, lab.dx, None if line else lab.dA / lab.dx, locate=locate)
-
-
-def _lab_unlocated(marcher: Marcher, sol: PhaseSolution) -> float:
-    """The area's uncertainty on the lab cells from the edges located only to the cell (§6.8)."""
-    locate = square_root_edge(marcher.scene.material, marcher.lab.dx)
-    return marcher.lab.dA * unlocated_edges(sol.pressure, sol.contact, line=marcher.scene.line, locate=locate)
+def _lab_area(marcher: Marcher, sol: PhaseSolution) -> tuple[float, float]:
+    """The contact area of a step on the lab cells and its uncertainty from the location of its
+    edges (docs/theory.md §6.8; a line's width)."""
+    lab = marcher.lab
+    dy = None if marcher.scene.line else lab.dA / lab.dx
+    return phase_area(sol.pressure, sol.contact, marcher.scene.material, lab.dx, dy)
 
 
 def _record(
@@ -331,14 +326,15 @@ def _record(
     if marcher.scene.output.track:
         track = u_lab[:, lab.ny // 2].copy()
     # load and area from the lab-grid solution itself, not from the interpolated field
+    area, area_error = _lab_area(marcher, sol)
     return PhaseRecord(
         solution=field,
         Ft=Ft,
         Ft_perp=marcher.Ft_y,
         track=track,
         Fn=float(sol.pressure.sum() * lab.dA),
-        contact_area=_lab_area(marcher, sol),
-        area_unlocated=_lab_unlocated(marcher, sol),
+        contact_area=area,
+        area_edge_error=area_error,
     )
 
 
@@ -382,7 +378,7 @@ def _march_sliding(
             )
         mu_hist.append(Ft / Fn_now)
         pen_hist.append(sol.penetration)
-        area_hist.append(_lab_area(marcher, sol))
+        area_hist.append(_lab_area(marcher, sol)[0])
         if progress is not None:
             progress(k + 1, ts.size, math.nan)
     rec = _record(marcher, sol, Ft, float(mot.v * ts[-1]), 0.0, 0.0)

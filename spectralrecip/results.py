@@ -11,7 +11,7 @@ import xarray as xr
 from numpy.typing import NDArray
 
 from ._version import __version__
-from .contact_area import contact_area, edge_offsets, square_root_edge, unlocated_edges
+from .contact_area import edge_offsets, phase_area
 from .failures import ConvergenceWarning, failed_mask, failure_text
 from .groups import Gamma, Pi, Xi
 from .motion import Reciprocating, Trajectory
@@ -31,8 +31,8 @@ class PhaseRecord:
     mirrored: bool = False
     Fn: float | None = None  # when the field is resampled: the load and area of the solved grid
     contact_area: float | None = None
-    #: the area's uncertainty from edges located only to the cell, on the solved grid (as ``contact_area``)
-    area_unlocated: float | None = None
+    #: the area's uncertainty from its edges' location, on the solved grid (as ``contact_area``)
+    area_edge_error: float | None = None
 
 
 def _meta(units: dict[str, str]) -> dict[str, tuple[str, str]]:
@@ -59,9 +59,9 @@ def _meta(units: dict[str, str]) -> dict[str, tuple[str, str]]:
             combine((L, 2)),
             "contact area, edges located inside the cells (docs/theory.md §6.8)",
         ),
-        "contact_area_unlocated": (
+        "contact_area_edge_error": (
             combine((L, 2)),
-            "uncertainty of contact_area from the contact edges located only to the cell (half a cell per row end)",
+            "uncertainty of contact_area from the location of its edges inside the cells (docs/theory.md §6.8, (T105))",
         ),
         "xc": (L, "indenter centre x_c = xi0 sin(wt)"),
         "velocity": (combine((L, 1), (T, -1)), "indenter velocity xi0 omega cos(wt)"),
@@ -154,9 +154,9 @@ def _line_meta(meta: dict[str, tuple[str, str]], units: dict[str, str]) -> None:
         L,
         "contact width (contact area per unit length of the cylinder), ends inside the cells",
     )
-    meta["contact_area_unlocated"] = (
+    meta["contact_area_edge_error"] = (
         L,
-        "uncertainty of the contact width from contact ends located only to the cell",
+        "uncertainty of the contact width from the location of its ends inside the cells",
     )
     meta["pressure"] = (units["pressure"], "contact pressure p (uniform along the cylinder)")
     meta["min_pressure"] = ("1", "min p over the grid / (2 Fn / (pi b)), b the Hertz half-width")
@@ -169,19 +169,13 @@ def _area(
     r: PhaseRecord, scene: Scene, x: NDArray[np.float64], y: NDArray[np.float64] | None
 ) -> tuple[float, float]:
     """A phase's contact area on the cells x (, y), edges inside the cells, and its uncertainty from
-    the edges located only to the cell (docs/theory.md §6.8); the record's own where it has them
+    the location of its edges (docs/theory.md §6.8, (T105)); the record's own where it has them
     (the march's, from its lab grid)."""
+    if r.contact_area is not None and r.area_edge_error is not None:
+        return r.contact_area, r.area_edge_error
     s = r.solution
-    dx = float(x[1] - x[0])
     dy = float(y[1] - y[0]) if y is not None else None
-    where = {"periodic": scene.grid.periodic, "locate": square_root_edge(scene.material, dx)}
-    area = (
-        r.contact_area if r.contact_area is not None else contact_area(s.pressure, s.contact, dx, dy, **where)
-    )
-    if r.area_unlocated is not None:
-        return area, r.area_unlocated
-    cells = unlocated_edges(s.pressure, s.contact, line=y is None, **where)
-    return area, cells * dx * (dy if dy is not None else 1.0)
+    return phase_area(s.pressure, s.contact, scene.material, float(x[1] - x[0]), dy, scene.grid.periodic)
 
 
 def to_dataset(
@@ -237,7 +231,7 @@ def to_dataset(
         "Ft_y": math.sin(angle) * Ft + math.cos(angle) * Ft_perp,
         "penetration": np.array([s.penetration for s in sols]),
         "contact_area": areas[:, 0],
-        "contact_area_unlocated": areas[:, 1],
+        "contact_area_edge_error": areas[:, 1],
         "xc": scene.motion.xc(wt),
         "velocity": scene.motion.velocity(wt),
         "converged": np.array([s.converged for s in sols]),

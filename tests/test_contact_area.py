@@ -9,11 +9,20 @@ import numpy as np
 import pytest
 
 import spectralrecip as sr
-from spectralrecip.contact_area import EDGE_LAYER_CELLS, contact_area, square_root_edge, unlocated_edges
+from spectralrecip.contact_area import EDGE_LAYER_CELLS, contact_area, square_root_edge
 from spectralrecip.material import Material
 from spectralrecip.reference import hertz
 
 from .conftest import ESTAR0, FN_PAPER, make_scene, solve_checked
+
+
+def _area(*args, **kw) -> float:
+    return contact_area(*args, **kw)[0]
+
+
+def _uncertainty(p, c, dx=1.0, dy=1.0, **kw) -> float:
+    """The edges' uncertainty in cells."""
+    return contact_area(p, c, dx, dy, **kw)[1] / (dx * (dy if dy is not None else 1.0))
 
 
 def _hertz_field(n: int, dx: float, a: float, shift: tuple[float, float] = (0.0, 0.0)):
@@ -38,7 +47,7 @@ def test_square_root_field_gives_the_disc_area_at_any_lattice_offset():
         sub, count = [], []
         for shift in [(0.0, 0.0), (0.25, 0.0), (0.5, 0.5), (0.13, 0.37), (0.71, 0.29)]:
             p, c = _hertz_field(cells + 9, dx, a, shift)
-            sub.append(abs(contact_area(p, c, dx, dx) / exact - 1))
+            sub.append(abs(_area(p, c, dx, dx) / exact - 1))
             count.append(abs(c.sum() * dx * dx / exact - 1))
         assert max(sub) < max(count), (cells, sub, count)
         worst[cells] = max(sub)
@@ -52,7 +61,33 @@ def test_square_root_row_gives_the_width():
     for shift in (0.0, 0.2, 0.5, 0.77):
         x = (np.arange(50) - 25 + shift) * dx
         p = np.sqrt(np.clip(b**2 - x**2, 0.0, None))
-        assert abs(contact_area(p, p > 0, dx) - 2 * b) <= 2 * dx**2 / b
+        assert abs(_area(p, p > 0, dx) - 2 * b) <= 2 * dx**2 / b
+
+
+def test_no_direction_is_favoured():
+    """(T104) averages rows and columns: the transposed field has the same area, at an offset where the
+    rows alone and the columns alone differ."""
+    p, c = _hertz_field(41, 2.0 / 32, 1.0, (0.25, 0.0))
+    assert _area(p.T, c.T, 1.0, 1.0) == pytest.approx(_area(p, c, 1.0, 1.0), rel=1e-13)
+
+
+def test_the_edge_uncertainty_covers_the_sampled_square_root_row():
+    """(T105) is the quadratic term (T103) leaves out: on a sampled row p = sqrt(b^2 - x^2), whose p^2 is
+    exactly quadratic, the width's error stays within it at every lattice offset and size (in 2D the
+    rows' sum has a quadrature error besides, which the grid halving of (T53) covers)."""
+    b = 1.0
+    errs = []
+    for cells in (8, 16, 32, 64):
+        dx = 2.0 * b / cells
+        for shift in (0.0, 0.1, 0.25, 0.5, 0.77, 0.93):
+            x = (np.arange(cells + 9) - (cells + 9) // 2 + shift) * dx
+            p = np.sqrt(np.clip(b**2 - x**2, 0.0, None))
+            width, err = contact_area(p, p > 0, dx)
+            assert abs(width - 2 * b) <= err, (cells, shift)
+            errs.append(err / dx)
+    # at 64 cells the ends are located to a tenth of a cell (the count: half a cell each); off the one
+    # offset that puts the edge on a cell centre (clipped there: half a cell, see (T105))
+    assert max(errs[-5:]) < 0.1, errs[-5:]
 
 
 def test_periodic_lattice_wraps_the_edges():
@@ -61,10 +96,10 @@ def test_periodic_lattice_wraps_the_edges():
     a, dx, n = 0.3, 0.05, 40
     p, c = _hertz_field(n, dx, a, (0.3, 0.1))
     rolled_p, rolled_c = np.roll(p, n // 2, axis=0), np.roll(c, n // 2, axis=0)
-    inside = contact_area(p, c, dx, dx)
-    assert contact_area(rolled_p, rolled_c, dx, dx, periodic=True) == pytest.approx(inside, rel=1e-12)
-    assert unlocated_edges(rolled_p, rolled_c, periodic=True) == unlocated_edges(p, c)
-    assert unlocated_edges(rolled_p, rolled_c) > unlocated_edges(p, c)
+    inside = _area(p, c, dx, dx)
+    assert _area(rolled_p, rolled_c, dx, dx, periodic=True) == pytest.approx(inside, rel=1e-12)
+    assert _uncertainty(rolled_p, rolled_c, periodic=True) == pytest.approx(_uncertainty(p, c), rel=1e-12)
+    assert _uncertainty(rolled_p, rolled_c) > _uncertainty(p, c)
 
 
 def test_fallbacks_are_the_count_and_are_counted_as_unlocated():
@@ -73,14 +108,14 @@ def test_fallbacks_are_the_count_and_are_counted_as_unlocated():
     dx = 0.1
     one = np.zeros((7, 7))
     one[3, 3] = 1.0
-    assert contact_area(one, one > 0, dx, dx) == pytest.approx(dx * dx)
-    assert unlocated_edges(one, one > 0) == pytest.approx(1.0)  # 4 ends x 1/4
+    assert _area(one, one > 0, dx, dx) == pytest.approx(dx * dx)
+    assert _uncertainty(one, one > 0) == pytest.approx(1.0)  # 4 ends x 1/2, half of it in 2D
     x = (np.arange(21) - 10) * dx
     punch = np.where(np.abs(x) < 0.55, 1.0 / np.sqrt(np.clip(0.56**2 - x**2, 1e-12, None)), 0.0)
-    assert contact_area(punch, punch > 0, dx) == pytest.approx((punch > 0).sum() * dx)
-    assert unlocated_edges(punch, punch > 0, line=True) == pytest.approx(1.0)  # 2 ends x 1/2
+    assert _area(punch, punch > 0, dx) == pytest.approx((punch > 0).sum() * dx)
+    assert _uncertainty(punch, punch > 0, dy=None) == pytest.approx(1.0)  # 2 ends x 1/2
     p, c = _hertz_field(41, dx, 1.0)
-    assert contact_area(p, c, dx, dx, locate=False) == pytest.approx(c.sum() * dx * dx)
+    assert _area(p, c, dx, dx, locate=False) == pytest.approx(c.sum() * dx * dx)
 
 
 def test_a_thin_layer_edge_is_not_located():
@@ -94,12 +129,12 @@ def test_a_thin_layer_edge_is_not_located():
 @pytest.mark.parametrize("cells", [32, 64])
 def test_hertz_area_within_0p2_percent(cells):
     """The solved elastic contact (nu = 0.5, Fn/(R^2 E0*) = 0.014): contact_area against pi a^2 within
-    0.2% (the cell count is off by +0.6% and +0.75% there), with no unlocated edge."""
+    0.2% (the cell count is off by +0.6% and +0.75% there), and within its edge uncertainty (T105)."""
     scene = make_scene(Einf=1.0, wt=[0.0], cells=cells, fields=("pressure", "contact"))
     ds = sr.solve(dataclasses.replace(scene, solver=dataclasses.replace(scene.solver, error_estimate=False)))
     exact = np.pi * hertz(FN_PAPER, 1.0, ESTAR0).a ** 2
     assert abs(float(ds.contact_area[0]) / exact - 1) < 2e-3
-    assert float(ds.contact_area_unlocated[0]) == 0.0
+    assert abs(float(ds.contact_area[0]) - exact) <= float(ds.contact_area_edge_error[0])
     dx = float(ds.attrs["dx"])
     assert float(ds.contact_area[0]) != pytest.approx(ds.contact.values[0].sum() * dx * dx, rel=1e-6)
 

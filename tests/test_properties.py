@@ -103,5 +103,8 @@ def test_penetration_increases_with_load(r, xi, g, wt, factor):
     if not (_solution_or_its_claim(scene_lo, lo, 0) & _solution_or_its_claim(scene_hi, hi, 0)):
         return  # a failure, checked: no pair of solutions to compare
     assert float(hi.penetration[0]) > float(lo.penetration[0])
-    # the area counts lattice cells: it cannot shrink (up to the rounding of dx)
-    assert float(hi.contact_area[0]) >= float(lo.contact_area[0]) * (1.0 - 1e-12)
+    # the contact set cannot shrink; the area's edges are located inside the cells (docs/theory.md
+    # §6.8), so it cannot shrink by more than the edges' uncertainty (T105)
+    assert (hi.pressure.values[0] > 0).sum() >= (lo.pressure.values[0] > 0).sum()
+    slack = float(hi.contact_area_edge_error[0] + lo.contact_area_edge_error[0])
+    assert float(hi.contact_area[0]) >= float(lo.contact_area[0]) - slack
