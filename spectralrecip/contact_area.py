@@ -78,16 +78,14 @@ def _offsets(
     locate: bool,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """``edge_offsets`` and, per edge cell, the uncertainty of its offset in cells (T105): 1/2 where
-    the edge is not located or (T103) put it beyond the neighbour (clipped), else the quadratic term
-    of p² over the edge cell and the two contact cells behind it, |q_0 − 2 q_1 + q_2| s (s + 1) /
-    (2 (q_1 − q_0)) with q = p², capped at 1/2 (1/2 without a second contact cell behind)."""
+    the edge is not located or (T103) put it past the neighbour's centre (clipped: the square-root
+    law has failed there), 0 where it is located (its second-order error is left to the grid
+    halving of (T53))."""
     c = np.asarray(contact, dtype=bool)
     p = np.asarray(p, dtype=float)
     ahead = _shift(c, -direction, axis, periodic, False)
     behind = _shift(c, direction, axis, periodic, False)
-    behind2 = _shift(c, 2 * direction, axis, periodic, False)
     p1 = _shift(p, direction, axis, periodic, 0.0)
-    p2 = _shift(p, 2 * direction, axis, periodic, 0.0)
     edge = c & ~ahead
     falls = edge & behind & (p1 > p) & locate
     s = np.full(p.shape, np.nan)
@@ -95,11 +93,8 @@ def _offsets(
     s[edge], err[edge] = 0.5, 0.5
     q0, q1 = np.square(p[falls]), np.square(p1[falls])
     raw = q0 / (q1 - q0)
-    sf = np.clip(raw, 0.0, 1.0)
-    s[falls] = sf
-    curve = np.abs(q0 - 2.0 * q1 + np.square(p2[falls])) * sf * (sf + 1.0) / (2.0 * (q1 - q0))
-    # beyond the neighbour (raw > 1) the square-root law has failed there: known to the cell only
-    err[falls] = np.where(behind2[falls] & (raw <= 1.0), np.minimum(curve, 0.5), 0.5)
+    s[falls] = np.clip(raw, 0.0, 1.0)
+    err[falls] = np.where(raw <= 1.0, 0.0, 0.5)
     return s, err
 
 
@@ -112,7 +107,7 @@ def contact_area(
     locate: bool = True,
 ) -> tuple[float, float]:
     """The contact area (length², or a line contact's width when ``dy`` is None), edges inside
-    the cells (T104), and its uncertainty from the location of the edges (T105), same units.
+    the cells (T104), and its uncertainty from the edges known only to their cell (T105), same units.
 
     ``p`` and ``contact`` are a phase's pressure and contact mask on the cells, shape (nx, ny), or
     (nx,) / (nx, 1) for a line contact. Along each axis the count's width of every row is corrected

@@ -61,7 +61,7 @@ def _meta(units: dict[str, str]) -> dict[str, tuple[str, str]]:
         ),
         "contact_area_edge_error": (
             combine((L, 2)),
-            "uncertainty of contact_area from the location of its edges inside the cells (docs/theory.md §6.8, (T105))",
+            "uncertainty of contact_area from the contact edges known only to their cell (docs/theory.md §6.8, (T105))",
         ),
         "xc": (L, "indenter centre x_c = xi0 sin(wt)"),
         "velocity": (combine((L, 1), (T, -1)), "indenter velocity xi0 omega cos(wt)"),
@@ -156,7 +156,7 @@ def _line_meta(meta: dict[str, tuple[str, str]], units: dict[str, str]) -> None:
     )
     meta["contact_area_edge_error"] = (
         L,
-        "uncertainty of the contact width from the location of its ends inside the cells",
+        "uncertainty of the contact width from the contact ends known only to their cell",
     )
     meta["pressure"] = (units["pressure"], "contact pressure p (uniform along the cylinder)")
     meta["min_pressure"] = ("1", "min p over the grid / (2 Fn / (pi b)), b the Hertz half-width")

@@ -104,7 +104,7 @@ def test_penetration_increases_with_load(r, xi, g, wt, factor):
         return  # a failure, checked: no pair of solutions to compare
     assert float(hi.penetration[0]) > float(lo.penetration[0])
     # the contact set cannot shrink; the area's edges are located inside the cells (docs/theory.md
-    # §6.8), so it cannot shrink by more than the edges' uncertainty (T105)
+    # §6.8), so it cannot shrink by more than the uncertainty of its unlocated edges (T105)
     assert (hi.pressure.values[0] > 0).sum() >= (lo.pressure.values[0] > 0).sum()
     slack = float(hi.contact_area_edge_error[0] + lo.contact_area_edge_error[0])
     assert float(hi.contact_area[0]) >= float(lo.contact_area[0]) - slack
