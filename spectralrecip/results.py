@@ -325,8 +325,10 @@ class RecipAccessor:
         Along each half-axis (+x, -x, +y, -y; +x and -x for a line contact) the edge lies beyond the
         last cell with p > 0 where p^gamma, linear in the distance to a smooth contact's edge
         (gamma = 2 for p ~ sqrt(a - r)), extrapolates to zero: the sub-cell edge of the contact
-        area (``contact_area.edge_offsets``, docs/theory.md §6.8, (T103)). Distances from the
-        centre, length units, dims (wt, side).
+        area (``contact_area.edge_offsets``, docs/theory.md §6.8, (T103)), always extrapolated (also
+        on a layer thinner than 4 cells, where ``contact_area`` counts the cells), from the cells with
+        p > 0, clipped at the neighbour's centre. Distances from the centre, length units, dims
+        (wt, side).
         """
         ds = self._ds
         if "pressure" not in ds:
