@@ -138,9 +138,12 @@ def phase_area(
     periodic: bool = False,
 ) -> tuple[float, float]:
     """``contact_area`` of a phase of a scene's solid: the edges located where the solid's edge is a
-    square root at the cell scale (``square_root_edge``). The one entry point of the package's
-    results (the Dataset, the march's lab cells, the command line's table)."""
-    return contact_area(p, contact, dx, dy, periodic, square_root_edge(material, dx))
+    square root at the cell scale (``square_root_edge``), and not on a ``periodic`` lattice (a rough
+    surface's patches are a few cells across: there the area is the cell count, as its
+    ``area_fraction`` and the packages it is compared with; docs/theory.md §6.8). The one entry
+    point of the package's results (the Dataset, the march's lab cells, the command line's table)."""
+    locate = square_root_edge(material, dx) and not periodic
+    return contact_area(p, contact, dx, dy, periodic, locate)
 
 
 def _shaped(
