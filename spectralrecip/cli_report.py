@@ -9,6 +9,8 @@ import math
 
 import numpy as np
 
+from .contact_area import phase_area
+
 #: (header, width) of the per-phase table
 COLUMNS = (
     ("wt/pi", 8),
@@ -182,5 +184,8 @@ def _partial_rows(scene, sols: list) -> list[str]:  # noqa: ANN001
         load = float(s.pressure.sum())  # mu = Ft / Fn = -sum(p dh/dx) / sum(p), as the engine
         mu = -float(np.sum(s.pressure * slope)) / load if load > 0 else math.nan
         xc = float(scene.motion.xc(w)) / xi0
-        rows.append(_row(w, xc, mu, s.penetration, s.contact.sum() * dx * dx, s.iterations, s.status))
+        area = phase_area(
+            s.pressure, s.contact, scene.material, dx, None if scene.line else dx, scene.grid.periodic
+        )[0]
+        rows.append(_row(w, xc, mu, s.penetration, area, s.iterations, s.status))
     return rows
