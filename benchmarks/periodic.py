@@ -171,7 +171,7 @@ def write(rows: list[dict], cmd: str, out_dir: Path, name: str = "periodic") -> 
         "Errors against the march on the same grid, at every phase where both converged (the statuses "
         "below: failed phases are left out): dmu is max |dmu| / max |mu_march|, "
         "pen the largest relative penetration difference, area the largest (and mean) relative "
-        "contact-area difference (lattice counts: one cell is ~0.5% of the area at 32 cells).\n\n"
+        "contact-area difference (`contact_area`, its edges located inside the cells: docs/theory.md §6.8).\n\n"
     )
     head = (
         "| Gamma | Xi | Einf/E0 | cells | phases | t tp | t periodic | t march | periodic/tp | march/periodic "

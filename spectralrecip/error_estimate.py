@@ -6,8 +6,9 @@ mu, the penetration and the contact area (docs/theory.md §12):
 - ``<name>_error_grid``, the discretisation error: the difference against the same
   scene by the same method on cells twice as large (time steps twice as long for the
   march), half its rms over the phases where the two grids happen to cross, the
-  solver's residual and round-off, and half a cell per contact-edge cell for the area (a
-  line contact: half a cell's width per end of the contact strip, docs/theory.md §13.10; on
+  solver's residual and round-off, and for the area its edges' uncertainty
+  ``contact_area_edge_error`` (half a cell per end of a row known only to its cell, §6.8,
+  (T105); a line contact: half a cell's width, docs/theory.md §13.10; on
   a periodic domain the coarse lattice carries the surface's waves longer than two of its
   cells: shorter ones are lost there, and their loss is counted in this part);
 - ``<name>_error_method``, the method's modelling error:

@@ -193,7 +193,7 @@ def solve_periodic_domain(
     Every phase is solved (no mirror copies), each started from the last converged phase (the
     first from the solver's start on the profile). Returns the Dataset of ``engine.solve`` with
     ``area_fraction`` and ``contact_clusters`` per phase, and the phases' records (their contact sets,
-    for the error estimate's edge cells); no validity ratio (attrs ``validity_method``).
+    for the error estimate); no validity ratio (attrs ``validity_method``).
     """
     t_start = time.perf_counter()
     surface = scene.indenter

@@ -156,7 +156,7 @@ def solve_timeparametric(
     """The time-parametric loop on any kind of surface (``surface.Surface``): kernels of the solved
     phases, each phase's contact solve started from the last converged one, its checks and forces,
     the mirrored phases copied (docs/theory.md §3.1, §4.5, §6). Returns the Dataset and the phases'
-    records (their full contact sets, for the error estimate's edge cells)."""
+    records (their solutions, for the error estimate)."""
     mat, mot = scene.material, scene.motion
     frame = surface.frame
     n, dx, x, h = frame.n, frame.dx, frame.x, frame.height
