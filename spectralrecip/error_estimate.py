@@ -20,7 +20,7 @@ mu, the penetration and the contact area (docs/theory.md §12):
     zero where the method is exact (an elastic solid, steady sliding); on a periodic domain
     (a rough surface, §14) the exact reference is the march on the coarse lattice; a line
     contact takes it on its own row (there its method error changes with the cells near the
-    reversals, and the periodic run costs one to two loops: docs/theory.md §13.10, (T100));
+    reversals, and the periodic run costs about two loops: docs/theory.md §13.10, (T100));
   * periodic: the phase-interpolation error, twice the difference against twice as many
     phases on the coarse grid (Richardson's estimate of the coarser run's error for a
     first-order interpolation, an upper bound for the measured orders 1 to 2);
@@ -135,7 +135,11 @@ def _coarse(scene: Scene) -> Scene | str:
     On a periodic domain the surface is the lattice: its coarse lattice keeps the surface's Fourier
     modes below its Nyquist wavenumber (``PeriodicMap.coarsened``)."""
     try:
-        cells = {"indenter": scene.indenter.coarsened()} if scene.grid.periodic else {"grid": scene.grid.coarsened()}
+        cells = (
+            {"indenter": scene.indenter.coarsened()}
+            if scene.grid.periodic
+            else {"grid": scene.grid.coarsened()}
+        )
         return _bare(replace(scene, **cells))
     except ValueError as exc:  # e.g. too few cells to halve
         return f"not available: {exc}"

@@ -30,7 +30,9 @@ class StallWatch:
     sweeps and that sweep's change is not below the least change of the sweeps before it: the
     failed phase keeps the others' history from being a solution, and the iteration is not
     getting closer. Over budget when the sweeps so far took more than ``budget`` seconds and some
-    phase failed in the last sweep (a converging run is never stopped by the wall clock)."""
+    phase's own solve has failed in each of the last ``sweeps`` sweeps, even while the change still
+    falls: the wall clock stops only a run that keeps failing, never one whose failures are
+    transient."""
 
     def __init__(self, sweeps: int = STALL_SWEEPS, budget: float = np.inf) -> None:
         self.sweeps, self.budget = sweeps, budget
@@ -53,7 +55,8 @@ class StallWatch:
                 f"periodic sweeps stalled after {sweep}: solved phases {stuck} failed their own solve in "
                 f"consecutive sweeps with no new least change; {advice}"
             )
-        if elapsed > self.budget and failed:  # the wall clock: only where the sweeps are failing anyway
+        repeated = any(n >= self.sweeps for n in self.runs.values())  # a phase failing sweep after sweep
+        if elapsed > self.budget and repeated:  # the wall clock: only where the sweeps keep failing anyway
             return (
                 f"periodic sweeps over their cost budget after {sweep} ({elapsed:.3g} s > {self.budget:.3g} s, "
                 f"change {change:.2e}, {len(failed)} phases failed their own solve); {advice}"

@@ -53,7 +53,7 @@ FloatArray = NDArray[np.float64]
 ANDERSON_DEPTH = 5
 #: the lattice form's budget for all its sweeps: this many relaxed start solves per solved phase, and at
 #: least SWEEP_BUDGET_FLOOR seconds (a small grid's sweeps are mostly the history products) (T98); it
-#: stops only a run with failed phases, so that the wall clock never changes a converging run
+#: stops only a run in which a phase keeps failing sweep after sweep (``StallWatch.stop``)
 SWEEP_BUDGET_FACTOR = 50.0
 SWEEP_BUDGET_FLOOR = 30.0
 

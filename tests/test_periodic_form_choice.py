@@ -27,7 +27,7 @@ def _with(scene: sr.Scene, **solver) -> sr.Scene:
 def test_stall_watch_gives_up_only_on_a_repeated_failure_without_progress():
     """(T98): a phase failed in two consecutive sweeps and a change that is no new least: stalled; a
     new least change, or a different phase failing each sweep, or none: not. Over the budget: stopped
-    only while a phase fails."""
+    only when a phase has failed in consecutive sweeps (a transient failure is not enough)."""
     w = StallWatch(2)
     assert w.stalled({3}, 1.0) == []  # first failure
     assert w.stalled({3}, 0.5) == []  # again, but the change fell to a new least
@@ -39,7 +39,8 @@ def test_stall_watch_gives_up_only_on_a_repeated_failure_without_progress():
     assert "stalled" in (why := w.stop(2, {3}, 1.0, 2.0)) and "method = 'march'" in why
     assert w.stop(1, set(), 1.0, 9.0) == ""
     assert w.stop(2, set(), 0.5, 11.0) == ""  # over budget but nothing failing: the clock never stops it
-    assert "budget" in w.stop(3, {5}, 0.4, 12.0)  # over budget with a phase failing (first time, progress)
+    assert w.stop(3, {5}, 0.4, 12.0) == ""  # over budget, a phase failing once (transient): not stopped
+    assert "budget" in w.stop(4, {5}, 0.3, 13.0)  # failing again, though the change still falls: stopped
 
 
 def test_a_stalled_lattice_run_gives_up_with_named_statuses(monkeypatch):
