@@ -86,6 +86,10 @@ class OwnKernels:
         self.lattice_form = (
             bool(np.max(self.defect, initial=0.0) > DEFECT_LIMIT) if form is None else form == "lattice"
         )
+        if self.lattice_form:  # keep only the kernels the sweeps use (one (2n-1) x (2ny-1) array per phase)
+            self.split = []
+        else:
+            self.lattice = []
 
     def kernels(self) -> list[FloatArray]:
         """The own kernels of the sweeps: A_n in the lattice form (T93), else K_n - sum_{m != n} T_nm."""

@@ -305,3 +305,14 @@ def solve_checked(scene: sr.Scene):  # noqa: ANN201
     warned = any(issubclass(w.category, sr.ConvergenceWarning) for w in caught)
     assert warned == (not bool(ds["converged"].all()))
     return ds
+
+
+def assert_track_is_the_row(ds, scene: sr.Scene) -> None:
+    """At the two mid-stroke phases (xc = 0: the centre on a lab point) the track profile equals the
+    y = 0 row of the displacement field to the cycle tolerance (docs/theory.md §11.6)."""
+    mid = np.flatnonzero(np.abs(ds.xc.values) < 1e-12)
+    assert mid.size == 2
+    for k in mid:
+        row = ds.displacement[k].sel(y=0.0, method="nearest").values
+        track = np.interp(ds.x.values, ds.X.values, ds.track_displacement[k].values)
+        assert np.abs(track - row).max() < scene.solver.cycle_tolerance * np.abs(row).max()

@@ -17,6 +17,7 @@ from .conftest import (
     FN_PAPER,
     a0_paper,
     assert_contact_solution,
+    assert_track_is_the_row,
     make_scene,
     solve_checked,
     with_march,
@@ -366,9 +367,4 @@ def test_periodic_track_is_the_displacement_field_on_its_row():
     the final pressures, so they agree to the cycle tolerance, not to round-off."""
     scene = make_scene(n_phases=16, cells=12, track=True)
     ds = solve_checked(_periodic(scene, error_estimate=False))
-    mid = np.flatnonzero(np.abs(ds.xc.values) < 1e-12)
-    assert mid.size == 2
-    for k in mid:
-        row = ds.displacement[k].sel(y=0.0, method="nearest").values
-        track = np.interp(ds.x.values, ds.X.values, ds.track_displacement[k].values)
-        assert np.abs(track - row).max() < scene.solver.cycle_tolerance * np.abs(row).max()
+    assert_track_is_the_row(ds, scene)

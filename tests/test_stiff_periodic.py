@@ -10,7 +10,7 @@ import pytest
 import spectralrecip as sr
 from spectralrecip import lattice_form
 
-from .conftest import make_scene, solve_checked
+from .conftest import assert_track_is_the_row, make_scene, solve_checked
 
 
 def _periodic(scene: sr.Scene, **solver) -> sr.Scene:
@@ -109,12 +109,7 @@ def test_a_stiff_track_is_the_displacement_field_on_its_row():
         warnings.simplefilter("ignore", sr.ConvergenceWarning)
         ds = sr.solve(_periodic(scene))
     assert ds.attrs["periodic_form"].startswith("lattice")
-    mid = np.flatnonzero(np.abs(ds.xc.values) < 1e-12)
-    assert mid.size == 2
-    for k in mid:
-        row = ds.displacement[k].sel(y=0.0, method="nearest").values
-        track = np.interp(ds.x.values, ds.X.values, ds.track_displacement[k].values)
-        assert np.abs(track - row).max() < scene.solver.cycle_tolerance * np.abs(row).max()
+    assert_track_is_the_row(ds, scene)
 
 
 def test_a_stiff_satellite_next_to_a_lattice_phase_is_that_phase():
